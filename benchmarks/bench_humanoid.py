@@ -15,10 +15,9 @@ import argparse
 import json
 import time
 
+import mujoco
 import numpy as np
 
-import pacer_plus_core  # noqa: F401  (sets the GL backend before mujoco loads)
-import mujoco
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.humanoid import build_humanoid
 

@@ -185,7 +185,7 @@ def sixd_to_quat(d6: ArrayLike) -> Array:
 
 def heading_angle(q: ArrayLike) -> Array:
     """Yaw (radians, about +z) of the frame's x axis projected on the ground, ``(...,)``."""
-    fwd = quat_apply(q, np.broadcast_to(np.array([1.0, 0.0, 0.0]), _as(q).shape[:-1] + (3,)))
+    fwd = quat_apply(q, np.broadcast_to(np.array([1.0, 0.0, 0.0]), (*_as(q).shape[:-1], 3)))
     return np.arctan2(fwd[..., 1], fwd[..., 0])
 
 

@@ -1,6 +1,7 @@
 import json
-import shutil
 import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -40,7 +41,7 @@ def test_humanoid_png(tmp_path):
 
 @pytest.mark.slow
 def test_console_script_runs():
-    exe = shutil.which("pacer-plus")
-    assert exe, "pacer-plus console script not installed"
-    proc = subprocess.run([exe, "humanoid", "--json"], capture_output=True, text=True, check=True)
+    exe = Path(sys.executable).parent / "pacer-plus"
+    assert exe.exists(), "pacer-plus console script not installed beside the interpreter"
+    proc = subprocess.run([str(exe), "humanoid", "--json"], capture_output=True, text=True, check=True)
     assert json.loads(proc.stdout)["dof"] == 69

@@ -64,4 +64,4 @@ def test_bodies_from_names_accepts_bodies_and_hinges_and_rejects_unknown():
 
 def test_rates():
     assert cv.CONTROL_HZ == 30
-    assert cv.PHYSICS_DT * cv.PHYSICS_SUBSTEPS == pytest.approx(cv.CONTROL_DT)
+    assert pytest.approx(cv.CONTROL_DT) == cv.PHYSICS_DT * cv.PHYSICS_SUBSTEPS

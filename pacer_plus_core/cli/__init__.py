@@ -5,13 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from pacer_plus_core.cli import humanoid_cmd
+from pacer_plus_core.cli import humanoid_cmd, motion_cmd
 
-_COMMANDS = (humanoid_cmd,)
-
-
-class CliError(Exception):
-    """A user error: printed as one line, exit status 2."""
+_COMMANDS = (humanoid_cmd, motion_cmd)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -32,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.run(args) or 0)
-    except (ValueError, OSError) as exc:
+    except (ValueError, OSError) as exc:  # MotionError, TrajectoryError, bad parameters, missing files
         print(f"pacer-plus {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

@@ -42,3 +42,42 @@ def save_png(image: np.ndarray, path: str | Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     Image.fromarray(np.asarray(image, dtype=np.uint8)).save(path)
     return path
+
+
+def render_clip(
+    clip,
+    frames: list[int] | None = None,
+    *,
+    model: mujoco.MjModel | None = None,
+    size: int = 320,
+    azimuth: float = 120.0,
+    distance: float = 3.0,
+    follow: bool = True,
+) -> np.ndarray:
+    """A horizontal strip of kinematic frames of a motion clip on the default body.
+
+    Args:
+        clip: a ``MotionClip``.
+        frames: frame indices (default: 6 evenly spaced).
+        model: the humanoid model to pose (default body when None).
+        size: pixel size of each square frame.
+        azimuth, distance: camera orbit (deg, m).
+        follow: keep the camera on the pelvis (else fixed on the first frame's pelvis).
+    """
+    from pacer_plus_core.humanoid import build_humanoid
+    from pacer_plus_core.motion.clip import to_qpos
+
+    model = model or build_humanoid().model
+    data = mujoco.MjData(model)
+    qpos = to_qpos(clip)
+    frames = frames if frames is not None else np.linspace(0, clip.num_frames - 1, 6).astype(int).tolist()
+    images = []
+    anchor = None
+    for f in frames:
+        data.qpos[:] = qpos[f]
+        mujoco.mj_forward(model, data)
+        target = (data.xpos[1][0], data.xpos[1][1], 0.9)
+        anchor = target if follow or anchor is None else anchor
+        images.append(render_frame(model, data, width=size, height=size, lookat=anchor,
+                                   azimuth=azimuth, distance=distance, elevation=-10.0))
+    return np.concatenate(images, axis=1)

@@ -1,0 +1,1 @@
+"""Motion and tracking metrics (definitions in ``shared/reference/metrics.md``)."""

@@ -1,0 +1,1 @@
+"""Motion: clips, skeleton FK, retargeting, importers, the shipped library, gestures, text."""

@@ -1,0 +1,82 @@
+"""Leg inverse kinematics on our skeleton (two bones: hip → knee → ankle).
+
+Used by retargeting (to keep the source's foot paths on a body with other leg proportions, which
+is what stops stance feet from sliding) and by the planner (to put feet on steps and slopes).
+The foot's world orientation is kept; only hip and knee rotations change, and the knee only
+about its flexion hinge (local y), so the result stays inside the knee's anatomical range.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.motion.skeleton import Skeleton, default_skeleton, forward_kinematics, global_to_local
+
+LEGS = (("L_Hip", "L_Knee", "L_Ankle"), ("R_Hip", "R_Knee", "R_Ankle"))
+_REACH = 0.999  # never ask for a fully straight knee: the solution is singular there
+
+
+def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Shortest-arc quaternions ``(T, 4)`` turning directions ``a`` onto ``b`` (``(T, 3)``)."""
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
+    axis = np.cross(a, b)
+    s = np.linalg.norm(axis, axis=-1, keepdims=True)
+    angle = np.arctan2(s, np.sum(a * b, axis=-1, keepdims=True))
+    return rot.quat_from_axis_angle(np.where(s > 1e-9, axis / np.maximum(s, 1e-12) * angle, 0.0))
+
+
+def _knee_flexion_for_distance(hip, knee, ankle, axis, target_dist, iterations=12):
+    """Extra rotation of the shank about ``axis`` at the knee that makes |hip - ankle| = target."""
+    shank = ankle - knee
+
+    def dist(delta):
+        turned = rot.quat_apply(rot.quat_from_axis_angle(axis * delta[:, None]), shank)
+        return np.linalg.norm(knee + turned - hip, axis=-1)
+
+    d0 = np.zeros(len(hip))
+    d1 = np.full(len(hip), 0.05)
+    f0, f1 = dist(d0) - target_dist, dist(d1) - target_dist
+    for _ in range(iterations):  # secant steps; the distance is smooth and monotonic here
+        step = d1 - d0
+        ok = (np.abs(step) > 1e-12) & (np.abs(f1 - f0) > 1e-12)
+        slope = np.where(ok, (f1 - f0) / np.where(ok, step, 1.0), -1.0)
+        d2 = np.clip(d1 - f1 / slope, -2.5, 2.5)
+        d0, f0, d1, f1 = d1, f1, d2, dist(d2) - target_dist
+    return d1
+
+
+def leg_ik(
+    local_rot: np.ndarray, root_pos: np.ndarray, ankle_targets: np.ndarray, skeleton: Skeleton | None = None
+) -> np.ndarray:
+    """Rotate hips and knees so each ankle joint reaches its target; foot orientation is kept.
+
+    Args:
+        local_rot: ``(T, 24, 4)`` clip rotations (row 0: root).
+        root_pos: ``(T, 3)`` pelvis positions.
+        ankle_targets: ``(T, 2, 3)`` world targets of the left and right ankle joints; targets out
+            of reach are pulled in along the hip-target line.
+        skeleton: the body.
+
+    Returns:
+        New ``(T, 24, 4)`` local rotations.
+    """
+    skel = skeleton or default_skeleton()
+    pos, glob = forward_kinematics(local_rot, root_pos, skel)
+    glob = glob.copy()
+    for side, (hip_n, knee_n, ankle_n) in enumerate(LEGS):
+        h, k, a = cv.BODY_INDEX[hip_n], cv.BODY_INDEX[knee_n], cv.BODY_INDEX[ankle_n]
+        thigh, shank = np.linalg.norm(skel.offsets[k]), np.linalg.norm(skel.offsets[a])
+        target = ankle_targets[:, side]
+        dist = np.clip(np.linalg.norm(target - pos[:, h], axis=-1), abs(thigh - shank) + 1e-3, _REACH * (thigh + shank))
+        axis = rot.quat_apply(glob[:, k], np.array([0.0, 1.0, 0.0]))  # the knee's flexion hinge
+        delta = _knee_flexion_for_distance(pos[:, h], pos[:, k], pos[:, a], axis, dist)
+        q_knee = rot.quat_from_axis_angle(axis * delta[:, None])
+        ankle_new = pos[:, k] + rot.quat_apply(q_knee, pos[:, a] - pos[:, k])
+        q_hip = _rotation_between(ankle_new - pos[:, h], target - pos[:, h])
+        glob[:, h] = rot.quat_mul(q_hip, glob[:, h])
+        glob[:, k] = rot.quat_mul(q_hip, rot.quat_mul(q_knee, glob[:, k]))
+        # glob[:, a] (the foot) keeps its world orientation
+    return global_to_local(glob)

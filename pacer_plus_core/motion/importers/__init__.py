@@ -1,0 +1,1 @@
+"""Motion importers: each converts its format to our conventions at the edge."""

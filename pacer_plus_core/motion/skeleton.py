@@ -1,0 +1,103 @@
+"""The kinematic skeleton motion is expressed on, and forward kinematics over it.
+
+A ``Skeleton`` is the 24 parent-relative joint offsets of a body plus points on its soles; motion
+clips store rotations only (and a root path), so one clip plays on any body size.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.humanoid.body import BodyParams, BodySpec, design_body
+
+
+@dataclass(frozen=True)
+class Skeleton:
+    """Offsets and sole points of a body.
+
+    Attributes:
+        offsets: ``(24, 3)`` joint positions relative to the parent joint in the rest pose (m);
+            row 0 (the root) is zero.
+        sole_bodies: ``(K,)`` body index of each sole point.
+        sole_local: ``(K, 3)`` sole points in their body's frame (m).
+        sole_foot: ``(K,)`` 0 for the left foot, 1 for the right.
+        pelvis_height: pelvis height above the soles in the rest pose (m).
+    """
+
+    offsets: np.ndarray
+    sole_bodies: np.ndarray
+    sole_local: np.ndarray
+    sole_foot: np.ndarray
+    pelvis_height: float
+
+    @staticmethod
+    def from_body(spec: BodySpec) -> Skeleton:
+        """Skeleton of a designed body: foot-box bottom corners and the toe-box front corners."""
+        offsets = np.array([link.offset for link in spec.links], dtype=np.float64)
+        offsets[0] = 0.0
+        bodies, points, feet = [], [], []
+        for foot, side in enumerate("LR"):
+            for part in ("Ankle", "Toe"):
+                link = spec.link(f"{side}_{part}")
+                c, h = np.array(link.geom.pos), np.array(link.geom.size)
+                xs = (-1, 1) if part == "Ankle" else (1,)
+                for sx, sy in itertools.product(xs, (-1, 1)):
+                    bodies.append(cv.BODY_INDEX[link.name])
+                    points.append(c + np.array([sx * h[0], sy * h[1], -h[2]]))
+                    feet.append(foot)
+        return Skeleton(offsets, np.array(bodies), np.array(points), np.array(feet), spec.pelvis_height)
+
+
+@cache
+def default_skeleton() -> Skeleton:
+    """The skeleton of the default body (1.72 m, 68 kg, male): the library's reference."""
+    return Skeleton.from_body(design_body(BodyParams()))
+
+
+def forward_kinematics(
+    local_rot: np.ndarray, root_pos: np.ndarray, skeleton: Skeleton | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Global joint positions and rotations.
+
+    Args:
+        local_rot: ``(T, 24, 4)`` w-first; row 0 is the root's world rotation, the others are
+            relative to the parent body.
+        root_pos: ``(T, 3)`` world position of the pelvis joint (m).
+        skeleton: the body; ``default_skeleton()`` when None.
+
+    Returns:
+        ``(positions (T, 24, 3), rotations (T, 24, 4))`` in the world frame.
+    """
+    skel = skeleton or default_skeleton()
+    t = local_rot.shape[0]
+    pos = np.empty((t, cv.NUM_BODIES, 3))
+    grot = np.empty((t, cv.NUM_BODIES, 4))
+    pos[:, 0] = root_pos
+    grot[:, 0] = local_rot[:, 0]
+    for j in range(1, cv.NUM_BODIES):
+        p = cv.PARENTS[j]
+        pos[:, j] = pos[:, p] + rot.quat_apply(grot[:, p], skel.offsets[j])
+        grot[:, j] = rot.quat_mul(grot[:, p], local_rot[:, j])
+    return pos, grot
+
+
+def global_to_local(global_rot: np.ndarray) -> np.ndarray:
+    """Inverse of the rotation part of FK: ``(..., 24, 4)`` world rotations to parent-relative."""
+    local = np.empty_like(global_rot)
+    local[..., 0, :] = global_rot[..., 0, :]
+    for j in range(1, cv.NUM_BODIES):
+        p = cv.PARENTS[j]
+        local[..., j, :] = rot.quat_mul(rot.quat_conjugate(global_rot[..., p, :]), global_rot[..., j, :])
+    return local
+
+
+def sole_positions(positions: np.ndarray, rotations: np.ndarray, skeleton: Skeleton | None = None) -> np.ndarray:
+    """World positions ``(T, K, 3)`` of the sole points, from FK output."""
+    skel = skeleton or default_skeleton()
+    return positions[:, skel.sole_bodies] + rot.quat_apply(rotations[:, skel.sole_bodies], skel.sole_local)

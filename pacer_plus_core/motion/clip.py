@@ -211,8 +211,9 @@ def ground_align(
     Args:
         clip: the clip.
         skeleton: the body the soles belong to.
-        percentile: with ``per_frame=False``, one shift for the whole clip, from this percentile of
-            the per-frame lowest sole point (robust to airborne frames and single-frame artefacts).
+        percentile: with ``per_frame=False`` one shift serves the whole clip: this percentile of
+            the planted sole points' heights (flight phases ignored), or of every frame's lowest
+            point when feet are rarely planted.
         per_frame: instead shift every frame so its lowest sole point is on the ground, low-pass
             filtered over ``smooth_s`` seconds. For motion that always keeps a foot down (walks):
             it removes the stance-foot bob that retargeting onto other leg proportions leaves.
@@ -220,7 +221,8 @@ def ground_align(
         body_radius: also count every joint, lowered by this radius (m), as a ground-touching
             point: for motion on hands, knees or the back (crawl, roll, getting up).
     """
-    low = foot_metrics.lowest_point_height(soles(clip, skeleton))
+    pts = soles(clip, skeleton)
+    low = foot_metrics.lowest_point_height(pts)
     if body_radius is not None:
         pos, _ = fk(clip, skeleton)
         low = np.minimum(low, pos[..., 2].min(axis=-1) - body_radius)
@@ -229,10 +231,26 @@ def ground_align(
         padded = np.pad(low, width, mode="wrap" if clip.loop else "edge")
         shift = np.convolve(padded, np.ones(2 * width + 1) / (2 * width + 1), mode="same")[width:-width]
     else:
-        shift = np.full(clip.num_frames, float(np.percentile(low, percentile)))
+        shift = np.full(clip.num_frames, _ground_height(clip, pts, low, percentile, body_radius is None))
     root = clip.root_pos.copy()
     root[:, 2] -= shift
     return clip.replace(root_pos=root)
+
+
+def _ground_height(clip: MotionClip, pts: np.ndarray, low: np.ndarray, percentile: float, feet_only: bool) -> float:
+    """Ground height under a clip.
+
+    A low percentile of the lowest sole point over the frames where that point is planted
+    (slower than 0.3 m/s), which ignores flight phases and swing-phase dips; over all frames when
+    feet are rarely planted.
+    """
+    if feet_only and clip.num_frames >= 3:
+        lowest = np.argmin(pts[..., 2], axis=1)
+        speed = np.linalg.norm(linear_velocity(pts, clip.fps)[..., :2], axis=-1)
+        planted = speed[np.arange(clip.num_frames), lowest] < 0.3
+        if planted.mean() >= 0.1:
+            return float(np.percentile(low[planted], percentile))
+    return float(np.percentile(low, percentile))
 
 
 def canonicalize(clip: MotionClip) -> MotionClip:

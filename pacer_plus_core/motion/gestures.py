@@ -96,12 +96,31 @@ def _smooth(u: np.ndarray) -> np.ndarray:
     return u * u * (3.0 - 2.0 * u)
 
 
+_HAND_SLOTS = (12, 21)  # channel offsets of the two hand targets (shoulder-relative vectors)
+
+
 def _channels(key: Key) -> np.ndarray:
-    """A key as one flat vector of interpolated channels."""
+    """A key as one flat vector of interpolated channels (hand targets relative to the shoulder)."""
     parts = [key.spine, key.neck, key.head, key.thorax]
+    shoulder = np.asarray(LANDMARKS["shoulder"])
     for hand in (key.left, key.right):
-        parts += [tuple(np.add(LANDMARKS[hand.at], hand.offset)), hand.pole, hand.wrist]
+        parts += [tuple(np.add(LANDMARKS[hand.at], hand.offset) - shoulder), hand.pole, hand.wrist]
     return np.concatenate([np.asarray(p, dtype=np.float64) for p in parts])
+
+
+def _slerp_vectors(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Interpolate vectors by direction (great circle) and length (linear).
+
+    Hands then move in arcs around the shoulder instead of cutting straight lines past it.
+    """
+    la, lb = np.linalg.norm(a, axis=-1, keepdims=True), np.linalg.norm(b, axis=-1, keepdims=True)
+    ua, ub = a / np.maximum(la, 1e-9), b / np.maximum(lb, 1e-9)
+    omega = np.arccos(np.clip(np.sum(ua * ub, axis=-1, keepdims=True), -1.0, 1.0))
+    so = np.sin(omega)
+    small = so < 1e-6
+    wa = np.where(small, 1 - w, np.sin((1 - w) * omega) / np.where(small, 1.0, so))
+    wb = np.where(small, w, np.sin(w * omega) / np.where(small, 1.0, so))
+    return (wa * ua + wb * ub) * (la * (1 - w) + lb * w)
 
 
 def _sample(keys: tuple[Key, ...], times: np.ndarray) -> np.ndarray:
@@ -111,7 +130,10 @@ def _sample(keys: tuple[Key, ...], times: np.ndarray) -> np.ndarray:
     idx = np.clip(np.searchsorted(kt, times, side="right") - 1, 0, len(keys) - 2)
     u = np.clip((times - kt[idx]) / np.maximum(kt[idx + 1] - kt[idx], 1e-9), 0.0, 1.0)
     w = _smooth(u)[:, None]
-    return values[idx] * (1 - w) + values[idx + 1] * w
+    out = values[idx] * (1 - w) + values[idx + 1] * w
+    for s in _HAND_SLOTS:
+        out[:, s : s + 3] = _slerp_vectors(values[idx, s : s + 3], values[idx + 1, s : s + 3], w)
+    return out
 
 
 def _frame_from(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -181,7 +203,8 @@ def gesture_to_clip(g: Gesture) -> MotionClip:
     chest_rest = np.array([0.0, 0.0, 1.246])  # chest joint of the standing default body
     for side in (0, 1):
         base = 12 + side * 9
-        target_rest, pole, wrist = ch[:, base : base + 3], ch[:, base + 3 : base + 6], ch[:, base + 6 : base + 9]
+        target_rest = ch[:, base : base + 3] + np.asarray(LANDMARKS["shoulder"])
+        pole, wrist = ch[:, base + 3 : base + 6], ch[:, base + 6 : base + 9]
         flip = np.array([1.0, 1.0 if side == 0 else -1.0, 1.0])
         # targets ride with the chest, so a leaning torso carries the hands along
         target = pos[:, chest] + rot.quat_apply(grot[:, chest], target_rest * flip - chest_rest)
@@ -227,7 +250,7 @@ _TEXT_L = Hand("belly", (-0.06, 0.03, 0.08), (-1.0, 0.3, -1.0), (0.0, 0.0, 0.0))
 _TEXT_R = Hand("belly", (-0.06, -0.03, 0.08), (-1.0, 0.3, -1.0), (0.0, 0.0, 0.0))
 _POINT = Hand("shoulder", (0.50, 0.18, 0.05), (0.0, 0.2, -1.0), (0.0, 0.0, 0.0))
 _HAIL = Hand("shoulder", (0.25, 0.20, 0.42), (-0.3, 1.0, -0.4), (0.0, 0.0, 0.0))
-_STOP = Hand("shoulder", (0.45, 0.05, 0.02), (0.0, 1.0, -1.0), (0.0, 0.0, 70.0))
+_STOP = Hand("shoulder", (0.45, 0.05, 0.02), (0.0, 1.0, -1.0), (0.0, 0.0, 55.0))
 _WATCH_L = Hand("chest", (0.0, 0.10, -0.02), (-0.2, 1.0, -0.6), (0.0, 0.0, 0.0))
 _CROSS_L = Hand("chest", (-0.06, -0.16, -0.04), (0.6, 1.0, -0.5), (0.0, 0.0, 0.0))
 _CROSS_R = Hand("chest", (-0.02, -0.14, -0.08), (0.6, 1.0, -0.5), (0.0, 0.0, 0.0))

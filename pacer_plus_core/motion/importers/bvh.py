@@ -252,7 +252,8 @@ def load_bvh(
         preset = detect_preset(bvh.names)
         if preset is None:
             raise MotionError(f"{path}: unknown skeleton (no preset matches); pass a joint map")
-        joint_map = PRESETS[preset]
+        # a preset maps every joint its rig usually has; keep those this file has
+        joint_map = {ours: theirs for ours, theirs in PRESETS[preset].items() if theirs in bvh.names}
     unknown = sorted(j for j in joint_map.values() if j not in bvh.names)
     if unknown:
         raise MotionError(f"{path}: joint map names joints not in the file: {', '.join(unknown)}")

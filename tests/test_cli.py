@@ -45,3 +45,43 @@ def test_console_script_runs():
     assert exe.exists(), "pacer-plus console script not installed beside the interpreter"
     proc = subprocess.run([str(exe), "humanoid", "--json"], capture_output=True, text=True, check=True)
     assert json.loads(proc.stdout)["dof"] == 69
+
+
+def test_motion_list_json(capsys):
+    assert main(["motion", "list", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    names = {c["name"] for c in out["clips"]}
+    assert {"dm_walk", "wave_right"} <= names and out["count"] == len(out["clips"])
+    assert main(["motion", "list", "--category", "gesture", "--json"]) == 0
+    assert all(c["category"] == "gesture" for c in json.loads(capsys.readouterr().out)["clips"])
+
+
+def test_motion_import_json_and_out(tmp_path, capsys):
+    import numpy as np
+
+    src = tmp_path / "amass.npz"
+    np.savez(src, poses=np.zeros((20, 72)), trans=np.zeros((20, 3)), mocap_framerate=60.0)
+    out = tmp_path / "clip.npz"
+    assert main(["motion", "import", str(src), "--out", str(out), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    for key in ("frames", "fps", "duration_s", "mean_root_speed_mps", "foot_skating", "penetration_mm"):
+        assert key in report
+    assert report["fps"] == 30.0 and report["frames"] == 10 and out.exists()
+    assert main(["motion", "import", str(out), "--json"]) == 0  # our own format reads back
+    assert json.loads(capsys.readouterr().out)["frames"] == 10
+
+
+def test_motion_import_bad_file_exits_2(tmp_path, capsys):
+    bad = tmp_path / "broken.bvh"
+    bad.write_text("HIERARCHY\nROOT")
+    assert main(["motion", "import", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "broken.bvh" in err and "Traceback" not in err
+
+
+def test_motion_from_text_json(capsys):
+    assert main(["motion", "from-text", "talk on the phone with the left hand", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["clip"] == "phone_call_left" and "L_Elbow" in out["joints"] and out["score"] > 0.5
+    assert main(["motion", "from-text", "recite poetry in latin backwards"]) == 2
+    assert "closest" in capsys.readouterr().err

@@ -53,6 +53,7 @@ def render_clip(
     azimuth: float = 120.0,
     distance: float = 3.0,
     follow: bool = True,
+    lookat_z: float = 0.9,
 ) -> np.ndarray:
     """A horizontal strip of kinematic frames of a motion clip on the default body.
 
@@ -63,6 +64,7 @@ def render_clip(
         size: pixel size of each square frame.
         azimuth, distance: camera orbit (deg, m).
         follow: keep the camera on the pelvis (else fixed on the first frame's pelvis).
+        lookat_z: camera target height (m).
     """
     from pacer_plus_core.humanoid import build_humanoid
     from pacer_plus_core.motion.clip import to_qpos
@@ -76,7 +78,7 @@ def render_clip(
     for f in frames:
         data.qpos[:] = qpos[f]
         mujoco.mj_forward(model, data)
-        target = (data.xpos[1][0], data.xpos[1][1], 0.9)
+        target = (data.xpos[1][0], data.xpos[1][1], lookat_z)
         anchor = target if follow or anchor is None else anchor
         images.append(render_frame(model, data, width=size, height=size, lookat=anchor,
                                    azimuth=azimuth, distance=distance, elevation=-10.0))

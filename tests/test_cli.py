@@ -85,3 +85,22 @@ def test_motion_from_text_json(capsys):
     assert out["clip"] == "phone_call_left" and "L_Elbow" in out["joints"] and out["score"] > 0.5
     assert main(["motion", "from-text", "recite poetry in latin backwards"]) == 2
     assert "closest" in capsys.readouterr().err
+
+
+def test_plan_json(tmp_path, capsys):
+    out = tmp_path / "ref.npz"
+    rc = main(["plan", "--path", "0,0;8,0;8,6", "--speed", "1.3", "--content", "wave_right",
+               "--parts", "right_arm", "--out", str(out), "--json"])  # fmt: skip
+    assert rc == 0
+    report = json.loads(capsys.readouterr().out)
+    for key in ("root_error_mean_m", "root_error_max_m", "foot_skating", "jitter", "ms_per_frame"):
+        assert key in report
+    assert report["root_error_mean_m"] < 0.15 and report["content"] == "wave_right"
+    assert "R_Elbow" in report["content_joints"] and out.exists()
+
+
+@pytest.mark.parametrize(("args", "message"), [(["--path", "0,0;nan,1"], "NaN"), (["--path", "0,0,1"], "--path"),
+                                               (["--path", "0,0;1,0", "--parts", "tail"], "unknown --parts")])
+def test_plan_bad_input_exits_2(args, message, capsys):
+    assert main(["plan", *args]) == 2
+    assert message in capsys.readouterr().err

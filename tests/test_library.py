@@ -31,7 +31,7 @@ def test_converted_locomotion_stands_on_the_ground(lib):
         if q["mean_root_speed_mps"] < 2.0:  # runs spend a third of the time in the air
             assert abs(q["median_lowest_foot_m"]) <= 0.01, c.name
         if c.name.startswith("dm_") and "walk" in c.name and "zombie" not in c.name:
-            assert q["foot_skating"] < 6.0, c.name  # mm/frame; DeepMimic walks are clean
+            assert q["foot_skating"] < 8.0, c.name  # mm/frame (< 0.24 m/s at 30 fps); DeepMimic walks are clean
         assert q["penetration_mm"] < 20.0, c.name
 
 

@@ -28,28 +28,35 @@ def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return rot.quat_from_axis_angle(np.where(s > 1e-9, axis / np.maximum(s, 1e-12) * angle, 0.0))
 
 
-def _knee_flexion_for_distance(hip, knee, ankle, axis, target_dist, iterations=12):
-    """Extra rotation of the shank about ``axis`` at the knee that makes |hip - ankle| = target."""
+def _knee_flexion_for_distance(hip, knee, ankle, axis, target_dist, flexion, iterations=24):
+    """Extra rotation of the shank about the knee's flexion ``axis`` giving |hip - ankle| = target.
+
+    Bisection over total flexion in [0, pi] (``flexion`` is the current value), where the
+    hip-ankle distance falls monotonically; this never picks the hyperextended mirror solution a
+    free root-finder can land on near a straight knee, which would flip the knee between frames.
+    """
     shank = ankle - knee
 
     def dist(delta):
         turned = rot.quat_apply(rot.quat_from_axis_angle(axis * delta[:, None]), shank)
         return np.linalg.norm(knee + turned - hip, axis=-1)
 
-    d0 = np.zeros(len(hip))
-    d1 = np.full(len(hip), 0.05)
-    f0, f1 = dist(d0) - target_dist, dist(d1) - target_dist
-    for _ in range(iterations):  # secant steps; the distance is smooth and monotonic here
-        step = d1 - d0
-        ok = (np.abs(step) > 1e-12) & (np.abs(f1 - f0) > 1e-12)
-        slope = np.where(ok, (f1 - f0) / np.where(ok, step, 1.0), -1.0)
-        d2 = np.clip(d1 - f1 / slope, -2.5, 2.5)
-        d0, f0, d1, f1 = d1, f1, d2, dist(d2) - target_dist
-    return d1
+    lo = -flexion  # total flexion 0
+    hi = np.pi * 0.95 - flexion
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        too_far = dist(mid) > target_dist  # still too long: bend more
+        lo = np.where(too_far, mid, lo)
+        hi = np.where(too_far, hi, mid)
+    return 0.5 * (lo + hi)
 
 
 def leg_ik(
-    local_rot: np.ndarray, root_pos: np.ndarray, ankle_targets: np.ndarray, skeleton: Skeleton | None = None
+    local_rot: np.ndarray,
+    root_pos: np.ndarray,
+    ankle_targets: np.ndarray,
+    skeleton: Skeleton | None = None,
+    foot_rotations: np.ndarray | None = None,
 ) -> np.ndarray:
     """Rotate hips and knees so each ankle joint reaches its target; foot orientation is kept.
 
@@ -59,6 +66,7 @@ def leg_ik(
         ankle_targets: ``(T, 2, 3)`` world targets of the left and right ankle joints; targets out
             of reach are pulled in along the hip-target line.
         skeleton: the body.
+        foot_rotations: optional ``(T, 2, 4)`` world rotations for the feet (default: as animated).
 
     Returns:
         New ``(T, 24, 4)`` local rotations.
@@ -72,11 +80,14 @@ def leg_ik(
         target = ankle_targets[:, side]
         dist = np.clip(np.linalg.norm(target - pos[:, h], axis=-1), abs(thigh - shank) + 1e-3, _REACH * (thigh + shank))
         axis = rot.quat_apply(glob[:, k], np.array([0.0, 1.0, 0.0]))  # the knee's flexion hinge
-        delta = _knee_flexion_for_distance(pos[:, h], pos[:, k], pos[:, a], axis, dist)
+        flexion = rot.quat_to_euler_xyz(rot.quat_mul(rot.quat_conjugate(glob[:, h]), glob[:, k]))[:, 1]
+        delta = _knee_flexion_for_distance(pos[:, h], pos[:, k], pos[:, a], axis, dist, flexion)
         q_knee = rot.quat_from_axis_angle(axis * delta[:, None])
         ankle_new = pos[:, k] + rot.quat_apply(q_knee, pos[:, a] - pos[:, k])
         q_hip = _rotation_between(ankle_new - pos[:, h], target - pos[:, h])
         glob[:, h] = rot.quat_mul(q_hip, glob[:, h])
         glob[:, k] = rot.quat_mul(q_hip, rot.quat_mul(q_knee, glob[:, k]))
-        # glob[:, a] (the foot) keeps its world orientation
+        if foot_rotations is not None:
+            glob[:, a] = foot_rotations[:, side]
+        # otherwise glob[:, a] (the foot) keeps its animated world orientation
     return global_to_local(glob)

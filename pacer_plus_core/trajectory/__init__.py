@@ -1,5 +1,6 @@
-"""2-D pedestrian trajectories: timed paths on the ground plane."""
+"""2-D pedestrian trajectories: timed paths on the ground plane, and a seeded sampler."""
 
-from pacer_plus_core.trajectory.path import Trajectory, TrajectoryError
+from pacer_plus_core.trajectory.path import MAX_COORD, SPEED_RANGE, Trajectory, TrajectoryError
+from pacer_plus_core.trajectory.sampler import SamplerConfig, sample_trajectory
 
-__all__ = ["Trajectory", "TrajectoryError"]
+__all__ = ["MAX_COORD", "SPEED_RANGE", "SamplerConfig", "Trajectory", "TrajectoryError", "sample_trajectory"]

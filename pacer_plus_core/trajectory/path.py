@@ -11,6 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+SPEED_RANGE = (0.05, 2.5)
+"""Walking speeds the planner supports (m/s); requested speeds are clamped into it."""
+MAX_COORD = 1.0e5
+"""Largest accepted coordinate (m): beyond it float32 observations lose centimetres."""
+
 
 class TrajectoryError(ValueError):
     """An unusable trajectory (NaN, too few points, times not increasing)."""
@@ -44,23 +49,47 @@ class Trajectory:
         object.__setattr__(self, "points", points)
 
     @staticmethod
-    def from_waypoints(points, speed: float = 1.3, start_time: float = 0.0) -> Trajectory:
-        """Walk through ``points`` at constant ``speed`` (m/s); repeated points are dropped.
+    def from_waypoints(
+        points,
+        speed: float | list[float] | np.ndarray = 1.3,
+        times: list[float] | np.ndarray | None = None,
+        start_time: float = 0.0,
+    ) -> Trajectory:
+        """A trajectory through ``points`` (m).
 
-        A single point is a pedestrian standing there.
+        Args:
+            points: ``(N, 2)`` waypoints. A single point is a pedestrian standing there.
+            speed: walking speed (m/s), one value or one per segment (``N - 1``); speeds are
+                clamped to ``SPEED_RANGE`` (documented clamp, no error).
+            times: optional arrival time at every point (s, increasing); overrides ``speed``.
+                A repeated point with a later time is a stop.
+            start_time: time of the first point when ``times`` is not given.
+
+        Raises:
+            TrajectoryError: for NaN/inf, wrong shapes, coordinates beyond ``MAX_COORD`` or
+                non-positive speeds.
         """
         pts = np.asarray(points, dtype=np.float64)
         if pts.ndim != 2 or pts.shape[-1] != 2 or len(pts) == 0:
             raise TrajectoryError(f"waypoints must be (N, 2) with N >= 1, got shape {pts.shape}")
         if not np.all(np.isfinite(pts)):
             raise TrajectoryError("waypoints contain NaN or infinite values")
-        if not (np.isfinite(speed) and speed > 0):
-            raise TrajectoryError(f"speed must be positive, got {speed}")
+        if np.abs(pts).max() > MAX_COORD:
+            raise TrajectoryError(f"waypoint coordinates beyond +-{MAX_COORD:g} m (use a local map frame)")
+        if times is not None:
+            times = np.asarray(times, dtype=np.float64).reshape(-1)
+            if times.shape[0] != len(pts):
+                raise TrajectoryError(f"{times.shape[0]} times for {len(pts)} waypoints")
+            return Trajectory(times, pts)
         keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-6])
-        pts = pts[keep]
+        speeds = np.broadcast_to(np.asarray(speed, dtype=np.float64), (max(len(pts) - 1, 1),)).copy()
+        if not (np.all(np.isfinite(speeds)) and np.all(speeds > 0)):
+            raise TrajectoryError(f"speeds must be positive, got {speed}")
+        speeds = np.clip(speeds, *SPEED_RANGE)
         seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-        times = start_time + np.concatenate([[0.0], np.cumsum(seg) / speed])
-        return Trajectory(times, pts)
+        dt = seg / speeds[: len(seg)]
+        t = start_time + np.concatenate([[0.0], np.cumsum(dt)])
+        return Trajectory(t[keep], pts[keep])
 
     @property
     def duration(self) -> float:
@@ -76,12 +105,28 @@ class Trajectory:
         y = np.interp(t, self.times, self.points[:, 1])
         return np.stack([x, y], axis=-1)
 
+    def velocity(self, t) -> np.ndarray:
+        """World xy velocity ``(..., 2)`` (m/s) at times ``t``; zero outside the path."""
+        t = np.asarray(t, dtype=np.float64)
+        if len(self.times) == 1:
+            return np.zeros((*t.shape, 2))
+        seg = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.times) - 2)
+        v = np.diff(self.points, axis=0) / np.diff(self.times)[:, None]
+        inside = (t >= self.times[0]) & (t < self.times[-1])
+        return np.where(inside[..., None], v[seg], 0.0)
+
     def heading(self, t) -> np.ndarray:
         """Direction of travel (rad) at times ``t``; 0 for a single point."""
         t = np.asarray(t, dtype=np.float64)
         if len(self.times) == 1:
             return np.zeros(t.shape)
         d = np.diff(self.points, axis=0)
+        moving = np.linalg.norm(d, axis=1) > 1e-6
         yaw = np.arctan2(d[:, 1], d[:, 0])
+        # a stop (repeated point) keeps the heading of the last moving segment (or the next one)
+        idx = np.arange(len(yaw))
+        last = np.maximum.accumulate(np.where(moving, idx, -1))
+        first_moving = int(np.argmax(moving)) if moving.any() else 0
+        yaw = yaw[np.where(last >= 0, last, first_moving)] if moving.any() else np.zeros_like(yaw)
         seg = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(yaw) - 1)
         return yaw[seg]

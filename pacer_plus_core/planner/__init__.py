@@ -1,0 +1,155 @@
+"""Kinematic locomotion planner: trajectory → full-body reference, with masked content composited in.
+
+``plan`` is the entry point: motion matching over the shipped locomotion (``planner.py``), foot
+locking and terrain placement (``footlock.py``), content compositing (``composite.py``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core.metrics import foot as foot_metrics
+from pacer_plus_core.motion import clip as mc
+from pacer_plus_core.motion.align import align_to_trajectory
+from pacer_plus_core.motion.clip import MotionClip
+from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
+from pacer_plus_core.planner.composite import composite
+from pacer_plus_core.planner.database import MotionDatabase, default_database
+from pacer_plus_core.planner.planner import HeightFn, PlannerConfig, Playback, plan_locomotion
+from pacer_plus_core.trajectory import Trajectory
+
+__all__ = ["PlanResult", "PlannerConfig", "evaluate_plan", "plan"]
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """A planned reference.
+
+    Attributes:
+        reference: the full-body reference clip (30 fps); its ``mask`` is the user-content mask
+            (None when there is no content).
+        content_mask: ``(T, 24)`` bool, True where a joint shows user content.
+        content_weight: ``(T,)`` blend weight of the content.
+        trajectory: the path planned for.
+        start_time: trajectory time of frame 0.
+        playback: the matching decisions (database frame per output frame).
+        height_fn: the terrain used (None: flat).
+    """
+
+    reference: MotionClip
+    content_mask: np.ndarray
+    content_weight: np.ndarray
+    trajectory: Trajectory
+    start_time: float
+    playback: Playback
+    height_fn: HeightFn | None = None
+
+    @property
+    def times(self) -> np.ndarray:
+        """Trajectory time of every frame."""
+        return self.start_time + np.arange(self.reference.num_frames) / cv.CONTROL_HZ
+
+
+def plan(
+    trajectory: Trajectory,
+    content: MotionClip | None = None,
+    part: cv.BodyPart | str | None = None,
+    content_start: float | None = None,
+    blend: float = 0.3,
+    height_fn: HeightFn | None = None,
+    duration: float | None = None,
+    config: PlannerConfig = PlannerConfig(),
+    database: MotionDatabase | None = None,
+) -> PlanResult:
+    """Plan a reference motion along ``trajectory``, optionally with masked content.
+
+    Args:
+        trajectory: the path (``Trajectory``).
+        content: a content clip (gesture, library clip, imported file, text match), or None.
+        part: body part the content drives (default: the clip's own part, else whole body).
+        content_start: trajectory time the content starts (default: 1 s after the path starts).
+        blend: blend-in and blend-out window of the content (s).
+        height_fn: terrain height function (None: flat ground).
+        duration: seconds to plan (default: the trajectory plus 1 s).
+        config: planner settings.
+        database: motion database (default: shipped locomotion).
+    """
+    db = database or default_database(config.styles)
+    start = float(trajectory.times[0])
+    local, root, play = plan_locomotion(trajectory, duration, start, config, db, height_fn)
+    t = local.shape[0]
+    content_mask = np.zeros((t, cv.NUM_BODIES), dtype=bool)
+    weight = np.zeros(t)
+    if content is not None:
+        chosen = part if part is not None else content.meta.get("part", cv.BodyPart.WHOLE.value)
+        part_mask = np.array(cv.body_part_mask(chosen))
+        whole = bool(part_mask[0])
+        c_start = start + 1.0 if content_start is None else float(content_start)
+        b = min(blend, 0.5 * content.duration)
+        aligned = align_to_trajectory(content, trajectory, c_start, b, b, follow=not whole)
+        if whole and height_fn is not None:
+            lifted = aligned.clip.root_pos.copy()
+            lifted[:, 2] += np.asarray(height_fn(lifted[:, :2]))
+            aligned = type(aligned)(aligned.clip.replace(root_pos=lifted), aligned.start_time, aligned.weight)
+        local, root, content_mask, weight = composite(local, root, start, aligned, part_mask)
+    reference = MotionClip(
+        name="plan", fps=float(cv.CONTROL_HZ), root_pos=root, local_rot=local,
+        mask=content_mask if content is not None else None, category="plan",
+        source="pacer_plus planner", meta={"content": content.name if content is not None else None},
+    )  # fmt: skip
+    return PlanResult(reference, content_mask, weight, trajectory, start, play, height_fn)
+
+
+def _jitter(pos: np.ndarray, fps: float) -> float:
+    if pos.shape[0] < 4:
+        return 0.0
+    jerk = pos[3:] - 3 * pos[2:-1] + 3 * pos[1:-2] - pos[:-3]
+    return float(np.linalg.norm(jerk, axis=-1).mean() * fps**3)
+
+
+def _source_skating(db: MotionDatabase, index: np.ndarray) -> float:
+    seg_fs = _segment_skating(db)
+    used = db.segment[index]
+    return float(np.mean(seg_fs[used]))
+
+
+_SEG_CACHE: dict[int, np.ndarray] = {}
+
+
+def _segment_skating(db: MotionDatabase) -> np.ndarray:
+    key = id(db)
+    if key not in _SEG_CACHE:
+        out = np.zeros(len(db.names))
+        for s in range(len(db.names)):
+            rows = np.flatnonzero(db.segment == s)
+            pos, grot = forward_kinematics(db.local_rot[rows], db.root_pos[rows])
+            out[s] = foot_metrics.foot_skate_mm(sole_positions(pos, grot))
+        _SEG_CACHE[key] = out
+    return _SEG_CACHE[key]
+
+
+def evaluate_plan(result: PlanResult, database: MotionDatabase | None = None) -> dict[str, float]:
+    """Quality figures of a plan (the ``pacer-plus plan --json`` payload, without timing)."""
+    db = database or default_database()
+    ref = result.reference
+    pos, grot = forward_kinematics(ref.local_rot, ref.root_pos)
+    soles = sole_positions(pos, grot)
+    if result.height_fn is not None:
+        soles = soles.copy()
+        soles[..., 2] -= np.asarray(result.height_fn(soles[..., :2]))
+    err = np.linalg.norm(ref.root_pos[:, :2] - result.trajectory.position(result.times), axis=1)
+    ang = mc.angular_velocity(ref.local_rot[:, 1:], ref.fps)
+    acc = np.linalg.norm(np.diff(ang, axis=0), axis=-1) * ref.fps if ref.num_frames > 2 else np.zeros(1)
+    return {
+        "root_error_mean_m": float(err.mean()),
+        "root_error_max_m": float(err.max()),
+        "foot_skating": foot_metrics.foot_skate_mm(soles),
+        "source_foot_skating": _source_skating(db, result.playback.index),
+        "penetration_mm": foot_metrics.penetration_mm(soles),
+        "jitter": _jitter(pos, ref.fps),
+        "max_joint_ang_acc_rad_s2": float(acc.max()),
+        "frames": ref.num_frames,
+    }

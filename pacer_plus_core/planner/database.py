@@ -1,0 +1,194 @@
+"""The motion-matching database: locomotion frames and their search features.
+
+Features of frame i, in the heading frame of its root (Clavet's set, as in Holden's "Motion
+Matching and The Road to Next-Gen Animation"): future root positions and facing directions
+0.33, 0.67 and 1.0 s ahead, both ankles' positions and velocities, and the root velocity. Each group
+is divided by its mean standard deviation and weighted, so one KD-tree distance ranks candidates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.motion import clip as mc
+from pacer_plus_core.motion.clip import MotionClip
+from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics
+
+HORIZONS = (10, 20, 30)
+"""Future sample offsets (frames at 30 fps)."""
+
+DEFAULT_STYLES = ("walk", "turn", "jog", "run", "idle")
+"""Clip styles in the default database; ``stealthy`` and ``zombie`` can be added."""
+
+GROUP_WEIGHTS = {"traj_pos": 1.0, "traj_dir": 1.5, "feet_pos": 0.75, "feet_vel": 1.0, "hip_vel": 1.0}
+_GROUP_SIZES = {"traj_pos": 2 * len(HORIZONS), "traj_dir": 2 * len(HORIZONS), "feet_pos": 6, "feet_vel": 6,
+                "hip_vel": 3}  # fmt: skip
+_FEET = (cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"])
+MIN_LOOP_SECONDS = 6.0
+
+
+def clip_style(name: str) -> str:
+    """Style tag of a library locomotion clip from its name."""
+    for style in ("stealthy", "zombie", "turn", "jog", "run", "idle"):
+        if style in name:
+            return style
+    return "walk"
+
+
+@dataclass(frozen=True)
+class MotionDatabase:
+    """Concatenated locomotion frames with features.
+
+    Attributes:
+        local_rot: ``(F, 24, 4)`` clip rotations.
+        root_pos: ``(F, 3)`` clip root positions.
+        yaw: ``(F,)`` root heading.
+        segment: ``(F,)`` index of the source clip.
+        has_next: ``(F,)`` frame i + 1 continues the same clip.
+        searchable: ``(F,)`` the frame has its full future (a valid match target).
+        features: ``(F, D)`` normalised, weighted features.
+        scale: ``(D,)`` the per-dimension divisor used (raw / scale = features).
+        contacts: ``(F, 2, 2)`` left / right foot's ankle / toe joint planted in the source clip.
+        names: source clip names by segment.
+        tree: KD-tree over the searchable frames' features.
+        tree_index: database frame of each tree row.
+    """
+
+    local_rot: np.ndarray
+    root_pos: np.ndarray
+    yaw: np.ndarray
+    segment: np.ndarray
+    has_next: np.ndarray
+    searchable: np.ndarray
+    features: np.ndarray
+    scale: np.ndarray
+    contacts: np.ndarray
+    names: tuple[str, ...]
+    tree: cKDTree
+    tree_index: np.ndarray
+
+    @property
+    def num_frames(self) -> int:
+        """Number of frames F."""
+        return self.local_rot.shape[0]
+
+    def query(self, feature: np.ndarray) -> tuple[int, float]:
+        """Database frame nearest to a raw feature vector, and its (normalised) distance."""
+        dist, row = self.tree.query(feature / self.scale)
+        return int(self.tree_index[row]), float(dist)
+
+    def distance(self, feature: np.ndarray, frame: int) -> float:
+        """Normalised feature distance from a raw feature vector to one database frame."""
+        return float(np.linalg.norm(feature / self.scale - self.features[frame]))
+
+
+def raw_features(local_rot: np.ndarray, root_pos: np.ndarray, fps: float) -> np.ndarray:
+    """``(T, D)`` unnormalised features of a clip's frames (future terms clamp at the clip end)."""
+    pos, _ = forward_kinematics(local_rot, root_pos)
+    t = local_rot.shape[0]
+    yaw = rot.heading_angle(local_rot[:, 0])
+    inv = rot.quat_from_heading(-yaw)
+    parts = []
+    for h in HORIZONS:
+        j = np.minimum(np.arange(t) + h, t - 1)
+        d = root_pos[j] - root_pos
+        d[:, 2] = 0.0
+        parts.append(rot.quat_apply(inv, d)[:, :2])
+    for h in HORIZONS:
+        j = np.minimum(np.arange(t) + h, t - 1)
+        parts.append(np.stack([np.cos(yaw[j] - yaw), np.sin(yaw[j] - yaw)], axis=1))
+    feet = pos[:, list(_FEET)] - root_pos[:, None]
+    parts.append(rot.quat_apply(inv[:, None], feet).reshape(t, 6))
+    parts.append(rot.quat_apply(inv[:, None], mc.linear_velocity(pos[:, list(_FEET)], fps)).reshape(t, 6))
+    parts.append(rot.quat_apply(inv, mc.linear_velocity(root_pos, fps)))
+    return np.concatenate(parts, axis=1)
+
+
+_TOES = (cv.BODY_INDEX["L_Toe"], cv.BODY_INDEX["R_Toe"])
+
+
+def planted_joints(clip: MotionClip, speed: float = 0.25, lift: float = 0.02) -> np.ndarray:
+    """``(T, 2, 2)`` bool: [frame, foot, (ankle, toe)] joint resting on the ground.
+
+    A joint rests when it moves slower than ``speed`` (m/s) within ``lift`` (m) of its standing
+    height. The ankle rests from heel strike to heel-off; the toe (ball) from then to toe-off.
+    """
+    skel = default_skeleton()
+    pos, _ = forward_kinematics(clip.local_rot, clip.root_pos)
+    stand_pos, _ = forward_kinematics(np.tile([1.0, 0, 0, 0], (1, cv.NUM_BODIES, 1)),
+                                      np.array([[0.0, 0.0, skel.pelvis_height]]))  # fmt: skip
+    out = np.zeros((clip.num_frames, 2, 2), dtype=bool)
+    for k, joints in enumerate((_FEET, _TOES)):
+        p = pos[:, list(joints)]
+        v = np.linalg.norm(mc.linear_velocity(p, clip.fps)[..., :2], axis=-1)
+        out[:, :, k] = (v < speed) & (p[..., 2] < stand_pos[0, list(joints), 2] + lift)
+    return out
+
+
+def _prepare(clips: list[MotionClip]) -> list[MotionClip]:
+    out = []
+    for c in clips:
+        if c.loop and c.duration < MIN_LOOP_SECONDS:
+            c = mc.loop(c, int(np.ceil(MIN_LOOP_SECONDS / max(c.duration, 1e-3))))
+        out += [c, mc.mirror(c)]
+    return out
+
+
+def build_database(clips: list[MotionClip]) -> MotionDatabase:
+    """Database over ``clips`` and their mirrors (short cyclic clips are looped first)."""
+    prepared = _prepare(clips)
+    feats, rots, roots, segs, nxt, search, contacts = [], [], [], [], [], [], []
+    for k, c in enumerate(prepared):
+        t = c.num_frames
+        feats.append(raw_features(c.local_rot, c.root_pos, c.fps))
+        contacts.append(planted_joints(c))
+        rots.append(c.local_rot)
+        roots.append(c.root_pos)
+        segs.append(np.full(t, k))
+        nxt.append(np.arange(t) < t - 1)
+        search.append(np.arange(t) < t - max(HORIZONS) - 1)
+    raw = np.concatenate(feats)
+    scale = np.empty(raw.shape[1])
+    start = 0
+    for group, size in _GROUP_SIZES.items():
+        block = raw[:, start : start + size]
+        scale[start : start + size] = (block.std(axis=0).mean() + 1e-6) / GROUP_WEIGHTS[group]
+        start += size
+    searchable = np.concatenate(search)
+    features = raw / scale
+    local_rot = np.concatenate(rots)
+    return MotionDatabase(
+        local_rot=local_rot, root_pos=np.concatenate(roots), yaw=rot.heading_angle(local_rot[:, 0]),
+        segment=np.concatenate(segs), has_next=np.concatenate(nxt), searchable=searchable, features=features,
+        scale=scale, contacts=np.concatenate(contacts), names=tuple(c.name for c in prepared),
+        tree=cKDTree(features[searchable]),
+        tree_index=np.flatnonzero(searchable),
+    )  # fmt: skip
+
+
+def _idle_clip() -> MotionClip:
+    from pacer_plus_core.motion.gestures import gesture_clips
+
+    idle = gesture_clips()["stand_idle"]
+    return idle.replace(name="idle", mask=None, category="locomotion", loop=True)
+
+
+def default_database(styles: tuple[str, ...] = DEFAULT_STYLES) -> MotionDatabase:
+    """Database over the shipped locomotion of the given styles (plus standing idle), cached."""
+    return _database_for(tuple(sorted(styles)))
+
+
+@cache
+def _database_for(styles: tuple[str, ...]) -> MotionDatabase:
+    from pacer_plus_core.motion.library import library_clips
+
+    clips = [c for c in library_clips("locomotion") if clip_style(c.name) in styles]
+    if "idle" in styles:
+        clips.append(_idle_clip())
+    return build_database(clips)

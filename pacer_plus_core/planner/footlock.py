@@ -1,0 +1,138 @@
+"""Foot locking and terrain placement: planted feet stay put, every foot lands on the terrain.
+
+Motion matching blends poses at transitions and corrects the root toward the path; both would
+drag a planted foot along the ground. Here each foot that the source clip marks as planted is
+pinned where it touched down (released smoothly when it lifts, or re-pinned if the pose drifts too
+far), its height is put on the terrain under it, and leg IK (``motion.ik.leg_ik``) bends hip and
+knee to reach the target.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core.motion.ik import leg_ik
+from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics
+
+_ANKLES = (cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"])
+_TOES = (cv.BODY_INDEX["L_Toe"], cv.BODY_INDEX["R_Toe"])
+
+
+@dataclass(frozen=True)
+class FootLockConfig:
+    """Foot-locking settings.
+
+    Attributes:
+        release_frames: frames over which a released foot eases back to the animated path.
+        max_drift: re-pin a planted foot when the animation has moved this far from the pin (m).
+    """
+
+    release_frames: int = 6
+    max_drift: float = 0.12
+
+
+def lock_targets(
+    ankles: np.ndarray,
+    toes: np.ndarray,
+    contacts: np.ndarray,
+    cfg: FootLockConfig = FootLockConfig(),
+    stand: tuple[float, float] | None = None,
+    ground: np.ndarray | None = None,
+) -> np.ndarray:
+    """Ankle targets ``(T, 2, 3)`` that keep planted joints where they touched down.
+
+    While the ankle is planted it is pinned; once only the toe (ball) is planted the toe is pinned
+    and the ankle rolls around it as animated (heel-off); after toe-off the target eases back to
+    the animation over ``release_frames``. A pin is renewed if the animation drifts ``max_drift``
+    away from it.
+
+    Args:
+        ankles: ``(T, 2, 3)`` animated ankle joints.
+        toes: ``(T, 2, 3)`` animated toe joints.
+        contacts: ``(T, 2, 2)`` [frame, foot, (ankle, toe)] planted.
+        cfg: settings.
+        stand: standing heights of the ankle and toe joints above the sole; when given, a pin is
+            placed at exactly that height above ``ground`` (planted feet neither sink nor float).
+        ground: ``(T, 2)`` ground height under each foot (default 0).
+    """
+    targets = ankles.copy()
+    for foot in (0, 1):
+        pin = None  # (kind, position)
+        release = 0
+        offset = np.zeros(3)  # target - animation at the last pinned frame
+        for t in range(ankles.shape[0]):
+            a, toe = ankles[t, foot], toes[t, foot]
+            kind = "ankle" if contacts[t, foot, 0] else "toe" if contacts[t, foot, 1] else None
+            if kind is None:
+                pin = None
+                if release > 0:
+                    u = 1.0 - release / (cfg.release_frames + 1)
+                    targets[t, foot] = a + offset * (1.0 - u * u * (3 - 2 * u))
+                    release -= 1
+                continue
+            joint = a if kind == "ankle" else toe
+            if pin is None or pin[0] != kind or np.linalg.norm(joint[:2] - pin[1][:2]) > cfg.max_drift:
+                # a new pin starts where the (possibly already pinned) foot is now shown
+                shown = a + (offset if release or pin is not None else 0.0)
+                p = (shown if kind == "ankle" else shown + (toe - a)).copy()
+                if stand is not None:
+                    p[2] = (0.0 if ground is None else ground[t, foot]) + stand[0 if kind == "ankle" else 1]
+                pin = (kind, p)
+            targets[t, foot] = pin[1] if kind == "ankle" else pin[1] + (a - toe)
+            offset = targets[t, foot] - a
+            release = cfg.release_frames
+    return targets
+
+
+def place_feet(
+    local_rot: np.ndarray,
+    root_pos: np.ndarray,
+    contacts: np.ndarray | None,
+    height_fn=None,
+    cfg: FootLockConfig = FootLockConfig(),
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lock planted feet and put feet and root on the terrain.
+
+    Args:
+        local_rot: ``(T, 24, 4)`` planned rotations.
+        root_pos: ``(T, 3)`` planned root on flat ground (z is height above the ground).
+        contacts: ``(T, 2)`` planted feet, or None to skip locking.
+        height_fn: terrain height of world xy, or None for flat ground at z = 0.
+        cfg: settings.
+
+    Returns:
+        ``(local_rot, root_pos)`` with legs re-solved and the root lifted onto the terrain.
+    """
+    root = root_pos.copy()
+    ground_root = np.zeros(len(root))
+    if height_fn is not None:
+        # the pelvis follows the terrain smoothed over ~0.3 s, so steps do not jerk the body
+        raw = np.asarray(height_fn(root[:, :2]), dtype=np.float64)
+        k = 5
+        padded = np.pad(raw, k, mode="edge")
+        ground_root = np.convolve(padded, np.ones(2 * k + 1) / (2 * k + 1), mode="same")[k:-k]
+        root[:, 2] += ground_root
+    pos, _ = forward_kinematics(local_rot, root)
+    ankles = pos[:, list(_ANKLES)]
+    under = np.zeros(ankles.shape[:2])
+    if height_fn is not None:
+        # an ankle keeps its height above the ground, now measured from the terrain under it
+        under = np.asarray(height_fn(ankles[..., :2]), dtype=np.float64)
+        ankles = ankles.copy()
+        ankles[..., 2] += under - ground_root[:, None]
+    if contacts is None:
+        return leg_ik(local_rot, root, ankles), root
+    toes = pos[:, list(_TOES)] + (ankles - pos[:, list(_ANKLES)])  # same terrain lift as the ankle
+    targets = lock_targets(ankles, toes, contacts, cfg)
+    return leg_ik(local_rot, root, targets), root
+
+
+def _standing_heights() -> tuple[float, float]:
+    """Ankle and toe joint heights above the sole of the default body standing."""
+    skel = default_skeleton()
+    pos, _ = forward_kinematics(np.tile([1.0, 0.0, 0.0, 0.0], (1, cv.NUM_BODIES, 1)),
+                                np.array([[0.0, 0.0, skel.pelvis_height]]))  # fmt: skip
+    return float(pos[0, _ANKLES[0], 2]), float(pos[0, _TOES[0], 2])

@@ -1,0 +1,249 @@
+"""Kinematic locomotion planner: a trajectory in, a full-body reference motion out.
+
+Stages: ``run_matching`` (which database frame to show, where the root goes), ``assemble`` (poses
+with inertialised transitions), ``footlock.place_feet`` (planted feet pinned, terrain).
+
+Motion matching over the shipped locomotion: every ``search_every`` frames (or when a clip ends)
+the database frame whose features best match the current pose and the *desired* future path is
+found; playback jumps there with an inertialised transition (the pose offset at the jump decays
+with a half-life, so nothing pops). Root motion comes from the clips and is corrected toward the
+trajectory by at most a fraction of the clip's own step, so the correction never shows as sliding.
+
+The loop only does scalar bookkeeping; poses are assembled for all frames at once afterwards.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.planner.database import HORIZONS, MotionDatabase, default_database
+from pacer_plus_core.planner.footlock import place_feet
+from pacer_plus_core.trajectory import Trajectory
+
+HeightFn = Callable[[np.ndarray], np.ndarray]
+"""Terrain: world xy ``(..., 2)`` → ground height ``(...)`` (m)."""
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Planner settings.
+
+    Attributes:
+        search_every: frames between searches (0.33 s at 30 fps).
+        blend_halflife: half-life (s) of the inertialisation offset after a transition.
+        min_jump: a match within this many frames of the current one in the same clip is ignored.
+        switch_margin: jump only when the best match beats continuing by this feature distance.
+        correction_gain: fraction of the root position error removed per frame.
+        correction_fraction: the correction may move the root at most this fraction of the clip's
+            own step per frame, plus ``correction_floor`` (m) so standing pedestrians still converge.
+        correction_floor: see above (m/frame).
+        heading_gain: fraction of the heading error toward the path removed per frame.
+        max_turn_rate: cap on that heading correction (rad/s).
+        lookahead: the path point this far ahead (s) defines the heading to steer toward.
+        styles: database clip styles.
+        foot_lock: pin planted feet with leg IK (removes transition and correction sliding).
+    """
+
+    search_every: int = 10
+    blend_halflife: float = 0.12
+    min_jump: int = 4
+    switch_margin: float = 1.0
+    correction_gain: float = 0.15
+    correction_fraction: float = 0.35
+    correction_floor: float = 0.004
+    heading_gain: float = 0.12
+    max_turn_rate: float = 1.5
+    lookahead: float = 0.6
+    styles: tuple[str, ...] = ("walk", "turn", "jog", "run", "idle")
+    foot_lock: bool = True
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class _PathSamples:
+    """The trajectory sampled once for every planned frame (the loop then only indexes arrays)."""
+
+    now: np.ndarray  # (T, 2) desired position
+    ahead: np.ndarray  # (T, 2) position ``lookahead`` seconds later
+    heading: np.ndarray  # (T,) path heading
+    future: np.ndarray  # (T, H, 2) positions at the feature horizons
+    future_heading: np.ndarray  # (T, H)
+
+    @staticmethod
+    def of(traj: Trajectory, times: np.ndarray, lookahead: float) -> _PathSamples:
+        horizons = times[:, None] + np.array(HORIZONS) / cv.CONTROL_HZ
+        return _PathSamples(traj.position(times), traj.position(times + lookahead), traj.heading(times),
+                            traj.position(horizons), traj.heading(horizons))  # fmt: skip
+
+
+def _query(db: MotionDatabase, i: int, path: _PathSamples, f: int, p: np.ndarray, theta: float) -> np.ndarray:
+    out = db.features[i] * db.scale  # the current pose part comes from the frame being played
+    c, s = math.cos(-theta), math.sin(-theta)
+    d = path.future[f] - p
+    n = len(HORIZONS)
+    out[0 : 2 * n : 2] = c * d[:, 0] - s * d[:, 1]
+    out[1 : 2 * n : 2] = s * d[:, 0] + c * d[:, 1]
+    yaw = path.future_heading[f] - theta
+    out[2 * n : 4 * n : 2] = np.cos(yaw)
+    out[2 * n + 1 : 4 * n : 2] = np.sin(yaw)
+    return out
+
+
+@dataclass(frozen=True)
+class Playback:
+    """What the matching loop decided for every frame.
+
+    Attributes:
+        index: ``(T,)`` database frame played.
+        root_xy: ``(T, 2)`` character root on the ground.
+        yaw: ``(T,)`` character heading.
+        since: ``(T,)`` seconds since the last transition.
+        offset_id: ``(T,)`` which transition offset applies.
+        offsets: ``(K, 24, 4)`` inertialisation offsets (row 0 of each: the root's tilt).
+        z_offsets: ``(K,)`` root-height offsets.
+    """
+
+    index: np.ndarray
+    root_xy: np.ndarray
+    yaw: np.ndarray
+    since: np.ndarray
+    offset_id: np.ndarray
+    offsets: np.ndarray
+    z_offsets: np.ndarray
+
+
+def _detilt(db: MotionDatabase, i: int) -> np.ndarray:
+    """Database pose of frame i with the root's yaw removed, ``(24, 4)``."""
+    q = db.local_rot[i].copy()
+    q[0] = rot.quat_mul(rot.quat_from_heading(np.asarray(-db.yaw[i])), q[0])
+    return q
+
+
+def _decay(halflife: float, since: np.ndarray) -> np.ndarray:
+    return np.exp(-np.log(2.0) * since / halflife)
+
+
+def _pose_with_offset(offset: np.ndarray, base: np.ndarray, weight: np.ndarray) -> np.ndarray:
+    ident = rot.quat_identity(offset.shape[:-1])
+    return rot.quat_mul(rot.quat_slerp(ident, offset, weight), base)
+
+
+def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_frames: int,
+                 start_time: float) -> Playback:  # fmt: skip
+    """The motion-matching loop over ``n_frames`` frames from ``start_time``."""
+    dt = 1.0 / cv.CONTROL_HZ
+    path = _PathSamples.of(traj, start_time + np.arange(n_frames) * dt, cfg.lookahead)
+    p = path.now[0].copy()
+    theta = float(path.heading[0])
+    i, _ = db.query(_query(db, int(db.tree_index[0]), path, 0, p, theta))
+    index = np.empty(n_frames, dtype=np.int64)
+    root_xy = np.empty((n_frames, 2))
+    yaw = np.empty(n_frames)
+    since = np.empty(n_frames)
+    offset_id = np.empty(n_frames, dtype=np.int64)
+    offsets = [rot.quat_identity((cv.NUM_BODIES,))]
+    z_offsets = [0.0]
+    last_jump = 0.0
+    max_turn = cfg.max_turn_rate * dt
+    for f in range(n_frames):
+        t = start_time + f * dt
+        if f > 0:
+            step_ok = bool(db.has_next[i])
+            jumped = False
+            if not step_ok or f % cfg.search_every == 0:
+                q = _query(db, i + 1 if step_ok else i, path, f, p, theta)
+                j, best = db.query(q)
+                same = db.segment[j] == db.segment[i] and abs(j - (i + 1)) < cfg.min_jump
+                # keep playing unless the best match is clearly better: fewer blends, less sliding
+                worth = not step_ok or best < db.distance(q, i + 1) - cfg.switch_margin
+                if worth and not same:
+                    # inertialise: the output just shown becomes (offset ⊗ new pose), offset decays
+                    w = _decay(cfg.blend_halflife, np.full(cv.NUM_BODIES, since[f - 1]))
+                    shown = _pose_with_offset(offsets[offset_id[f - 1]], _detilt(db, i), w)
+                    offsets.append(rot.quat_mul(shown, rot.quat_conjugate(_detilt(db, j))))
+                    z_prev = db.root_pos[i, 2] + z_offsets[offset_id[f - 1]] * float(w[0])
+                    z_offsets.append(z_prev - db.root_pos[j, 2])
+                    last_jump = t
+                    i, jumped = j, True
+            if not jumped:
+                i += 1
+            # root motion of the clip, in the character's heading frame
+            prev = i - 1 if db.has_next[i - 1] and db.segment[i - 1] == db.segment[i] else i
+            dx, dy = db.root_pos[i, 0] - db.root_pos[prev, 0], db.root_pos[i, 1] - db.root_pos[prev, 1]
+            rel = theta - db.yaw[prev]
+            c, s = math.cos(rel), math.sin(rel)
+            sx, sy = c * dx - s * dy, s * dx + c * dy
+            theta += _wrap(db.yaw[i] - db.yaw[prev])
+            p[0] += sx
+            p[1] += sy
+            # correction toward the path, bounded by the clip's own motion
+            ex, ey = cfg.correction_gain * (path.now[f, 0] - p[0]), cfg.correction_gain * (path.now[f, 1] - p[1])
+            allowed = cfg.correction_fraction * math.hypot(sx, sy) + cfg.correction_floor
+            n = math.hypot(ex, ey)
+            k = 1.0 if n <= allowed else allowed / n
+            p[0] += ex * k
+            p[1] += ey * k
+            ax, ay = path.ahead[f, 0] - p[0], path.ahead[f, 1] - p[1]
+            target = math.atan2(ay, ax) if math.hypot(ax, ay) > 0.25 else float(path.heading[f])
+            theta = _wrap(theta + min(max(cfg.heading_gain * _wrap(target - theta), -max_turn), max_turn))
+        index[f] = i
+        root_xy[f] = p
+        yaw[f] = theta
+        since[f] = t - last_jump
+        offset_id[f] = len(offsets) - 1
+    return Playback(index, root_xy, yaw, since, offset_id, np.stack(offsets), np.array(z_offsets))
+
+
+def assemble(db: MotionDatabase, play: Playback, cfg: PlannerConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Local rotations ``(T, 24, 4)`` and root positions ``(T, 3)`` from the playback decisions."""
+    i = play.index
+    base = db.local_rot[i].copy()
+    base[:, 0] = rot.quat_mul(rot.quat_from_heading(-db.yaw[i]), base[:, 0])
+    w = _decay(cfg.blend_halflife, play.since)
+    local = _pose_with_offset(play.offsets[play.offset_id], base, np.repeat(w[:, None], cv.NUM_BODIES, 1))
+    local[:, 0] = rot.quat_mul(rot.quat_from_heading(play.yaw), local[:, 0])
+    z = db.root_pos[i, 2] + play.z_offsets[play.offset_id] * w
+    return local, np.concatenate([play.root_xy, z[:, None]], axis=1)
+
+
+def plan_locomotion(
+    traj: Trajectory,
+    duration: float | None = None,
+    start_time: float | None = None,
+    config: PlannerConfig = PlannerConfig(),
+    database: MotionDatabase | None = None,
+    height_fn: HeightFn | None = None,
+) -> tuple[np.ndarray, np.ndarray, Playback]:
+    """Plan full-body locomotion along ``traj`` (flat ground).
+
+    Args:
+        traj: the path.
+        duration: seconds to plan (default: the trajectory's duration plus 1 s to settle).
+        start_time: trajectory time of the first frame (default: its first time).
+        config: planner settings.
+        database: motion database (default: the shipped locomotion of ``config.styles``).
+        height_fn: terrain height function (None: flat ground at z = 0).
+
+    Returns:
+        ``(local_rot (T, 24, 4), root_pos (T, 3), playback)`` at 30 fps.
+    """
+    db = database or default_database(tuple(config.styles))
+    t0 = float(traj.times[0]) if start_time is None else float(start_time)
+    total = traj.duration + 1.0 if duration is None else float(duration)
+    n = max(round(total * cv.CONTROL_HZ) + 1, 2)
+    play = run_matching(traj, db, config, n, t0)
+    local, root = assemble(db, play, config)
+    if config.foot_lock:
+        local, root = place_feet(local, root, db.contacts[play.index], height_fn)
+    elif height_fn is not None:
+        local, root = place_feet(local, root, None, height_fn)
+    return local, root, play

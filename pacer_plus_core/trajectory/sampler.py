@@ -1,0 +1,70 @@
+"""Random pedestrian-like trajectories for training and evaluation (seeded).
+
+Pedestrians walk at a preferred speed with small wanders, occasionally turn sharply (up to 180°),
+change speed or stop for a while. Numbers follow the spirit of PACER+'s generator
+(``amp/env/util/traj_generator.py``: per-step heading noise, rare sharp turns, speed drift) but at
+pedestrian speeds, with explicit stops.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pacer_plus_core.trajectory.path import SPEED_RANGE, Trajectory
+
+
+@dataclass(frozen=True)
+class SamplerConfig:
+    """Trajectory sampler settings.
+
+    Attributes:
+        duration: seconds of path.
+        dt: spacing of the generated points (s).
+        speed_range: preferred walking speeds drawn uniformly (m/s).
+        heading_noise: std of the heading random walk (rad/s^0.5).
+        sharp_turn_rate: sharp turns per second.
+        max_turn: largest sharp turn (rad).
+        speed_change_rate: speed changes per second.
+        stop_rate: stops per second.
+        stop_duration: stop length range (s).
+    """
+
+    duration: float = 20.0
+    dt: float = 0.5
+    speed_range: tuple[float, float] = (0.5, 1.8)
+    heading_noise: float = 0.15
+    sharp_turn_rate: float = 0.05
+    max_turn: float = np.pi
+    speed_change_rate: float = 0.1
+    stop_rate: float = 0.02
+    stop_duration: tuple[float, float] = (1.0, 3.0)
+
+
+def sample_trajectory(rng: np.random.Generator, config: SamplerConfig = SamplerConfig(),
+                      start: tuple[float, float] = (0.0, 0.0)) -> Trajectory:  # fmt: skip
+    """One random trajectory starting at ``start`` with a random heading."""
+    cfg = config
+    n = int(np.ceil(cfg.duration / cfg.dt))
+    heading = rng.uniform(-np.pi, np.pi)
+    speed = rng.uniform(*cfg.speed_range)
+    pos = np.array(start, dtype=np.float64)
+    points, times = [pos.copy()], [0.0]
+    t = 0.0
+    for _ in range(n):
+        if rng.random() < cfg.stop_rate * cfg.dt:
+            t += rng.uniform(*cfg.stop_duration)
+            points.append(pos.copy())
+            times.append(t)
+            continue
+        if rng.random() < cfg.sharp_turn_rate * cfg.dt:
+            heading += rng.uniform(-cfg.max_turn, cfg.max_turn)
+        if rng.random() < cfg.speed_change_rate * cfg.dt:
+            speed = rng.uniform(*cfg.speed_range)
+        heading += rng.normal(scale=cfg.heading_noise * np.sqrt(cfg.dt))
+        pos = pos + np.clip(speed, *SPEED_RANGE) * cfg.dt * np.array([np.cos(heading), np.sin(heading)])
+        t += cfg.dt
+        points.append(pos.copy())
+        times.append(t)
+    return Trajectory(np.array(times), np.array(points))

@@ -1,0 +1,131 @@
+import numpy as np
+import pytest
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core.motion.gestures import gesture_clips
+from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
+from pacer_plus_core.planner import evaluate_plan, plan
+from pacer_plus_core.planner.database import default_database
+from pacer_plus_core.trajectory import SamplerConfig, Trajectory, TrajectoryError, sample_trajectory
+
+POP_BOUND = 2000.0
+"""rad/s^2: largest joint angular acceleration allowed in a plan. The knee flips of a bad IK
+root measured ~5000; the noisiest source clip (CMU 007_07's toe) reaches ~2200 in the library."""
+
+
+@pytest.fixture(scope="module")
+def db():
+    return default_database()
+
+
+def _root_speed(result):
+    return np.linalg.norm(np.diff(result.reference.root_pos[:, :2], axis=0), axis=1) * cv.CONTROL_HZ
+
+
+def test_random_trajectories_are_followed_without_pops(db):
+    errs = []
+    for seed in range(5):
+        traj = sample_trajectory(np.random.default_rng(seed), SamplerConfig(duration=15.0))
+        r = plan(traj, database=db)
+        e = evaluate_plan(r, db)
+        errs.append(e["root_error_mean_m"])
+        assert e["max_joint_ang_acc_rad_s2"] < POP_BOUND
+        assert e["root_error_max_m"] < 0.6
+    assert np.mean(errs) <= 0.10
+
+
+def test_sampler_is_seeded():
+    a = sample_trajectory(np.random.default_rng(3))
+    b = sample_trajectory(np.random.default_rng(3))
+    np.testing.assert_array_equal(a.points, b.points)
+    assert a.duration >= 20.0
+
+
+def test_stop_and_go(db):
+    traj = Trajectory.from_waypoints([[0, 0], [4, 0], [4, 0], [8, 0]], times=[0, 3.5, 7.5, 11.0])
+    r = plan(traj, database=db)
+    speed = _root_speed(r)
+    t = r.times[1:]
+    assert np.median(speed[(t > 5.0) & (t < 7.0)]) < 0.15  # standing during the stop
+    assert np.median(speed[(t > 8.5) & (t < 10.5)]) > 0.8  # walking again: no freeze
+    pos, _ = forward_kinematics(r.reference.local_rot, r.reference.root_pos)
+    stop = (r.times > 5.0) & (r.times < 7.0)
+    ankles = pos[:, [cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"]], :2]
+    planted = db.contacts[r.playback.index][..., 0]  # ankle planted in the source frame
+    step = np.linalg.norm(np.diff(ankles, axis=0), axis=-1)
+    both = planted[1:] & planted[:-1] & stop[1:, None]
+    assert both.sum() > 20 and step[both].mean() < 0.005  # planted feet stay put while standing
+    assert evaluate_plan(r, db)["root_error_mean_m"] < 0.15
+
+
+def test_u_turn(db):
+    traj = Trajectory.from_waypoints([[0, 0], [5, 0], [0, 0]], speed=1.2)
+    r = plan(traj, database=db)
+    e = evaluate_plan(r, db)
+    assert e["root_error_mean_m"] < 0.15 and e["max_joint_ang_acc_rad_s2"] < POP_BOUND
+    from pacer_plus_core import rotations as rot
+
+    yaw = rot.heading_angle(r.reference.local_rot[:, 0])
+    assert abs(np.cos(yaw[(r.times > 1.0) & (r.times < 3.0)])).min() > 0.5
+    assert np.cos(yaw[(r.times > 5.5) & (r.times < 7.5)]).max() < -0.5  # walking back along -x
+
+
+def test_speed_changes(db):
+    traj = Trajectory.from_waypoints([[0, 0], [6, 0], [18, 0]], speed=[0.7, 1.6])
+    r = plan(traj, database=db)
+    speed = _root_speed(r)
+    t = r.times[1:]
+    slow, fast = np.median(speed[(t > 2) & (t < 7)]), np.median(speed[(t > 11) & (t < 14)])
+    assert slow == pytest.approx(0.7, rel=0.3) and fast == pytest.approx(1.6, rel=0.25)
+
+
+def test_degenerate_inputs():
+    still = plan(Trajectory.from_waypoints([[2.0, 1.0]]), duration=3.0)
+    assert np.linalg.norm(still.reference.root_pos[:, :2] - [2.0, 1.0], axis=1).max() < 0.3
+    dup = Trajectory.from_waypoints([[0, 0], [0, 0], [3, 0], [3, 0]], speed=1.0)
+    assert len(dup.points) == 2  # repeated points dropped
+    fast = Trajectory.from_waypoints([[0, 0], [10, 0]], speed=9.0)
+    assert fast.duration == pytest.approx(10 / 2.5)  # documented clamp to 2.5 m/s
+    with pytest.raises(TrajectoryError, match="NaN"):
+        Trajectory.from_waypoints([[0, 0], [np.nan, 1]])
+    with pytest.raises(TrajectoryError, match="beyond"):
+        Trajectory.from_waypoints([[0, 0], [1e7, 0]])
+    with pytest.raises(TrajectoryError, match="N >= 1"):
+        Trajectory.from_waypoints(np.zeros((0, 2)))
+    with pytest.raises(TrajectoryError, match="positive"):
+        Trajectory.from_waypoints([[0, 0], [1, 0]], speed=-1.0)
+
+
+def test_content_is_composited_on_its_joints_only(db):
+    traj = Trajectory.from_waypoints([[0, 0], [10, 0]], speed=1.3)
+    wave = gesture_clips()["wave_right"]
+    base = plan(traj, database=db)
+    r = plan(traj, content=wave, content_start=1.0, database=db)
+    arm = [cv.BODY_INDEX[n] for n in cv.BODY_PART_BODIES[cv.BodyPart.RIGHT_ARM]]
+    others = [i for i in range(24) if i not in arm]
+    np.testing.assert_allclose(r.reference.local_rot[:, others], base.reference.local_rot[:, others])
+    full = r.content_weight > 0.999
+    assert full.sum() > 30
+    k = np.rint((r.times[full] - 1.0) * wave.fps).astype(int)
+    np.testing.assert_allclose(np.abs(np.sum(r.reference.local_rot[full][:, arm] * wave.local_rot[k][:, arm], -1)),
+                               1.0, atol=1e-6)  # fmt: skip
+    assert r.content_mask[full][:, arm].all() and not r.content_mask[:, others].any()
+    assert not r.content_mask[r.times < 0.9].any()
+    np.testing.assert_array_equal(r.reference.mask, r.content_mask)
+
+
+def test_feet_land_on_a_curb(db):
+    def curb(xy):
+        return np.where(np.asarray(xy)[..., 0] > 4.0, 0.15, 0.0)
+
+    traj = Trajectory.from_waypoints([[0, 0], [8, 0]], speed=1.2)
+    r = plan(traj, height_fn=curb, database=db)
+    root = r.reference.root_pos
+    after = r.times > 5.5
+    assert np.median(root[after, 2]) - np.median(root[r.times < 2.5, 2]) == pytest.approx(0.15, abs=0.03)
+    pos, grot = forward_kinematics(r.reference.local_rot, root)
+    soles = sole_positions(pos, grot)
+    rel = soles[..., 2] - curb(soles[..., :2])
+    lowest = rel.min(axis=1)
+    assert np.percentile(lowest, 50) == pytest.approx(0.0, abs=0.015)  # standing on whatever is under it
+    assert np.percentile(lowest, 5) > -0.03  # no foot sinks into the curb

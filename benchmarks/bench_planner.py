@@ -21,10 +21,10 @@ from pacer_plus_core.planner.planner import PlannerConfig
 from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory
 
 
-def run(seeds: int, config: PlannerConfig = PlannerConfig()) -> dict[str, float]:
+def run(seeds: int, config: PlannerConfig = PlannerConfig(), first_seed: int = 0) -> dict[str, float]:
     db = default_database(config.styles)
     rows, cost, frames = [], 0.0, 0
-    for seed in range(seeds):
+    for seed in range(first_seed, first_seed + seeds):
         traj = sample_trajectory(np.random.default_rng(seed), SamplerConfig(duration=20.0))
         t0 = time.perf_counter()
         result = plan(traj, config=config, database=db)
@@ -43,9 +43,10 @@ def run(seeds: int, config: PlannerConfig = PlannerConfig()) -> dict[str, float]
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first..first+seeds-1 (default 0)")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    res = run(args.seeds)
+    res = run(args.seeds, first_seed=args.first_seed)
     if args.json:
         print(json.dumps(res, indent=2))
     else:

@@ -15,7 +15,7 @@ import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.motion.ik import leg_ik
-from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics
+from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics, sole_positions
 
 _ANKLES = (cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"])
 _TOES = (cv.BODY_INDEX["L_Toe"], cv.BODY_INDEX["R_Toe"])
@@ -93,6 +93,7 @@ def place_feet(
     contacts: np.ndarray | None,
     height_fn=None,
     cfg: FootLockConfig = FootLockConfig(),
+    clearance: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Lock planted feet and put feet and root on the terrain.
 
@@ -102,6 +103,10 @@ def place_feet(
         contacts: ``(T, 2)`` planted feet, or None to skip locking.
         height_fn: terrain height of world xy, or None for flat ground at z = 0.
         cfg: settings.
+        clearance: ``(T, 2)`` height of each foot's lowest sole point above the ground in the source
+            frames; a foot is lifted (via its ankle) so it is never shown lower. Blending two leg
+            poses at a transition can lower a swinging foot below either pose; this keeps the
+            source's toe clearance.
 
     Returns:
         ``(local_rot, root_pos)`` with legs re-solved and the root lifted onto the terrain.
@@ -115,8 +120,13 @@ def place_feet(
         padded = np.pad(raw, k, mode="edge")
         ground_root = np.convolve(padded, np.ones(2 * k + 1) / (2 * k + 1), mode="same")[k:-k]
         root[:, 2] += ground_root
-    pos, _ = forward_kinematics(local_rot, root)
-    ankles = pos[:, list(_ANKLES)]
+    pos, grot = forward_kinematics(local_rot, root)
+    ankles = pos[:, list(_ANKLES)].copy()
+    if clearance is not None:
+        skel = default_skeleton()
+        soles = sole_positions(pos, grot)[..., 2] - ground_root[:, None]
+        lowest = np.stack([soles[:, skel.sole_foot == f].min(axis=1) for f in (0, 1)], axis=1)
+        ankles[..., 2] += np.maximum(clearance - lowest, 0.0)
     under = np.zeros(ankles.shape[:2])
     if height_fn is not None:
         # an ankle keeps its height above the ground, now measured from the terrain under it

@@ -22,6 +22,7 @@ import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
+from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics, sole_positions
 from pacer_plus_core.planner.database import HORIZONS, MotionDatabase, default_database
 from pacer_plus_core.planner.footlock import place_feet
 from pacer_plus_core.trajectory import Trajectory
@@ -243,7 +244,10 @@ def plan_locomotion(
     play = run_matching(traj, db, config, n, t0)
     local, root = assemble(db, play, config)
     if config.foot_lock:
-        local, root = place_feet(local, root, db.contacts[play.index], height_fn)
+        src = sole_positions(*forward_kinematics(db.local_rot[play.index], db.root_pos[play.index]))[..., 2]
+        feet = default_skeleton().sole_foot
+        clearance = np.stack([src[:, feet == f].min(axis=1) for f in (0, 1)], axis=1)
+        local, root = place_feet(local, root, db.contacts[play.index], height_fn, clearance=clearance)
     elif height_fn is not None:
         local, root = place_feet(local, root, None, height_fn)
     return local, root, play

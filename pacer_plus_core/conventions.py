@@ -21,12 +21,12 @@ CONTROL_HZ: int = 30
 
 CONTROL_DT: float = 1.0 / CONTROL_HZ
 
-PHYSICS_SUBSTEPS: int = 4
-"""MuJoCo steps per control step; ``PHYSICS_DT = CONTROL_DT / PHYSICS_SUBSTEPS`` (120 Hz).
+PHYSICS_SUBSTEPS: int = 2
+"""MuJoCo steps per control step; ``PHYSICS_DT = CONTROL_DT / PHYSICS_SUBSTEPS`` (60 Hz, the paper's).
 
-Chosen by measurement (README, performance): at 60 Hz the feet of a standing body chatter on the
-ground; 120 Hz keeps contact quiet for about 2x the physics cost, which is a small share of a
-training step (see ``shared/reference/perf-probe.md``)."""
+Chosen by measurement (README, performance): with the hinge armature of PACER+ (0.02) the feet
+chatter at 60 Hz and only 120 Hz was quiet; with armature 0.04 (``humanoid.body.ARMATURE``) 60 Hz
+is as quiet as 120 Hz was, at half the physics cost of every training and runtime step."""
 
 PHYSICS_DT: float = CONTROL_DT / PHYSICS_SUBSTEPS
 

@@ -104,3 +104,10 @@ def test_plan_json(tmp_path, capsys):
 def test_plan_bad_input_exits_2(args, message, capsys):
     assert main(["plan", *args]) == 2
     assert message in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_bench_env_json(capsys):
+    assert main(["bench", "env", "--envs", "8", "--seconds", "1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["control_steps_per_s"] > 0 and set(out["us_per_env_step"]) >= {"physics", "observations", "rewards"}

@@ -69,7 +69,10 @@ the stable configuration of ``shared/reference/perf-probe.md``."""
 
 GAIN_REFERENCE_MASS = 70.0
 GAIN_REFERENCE_HEIGHT = 1.72
-ARMATURE = 0.02  # PACER+ / PHC hinge armature (kg m^2)
+ARMATURE = 0.04
+"""Hinge armature (kg m^2). PACER+ and PHC use 0.02; at 0.02 the light toes and hands (kp 500 and
+300) are past the explicit-stability limit of the kp term at 60 Hz and the feet chatter until the
+body falls; 0.04 keeps 60 Hz physics quiet (README, performance)."""
 
 
 def _group(body: str) -> GainGroup:

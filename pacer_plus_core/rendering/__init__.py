@@ -83,3 +83,32 @@ def render_clip(
         images.append(render_frame(model, data, width=size, height=size, lookat=anchor,
                                    azimuth=azimuth, distance=distance, elevation=-10.0))
     return np.concatenate(images, axis=1)
+
+
+def render_many(
+    model: mujoco.MjModel,
+    datas: list[mujoco.MjData],
+    *,
+    width: int = 960,
+    height: int = 540,
+    lookat: tuple[float, float, float] = (0.0, 0.0, 0.5),
+    distance: float = 12.0,
+    azimuth: float = 135.0,
+    elevation: float = -30.0,
+) -> np.ndarray:
+    """One image of several simulations of the same model (e.g. all pedestrians of a batch).
+
+    The first data draws the static world; the others add their bodies' geoms only.
+    """
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.lookat[:] = lookat
+    cam.distance, cam.azimuth, cam.elevation = distance, azimuth, elevation
+    opt, pert = mujoco.MjvOption(), mujoco.MjvPerturb()
+    model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
+    model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+    with mujoco.Renderer(model, height, width, max_geom=20000) as renderer:
+        renderer.update_scene(datas[0], cam)
+        for d in datas[1:]:
+            mujoco.mjv_addGeoms(model, d, opt, pert, mujoco.mjtCatBit.mjCAT_DYNAMIC, renderer.scene)
+        return renderer.render().copy()

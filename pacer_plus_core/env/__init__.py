@@ -1,0 +1,1 @@
+"""The simulation environment: terrain scene, batched pedestrians, PACER+ observations, rewards."""

@@ -1,0 +1,219 @@
+"""The batched pedestrian environment: N humanoids in MuJoCo tracking planned references.
+
+Interface (vectorised, like rsl_rl's ``VecEnv``): ``reset() -> obs (N, D)``;
+``step(actions (N, 69)) -> StepResult`` with observations, the reward dict, ``terminated`` (a
+failure), ``truncated`` (time-out), the termination ``reason`` and, for finished environments, the
+observation before their automatic reset (``final_obs``, for bootstrapping time-outs).
+
+Each pedestrian is its own simulation of one shared model (``mujoco.batch.Batch``, MuJoCo's
+threads release the GIL), PD control at 30 Hz with 4 physics substeps (120 Hz).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from mujoco.batch import Batch
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.env.observations import BodyState, compute_observations
+from pacer_plus_core.env.references import ReferencePool, build_pool
+from pacer_plus_core.env.rewards import (
+    RewardConfig,
+    Termination,
+    TerminationConfig,
+    reward_terms,
+    terminations,
+)
+from pacer_plus_core.env.sampling import MaskSampler
+from pacer_plus_core.env.scene import scene_model
+from pacer_plus_core.humanoid.body import BodyParams, design_body
+from pacer_plus_core.terrain import Terrain, TerrainKind, make_terrain
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Environment settings.
+
+    Attributes:
+        num_envs: pedestrians simulated in parallel.
+        terrain: terrain family (``mixed`` for training).
+        terrain_seed: seed of the terrain.
+        seed: seed of everything else (plans, resets, masks).
+        pool_plans: planned references in the pool; ``pool_seconds`` their length.
+        residual_actions: PD target = reference hinge angles + ``action_scale`` · action (CPU
+            config); otherwise ``action_scale`` · action (paper config).
+        action_scale: radians per unit action.
+        with_prior: include the planner-prior observation block.
+        threads: MuJoCo threads.
+    """
+
+    num_envs: int = 64
+    terrain: TerrainKind = TerrainKind.MIXED
+    terrain_seed: int = 0
+    seed: int = 0
+    pool_plans: int = 16
+    pool_seconds: float = 20.0
+    residual_actions: bool = True
+    action_scale: float = 0.5
+    with_prior: bool = True
+    threads: int = 2
+    reward: RewardConfig = field(default_factory=RewardConfig)
+    termination: TerminationConfig = field(default_factory=TerminationConfig)
+    masks: MaskSampler = field(default_factory=MaskSampler)
+    body: BodyParams = field(default_factory=BodyParams)
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """What one control step returns (arrays over environments)."""
+
+    obs: np.ndarray
+    rewards: dict[str, np.ndarray]
+    terminated: np.ndarray
+    truncated: np.ndarray
+    reason: np.ndarray
+    final_obs: np.ndarray | None
+
+
+class PedestrianEnv:
+    """N pedestrians; see the module docstring for the interface."""
+
+    def __init__(self, config: EnvConfig = EnvConfig(), pool: ReferencePool | None = None,
+                 terrain: Terrain | None = None) -> None:  # fmt: skip
+        self.config = config
+        self.terrain = terrain or make_terrain(config.terrain, seed=config.terrain_seed)
+        self.spec = design_body(config.body)
+        self.model = scene_model(self.spec, self.terrain)
+        self.pool = pool or build_pool(self.terrain, config.pool_plans, config.pool_seconds, seed=config.seed)
+        n = config.num_envs
+        self.batch = Batch(self.model, n, nthread=config.threads, persistent=True)
+        self._qpos, self._qvel, self._ctrl = (self.batch.bind(k) for k in ("qpos", "qvel", "ctrl"))
+        self._xpos, self._xquat = self.batch.bind("xpos"), self.batch.bind("xquat")
+        self._force = self.batch.bind("actuator_force")
+        self._lo, self._hi = self.model.actuator_ctrlrange[:, 0].copy(), self.model.actuator_ctrlrange[:, 1].copy()
+        self.rng = np.random.default_rng(config.seed)
+        self.frame = np.zeros(n, dtype=np.int64)  # global pool frame of each env
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.mask = np.zeros((n, cv.NUM_BODIES), dtype=bool)
+        self.mask_switch = np.zeros(n, dtype=np.int64)
+        self.prev_actions = np.zeros((n, cv.NUM_DOF))
+        self._prev_pos = np.zeros((n, cv.NUM_BODIES, 3))
+        self._prev_rot = np.zeros((n, cv.NUM_BODIES, 4))
+        self.timing = {"physics": 0.0, "observations": 0.0, "rewards": 0.0, "resets": 0.0}
+
+    @property
+    def num_envs(self) -> int:
+        """N."""
+        return self.config.num_envs
+
+    # -- state ---------------------------------------------------------------------------------
+    def _sim_state(self, ids: np.ndarray | slice = slice(None)) -> BodyState:
+        pos, quat = self._xpos[ids, 1:].copy(), self._xquat[ids, 1:].copy()
+        dt = cv.CONTROL_DT
+        vel = (pos - self._prev_pos[ids]) / dt
+        angvel = rot.angular_velocity(self._prev_rot[ids], quat, dt)
+        return BodyState(pos, quat, vel, angvel)
+
+    def _effective_mask(self, ids: np.ndarray | slice = slice(None)) -> np.ndarray:
+        return self.mask[ids] | self.pool.content_mask[self.frame[ids]]
+
+    def _observe(self, sim: BodyState, ids: np.ndarray | slice = slice(None)) -> np.ndarray:
+        frames = self.frame[ids]
+        ref = self.pool.state(frames)
+        prior = ref if self.config.with_prior else None
+        return compute_observations(sim, ref, self._effective_mask(ids), self.pool.traj_future[frames],
+                                    self.terrain, prior)  # fmt: skip
+
+    # -- resets --------------------------------------------------------------------------------
+    def _reset_ids(self, ids: np.ndarray) -> None:
+        t0 = time.perf_counter()
+        cfg = self.config
+        pool = self.pool
+        plans = self.rng.integers(pool.num_plans, size=len(ids))
+        lengths = pool.starts[plans + 1] - pool.starts[plans]
+        span = np.maximum(lengths - cfg.termination.episode_steps - 2, 1)
+        self.frame[ids] = pool.starts[plans] + (self.rng.random(len(ids)) * span).astype(np.int64)
+        f = self.frame[ids]
+        qpos = np.concatenate([pool.body.pos[f, 0], pool.body.rot[f, 0], np.clip(pool.hinge[f], self._lo, self._hi)], 1)
+        qvel = np.concatenate([pool.root_vel[f], pool.root_angvel_local[f], pool.hinge_vel[f]], 1)
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        self._qpos[ids] = qpos
+        self._qvel[ids] = qvel
+        self._ctrl[ids] = np.clip(pool.hinge[f], self._lo, self._hi)
+        self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_VEL)
+        # finite-difference velocities start from the reference's
+        self._prev_pos[ids] = self._xpos[ids, 1:] - pool.body.vel[f] * cv.CONTROL_DT
+        w = -pool.body.angvel[f] * cv.CONTROL_DT
+        self._prev_rot[ids] = rot.quat_mul(rot.quat_from_axis_angle(w), self._xquat[ids, 1:])
+        self.steps[ids] = 0
+        self.mask[ids] = cfg.masks.draw(self.rng, len(ids))
+        self.mask_switch[ids] = cfg.masks.next_switch(self.rng, len(ids))
+        self.prev_actions[ids] = 0.0
+        self.timing["resets"] += time.perf_counter() - t0
+
+    def reset(self) -> np.ndarray:
+        """Reset every environment (reference-state initialisation); returns observations."""
+        self._reset_ids(np.arange(self.num_envs))
+        return self._observe(self._sim_state())
+
+    # -- stepping ------------------------------------------------------------------------------
+    def step(self, actions: np.ndarray) -> StepResult:
+        """Apply PD targets from ``actions (N, 69)`` for one 30 Hz control step."""
+        cfg = self.config
+        actions = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
+        if not np.all(np.isfinite(actions)):
+            raise ValueError("actions contain NaN or infinite values")
+        base = self.pool.hinge[self.frame] if cfg.residual_actions else 0.0
+        t0 = time.perf_counter()
+        self._prev_pos[:] = self._xpos[:, 1:]
+        self._prev_rot[:] = self._xquat[:, 1:]
+        self._ctrl[:] = np.clip(base + cfg.action_scale * actions, self._lo, self._hi)
+        self.batch.step(nstep=cv.PHYSICS_SUBSTEPS, stage=mujoco.mjtStage.mjSTAGE_VEL)
+        t1 = time.perf_counter()
+        self.timing["physics"] += t1 - t0
+
+        self.frame += 1
+        self.steps += 1
+        switch = self.steps >= self.mask_switch
+        if switch.any():
+            ids = np.flatnonzero(switch)
+            self.mask[ids] = cfg.masks.draw(self.rng, len(ids))
+            self.mask_switch[ids] = self.steps[ids] + cfg.masks.next_switch(self.rng, len(ids))
+        sim = self._sim_state()
+        ref = self.pool.state(self.frame)
+        mask = self._effective_mask()
+        traj_now = self.pool.traj_now[self.frame]
+        power = np.abs(self._force * self._qvel[:, 6:]).mean(axis=1)
+        terms = reward_terms(sim, ref, ref, mask, traj_now, actions, self.prev_actions, power, cfg.reward)
+        ground = self.terrain.height_at(sim.pos[..., :2])
+        reason = terminations(sim, ref, mask, traj_now, ground, self.steps, cfg.termination)
+        self.prev_actions = actions
+        t2 = time.perf_counter()
+        self.timing["rewards"] += t2 - t1
+
+        obs = self._observe(sim)
+        done = reason != Termination.NONE
+        final_obs = None
+        if done.any():
+            final_obs = obs.copy()
+            ids = np.flatnonzero(done)
+            t3 = time.perf_counter()
+            self._reset_ids(ids)
+            t4 = time.perf_counter()
+            obs[ids] = self._observe(self._sim_state(ids), ids)
+            t2 += t4 - t3  # reset time is counted under resets
+        self.timing["observations"] += time.perf_counter() - t2
+        return StepResult(obs, terms, (reason != Termination.NONE) & (reason != Termination.TIMEOUT),
+                          reason == Termination.TIMEOUT, reason, final_obs)  # fmt: skip
+
+    # -- convenience ---------------------------------------------------------------------------
+    def data(self, sim: int) -> mujoco.MjData:
+        """An MjData copy of one simulation (for rendering or inspection)."""
+        d = self.batch.get_data(sim)
+        mujoco.mj_forward(self.model, d)
+        return d

@@ -1,0 +1,183 @@
+import numpy as np
+import pytest
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.env.layout import height_map_points, observation_layout, observation_size
+from pacer_plus_core.env.observations import BodyState, compute_observations
+from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
+from pacer_plus_core.env.references import build_pool
+from pacer_plus_core.env.rewards import RewardConfig, Termination, TerminationConfig, reward_terms, terminations
+from pacer_plus_core.terrain import Terrain, make_terrain
+
+
+def _plane(a=0.05, b=-0.03):
+    x = np.arange(201) * 0.1 - 10.0
+    gx, gy = np.meshgrid(x, x)
+    h = a * gx + b * gy
+    return Terrain(h - h.min(), 0.1, (-10.0, -10.0), np.ones_like(h, dtype=bool))
+
+
+def _state(rng, n=3, shift=(0.0, 0.0)):
+    pos = rng.normal(scale=0.3, size=(n, 24, 3)) + np.array([*shift, 1.0])
+    q = rot.quat_normalize(rng.normal(size=(n, 24, 4)))
+    return BodyState(pos, q, rng.normal(size=(n, 24, 3)), rng.normal(size=(n, 24, 3)))
+
+
+def _transform(s: BodyState, yaw, t):
+    q = rot.quat_from_heading(np.full(s.pos.shape[:2], yaw))
+    return BodyState(rot.quat_apply(q, s.pos) + t, rot.quat_mul(q, s.rot), rot.quat_apply(q, s.vel),
+                     rot.quat_apply(q, s.angvel))  # fmt: skip
+
+
+def test_layout_dimensions():
+    lay = observation_layout(True)
+    assert observation_size(True) == 1594 and observation_size(False) == 1378
+    assert lay["body_pos"].size == 69 and lay["traj"].size == 20 and lay["height_map"].size == 400
+    assert lay["mask"].size == 24 and lay["prior_drot"].slice.stop == 1594
+    starts = [b.start for b in lay.values()]
+    assert starts == sorted(starts) and starts[0] == 0
+    assert height_map_points().shape == (400, 2)
+
+
+def test_observation_is_heading_invariant():
+    rng = np.random.default_rng(0)
+    flat = Terrain(np.zeros((201, 201)), 0.1, (-10.0, -10.0), np.ones((201, 201), dtype=bool))
+    sim, ref = _state(rng), _state(rng)
+    mask = rng.random((3, 24)) < 0.5
+    fut = rng.normal(size=(3, 10, 2))
+    a = compute_observations(sim, ref, mask, fut, flat, prior=ref)
+    yaw, t = 1.1, np.array([2.0, -3.0, 0.0])
+    q = rot.quat_from_heading(np.full((3, 10), yaw))
+    fut2 = rot.quat_apply(q, np.concatenate([fut, np.zeros((3, 10, 1))], -1))[..., :2] + t[:2]
+    ref2 = _transform(ref, yaw, t)
+    b = compute_observations(_transform(sim, yaw, t), ref2, mask, fut2, flat, prior=ref2)
+    np.testing.assert_allclose(a, b, atol=1e-5)
+
+
+def test_masked_out_bodies_contribute_nothing():
+    rng = np.random.default_rng(1)
+    sim, ref = _state(rng), _state(rng)
+    mask = np.zeros((3, 24), dtype=bool)
+    mask[:, cv.BODY_INDEX["R_Elbow"]] = True
+    other = _state(rng)
+    ref2 = BodyState(*(np.where(mask[..., None], getattr(ref, f), getattr(other, f))
+                       for f in ("pos", "rot", "vel", "angvel")))  # fmt: skip
+    flat = make_terrain("flat")
+    fut = np.zeros((3, 10, 2))
+    a = compute_observations(sim, ref, mask, fut, flat)
+    b = compute_observations(sim, ref2, mask, fut, flat)
+    np.testing.assert_array_equal(a, b)
+    cfg, z = RewardConfig(), np.zeros((3, 69))
+    ra = reward_terms(sim, ref, sim, mask, sim.pos[:, 0, :2], z, z, np.zeros(3), cfg)
+    rb = reward_terms(sim, ref2, sim, mask, sim.pos[:, 0, :2], z, z, np.zeros(3), cfg)
+    for k in ("jpos", "jrot", "jvel", "javel", "motion", "total"):
+        np.testing.assert_array_equal(ra[k], rb[k])
+
+
+def test_reward_is_maximal_at_zero_error():
+    rng = np.random.default_rng(2)
+    sim = _state(rng)
+    mask = np.ones((3, 24), dtype=bool)
+    cfg, z = RewardConfig(), np.zeros((3, 69))
+    best = reward_terms(sim, sim, sim, mask, sim.pos[:, 0, :2], z, z, np.zeros(3), cfg)
+    for k in ("traj", "jpos", "jrot", "jvel", "javel", "prior", "motion"):
+        np.testing.assert_allclose(best[k], 1.0)
+    np.testing.assert_allclose(best["total"], cfg.w_traj + cfg.w_motion + cfg.w_prior)
+    worse = reward_terms(sim, _state(rng), sim, mask, sim.pos[:, 0, :2] + 0.1, z, z + 0.5, np.ones(3), cfg)
+    assert np.all(worse["total"] < best["total"])
+    empty = reward_terms(sim, _state(rng), sim, np.zeros((3, 24), bool), sim.pos[:, 0, :2], z, z, np.zeros(3), cfg)
+    np.testing.assert_allclose(empty["motion"], 1.0)  # nothing to track
+
+
+def _standing(n=1):
+    pos = np.zeros((n, 24, 3))
+    pos[..., 2] = 1.0
+    q = rot.quat_identity((n, 24))
+    return BodyState(pos, q, np.zeros((n, 24, 3)), np.zeros((n, 24, 3)))
+
+
+@pytest.mark.parametrize("case", ["trajectory", "tracking", "fall", "pelvis_low", "timeout", "none"])
+def test_each_termination_triggers(case):
+    sim, ref = _standing(), _standing()
+    mask = np.zeros((1, 24), dtype=bool)
+    traj = np.zeros((1, 2))
+    ground = np.zeros((1, 24))
+    steps = np.array([10])
+    cfg = TerminationConfig()
+    expected = {"none": Termination.NONE}
+    if case == "trajectory":
+        traj = traj + 0.6
+        expected[case] = Termination.TRAJECTORY
+    elif case == "tracking":
+        mask[0, cv.BODY_INDEX["L_Hand"]] = True
+        ref.pos[0, cv.BODY_INDEX["L_Hand"], 0] += 0.35
+        expected[case] = Termination.TRACKING
+    elif case == "fall":
+        sim.pos[0, cv.BODY_INDEX["Head"], 2] = 0.05
+        expected[case] = Termination.FALL
+    elif case == "pelvis_low":
+        sim.pos[0, 0, 2] = 0.4
+        expected[case] = Termination.FALL
+    elif case == "timeout":
+        steps = np.array([cfg.episode_steps])
+        expected[case] = Termination.TIMEOUT
+    assert terminations(sim, ref, mask, traj, ground, steps, cfg)[0] == expected[case]
+
+
+def test_height_map_matches_an_analytic_plane():
+    terrain = _plane()
+    rng = np.random.default_rng(3)
+    sim = _state(rng, n=2)
+    obs = compute_observations(sim, sim, np.zeros((2, 24), bool), np.zeros((2, 10, 2)), terrain)
+    hm = obs[:, observation_layout(False)["height_map"].slice]
+    yaw = rot.heading_angle(sim.rot[:, 0])
+    pts = height_map_points()
+    for i in range(2):
+        c, s = np.cos(yaw[i]), np.sin(yaw[i])
+        wx = c * pts[:, 0] - s * pts[:, 1]
+        wy = s * pts[:, 0] + c * pts[:, 1]
+        np.testing.assert_allclose(hm[i], 0.05 * wx - 0.03 * wy, atol=1e-5)  # relative to the root's ground
+
+
+@pytest.fixture(scope="module")
+def small_pool():
+    terrain = make_terrain("curb", seed=2)
+    return terrain, build_pool(terrain, n_plans=2, duration=14.0, seed=0)
+
+
+def test_env_steps_and_is_deterministic(small_pool):
+    terrain, pool = small_pool
+    cfg = EnvConfig(num_envs=4, seed=7)
+    runs = []
+    for _ in range(2):
+        env = PedestrianEnv(cfg, pool=pool, terrain=terrain)
+        obs = [env.reset()]
+        rng = np.random.default_rng(0)
+        for _ in range(100):
+            r = env.step(rng.uniform(-0.3, 0.3, size=(4, 69)))
+            obs.append(r.obs)
+            assert set(r.rewards) >= {"traj", "jpos", "jrot", "jvel", "javel", "prior", "energy", "smooth", "total"}
+        runs.append(np.stack(obs))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert runs[0].shape == (101, 4, 1594) and np.isfinite(runs[0]).all()
+
+
+def test_reference_state_initialisation_matches_the_reference(small_pool):
+    terrain, pool = small_pool
+    env = PedestrianEnv(EnvConfig(num_envs=3, seed=1), pool=pool, terrain=terrain)
+    env.reset()
+    sim = env._sim_state()
+    ref = pool.state(env.frame)
+    np.testing.assert_allclose(sim.pos[:, 0], ref.pos[:, 0], atol=1e-6)
+    assert np.abs(sim.pos - ref.pos).max() < 0.05  # hinge limits may clip a little
+    r = env.step(np.zeros((3, 69)))  # tracking the reference with zero residual: small errors
+    assert np.all(r.rewards["traj"] > 0.8)
+
+
+def test_non_finite_actions_are_rejected(small_pool):
+    terrain, pool = small_pool
+    env = PedestrianEnv(EnvConfig(num_envs=2), pool=pool, terrain=terrain)
+    env.reset()
+    with pytest.raises(ValueError, match="NaN"):
+        env.step(np.full((2, 69), np.nan))

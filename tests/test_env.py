@@ -181,3 +181,13 @@ def test_non_finite_actions_are_rejected(small_pool):
     env.reset()
     with pytest.raises(ValueError, match="NaN"):
         env.step(np.full((2, 69), np.nan))
+
+
+def test_amp_hook_feeds_the_reward(small_pool):
+    terrain, pool = small_pool
+    cfg = EnvConfig(num_envs=2, reward=RewardConfig(w_amp=0.5))
+    env = PedestrianEnv(cfg, pool=pool, terrain=terrain)
+    env.reset()
+    env.amp_reward_fn = lambda prev, cur: np.full(len(cur.pos), 2.0)
+    r = env.step(np.zeros((2, 69)))
+    np.testing.assert_allclose(r.rewards["amp"], 2.0)

@@ -12,6 +12,7 @@ threads release the GIL), PD control at 30 Hz with 4 physics substeps (120 Hz).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import mujoco
@@ -105,6 +106,9 @@ class PedestrianEnv:
         self._prev_pos = np.zeros((n, cv.NUM_BODIES, 3))
         self._prev_rot = np.zeros((n, cv.NUM_BODIES, 4))
         self.timing = {"physics": 0.0, "observations": 0.0, "rewards": 0.0, "resets": 0.0}
+        self.amp_reward_fn: Callable[[BodyState, BodyState], np.ndarray] | None = None
+        """AMP style-reward hook: ``(previous, current) body states -> (N,)`` reward, set by the
+        trainer when it has a discriminator; weighted by ``RewardConfig.w_amp``."""
 
     @property
     def num_envs(self) -> int:
@@ -189,7 +193,11 @@ class PedestrianEnv:
         mask = self._effective_mask()
         traj_now = self.pool.traj_now[self.frame]
         power = np.abs(self._force * self._qvel[:, 6:]).mean(axis=1)
-        terms = reward_terms(sim, ref, ref, mask, traj_now, actions, self.prev_actions, power, cfg.reward)
+        amp = None
+        if self.amp_reward_fn is not None:
+            prev = BodyState(self._prev_pos.copy(), self._prev_rot.copy(), sim.vel, sim.angvel)
+            amp = self.amp_reward_fn(prev, sim)
+        terms = reward_terms(sim, ref, ref, mask, traj_now, actions, self.prev_actions, power, cfg.reward, amp)
         ground = self.terrain.height_at(sim.pos[..., :2])
         reason = terminations(sim, ref, mask, traj_now, ground, self.steps, cfg.termination)
         self.prev_actions = actions

@@ -219,6 +219,24 @@ class PedestrianEnv:
         return StepResult(obs, terms, (reason != Termination.NONE) & (reason != Termination.TIMEOUT),
                           reason == Termination.TIMEOUT, reason, final_obs)  # fmt: skip
 
+    # -- saving and restoring --------------------------------------------------------------------
+    _STATE_FIELDS = ("frame", "steps", "mask", "mask_switch", "prev_actions", "_prev_pos", "_prev_rot")
+    _SIM_FIELDS = ("qpos", "qvel", "ctrl", "qacc_warmstart", "time")
+
+    def get_state(self) -> dict[str, np.ndarray]:
+        """Everything needed to continue exactly from here (simulation state and bookkeeping)."""
+        out = {f"sim_{k}": self.batch.bind(k).copy() for k in self._SIM_FIELDS}
+        out |= {f"env{k}": getattr(self, k).copy() for k in self._STATE_FIELDS}
+        return out
+
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Restore ``get_state`` output (the RNG is restored by the caller)."""
+        for k in self._SIM_FIELDS:
+            self.batch.bind(k)[:] = state[f"sim_{k}"]
+        for k in self._STATE_FIELDS:
+            getattr(self, k)[...] = state[f"env{k}"]
+        self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
+
     # -- convenience ---------------------------------------------------------------------------
     def data(self, sim: int) -> mujoco.MjData:
         """An MjData copy of one simulation (for rendering or inspection)."""

@@ -1,0 +1,72 @@
+"""``pacer-plus train``: train the pedestrian policy (PPO + AMP), resumable."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``train`` subcommand."""
+    p = sub.add_parser("train", help="train the pedestrian policy (PPO + AMP, resumable)",
+                       description="Train with a preset (cpu, paper) or a YAML file; checkpoints every few minutes "
+                       "and on SIGINT/SIGTERM into --out; --resume continues the same run.")  # fmt: skip
+    p.add_argument("--config", default="cpu", help="cpu, paper, or a YAML file (default cpu)")
+    p.add_argument("--out", type=Path, help="run directory (checkpoints, TensorBoard logs, record)")
+    p.add_argument("--resume", type=Path, help="continue the run in this directory")
+    p.add_argument("--max-samples", type=int, help="stop after this many environment steps in total")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a setting, e.g. --set ppo.lr=1e-4 --set env.num_envs=32")
+    p.add_argument("--export", type=Path, help="also write the fp16 policy file here at the end")
+    p.add_argument("--json", action="store_true", help="print the JSON summary")
+    p.set_defaults(run=run)  # fmt: skip
+
+
+def run(args: argparse.Namespace) -> int:
+    """Train and print the summary."""
+    # OpenMP workers must not spin while MuJoCo's threads step (shared/reference/perf-probe.md)
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    from pacer_plus_core.training.config import load_config
+    from pacer_plus_core.training.runner import Trainer
+
+    if args.resume is None and args.out is None:
+        raise ValueError("give --out DIR for a new run or --resume DIR to continue one")
+    out = args.resume or args.out
+    if args.resume is not None:
+        saved = json.loads((args.resume / "checkpoint.json").read_text()) if (args.resume / "checkpoint.json").is_file() \
+            else None  # fmt: skip
+        if saved is None:
+            raise ValueError(f"{args.resume}: no checkpoint to resume")
+        cfg = load_config(saved["config"]["name"], [*_flatten_overrides(saved["config"]), *args.set])
+    else:
+        cfg = load_config(args.config, args.set)
+    trainer = Trainer(cfg, out)
+    if args.resume is not None:
+        trainer.resume()
+    summary = trainer.train(args.max_samples)
+    if args.export:
+        summary["policy"] = str(trainer.export_policy(args.export))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"{summary['samples']} samples at {summary['samples_per_s']}/s; checkpoint {summary['checkpoint']}")
+    return 0
+
+
+def _flatten_overrides(config: dict, prefix: str = "") -> list[str]:
+    """The saved config as ``key=value`` overrides (tuples and nested configs included)."""
+    out = []
+    for k, v in config.items():
+        if k == "name" and not prefix:
+            continue
+        if isinstance(v, dict):
+            out += _flatten_overrides(v, f"{prefix}{k}.")
+        elif isinstance(v, list | tuple):
+            if v and isinstance(v[0], list | tuple):  # mask sampler probabilities: keep preset's
+                continue
+            out.append(f"{prefix}{k}={','.join(str(x) for x in v)}")
+        else:
+            out.append(f"{prefix}{k}={v}")
+    return out

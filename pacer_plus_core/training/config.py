@@ -1,0 +1,172 @@
+"""Training configurations as code: frozen dataclasses, two presets, YAML / CLI overrides.
+
+``cpu``: planner prior in the observation, residual PD targets around the reference, small
+networks and few epochs (what 2 CPU cores can train). ``paper``: no prior, absolute PD targets,
+AMP-weighted reward and the paper's larger networks. Overrides are ``dotted.key=value`` pairs
+(from ``--set`` or a YAML mapping) applied with ``dataclasses.replace``; defaults are never
+restated.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from pacer_plus_core.env.pedestrian_env import EnvConfig
+from pacer_plus_core.env.rewards import RewardConfig, TerminationConfig
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """PPO and AMP hyper-parameters.
+
+    Attributes:
+        horizon: steps per environment per iteration.
+        epochs: passes over each rollout.
+        minibatch: samples per gradient step.
+        lr: Adam learning rate (linearly decayed to ``lr_final`` over ``max_samples``).
+        gamma, lam: discount and GAE lambda.
+        clip, value_clip: PPO clipping.
+        value_coef, bounds_coef, entropy_coef: loss weights.
+        max_grad_norm: gradient clipping.
+        actor_hidden, critic_hidden, disc_hidden: layer sizes.
+        init_log_std: initial action log std.
+        height_map_embed: embed the 400 height-map values into this many (0: feed them raw).
+        amp: train a discriminator and feed its style reward to the environment.
+        disc_lr, disc_batch, disc_steps, replay_size, gp_weight: discriminator settings (steps
+            per iteration).
+    """
+
+    horizon: int = 32
+    epochs: int = 2
+    minibatch: int = 2048
+    lr: float = 3e-4
+    lr_final: float = 1e-4
+    gamma: float = 0.99
+    lam: float = 0.95
+    clip: float = 0.2
+    value_clip: float = 0.2
+    value_coef: float = 1.0
+    bounds_coef: float = 10.0
+    entropy_coef: float = 0.0
+    max_grad_norm: float = 1.0
+    actor_hidden: tuple[int, ...] = (512, 256)
+    critic_hidden: tuple[int, ...] = (256, 256)
+    disc_hidden: tuple[int, ...] = (256, 128)
+    init_log_std: float = -1.2
+    height_map_embed: int = 0
+    amp: bool = True
+    disc_lr: float = 1e-4
+    disc_batch: int = 512
+    disc_steps: int = 1
+    replay_size: int = 100_000
+    gp_weight: float = 5.0
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """A whole training run.
+
+    Attributes:
+        name: preset name.
+        env: environment settings.
+        ppo: optimiser settings.
+        max_samples: stop after this many environment steps.
+        checkpoint_minutes: wall minutes between checkpoints.
+        log_every: iterations between progress lines.
+        seed: torch seed (the environment has its own in ``env.seed``).
+        threads: torch threads.
+    """
+
+    name: str = "cpu"
+    env: EnvConfig = field(default_factory=EnvConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    max_samples: int = 50_000_000
+    checkpoint_minutes: float = 5.0
+    log_every: int = 5
+    seed: int = 0
+    threads: int = 2
+
+
+def preset(name: str) -> TrainConfig:
+    """The ``cpu`` or ``paper`` configuration."""
+    if name == "cpu":
+        # tracked-joint termination at PHC's evaluation distance (0.5 m) rather than 0.3 m: PACER+
+        # switches its 0.25 m termination on only after 10k epochs, far beyond a CPU run
+        env = EnvConfig(termination=TerminationConfig(max_joint_error=0.5))
+        return TrainConfig(name="cpu", env=env)
+    if name == "paper":
+        env = EnvConfig(with_prior=False, residual_actions=False, action_scale=3.14159,
+                        reward=RewardConfig(w_traj=0.25, w_motion=0.25, w_prior=0.0, w_amp=0.5))  # fmt: skip
+        ppo = PPOConfig(epochs=6, actor_hidden=(2048, 1024), critic_hidden=(2048, 1024), disc_hidden=(1024, 512),
+                        lr=2e-5, lr_final=2e-5, init_log_std=-2.9, height_map_embed=32)  # fmt: skip
+        return TrainConfig(name="paper", env=env, ppo=ppo)
+    raise ValueError(f"unknown config {name!r}; valid: cpu, paper")
+
+
+def _parse_value(current, text: str):
+    if isinstance(current, bool):
+        if text.lower() in ("1", "true", "yes"):
+            return True
+        if text.lower() in ("0", "false", "no"):
+            return False
+        raise ValueError(f"expected a boolean, got {text!r}")
+    if isinstance(current, tuple):
+        kind = float if any(isinstance(v, float) for v in current) else int
+        return tuple(kind(float(v)) for v in str(text).replace("(", "").replace(")", "").split(",") if v.strip())
+    if isinstance(current, int):
+        return int(float(text))
+    if isinstance(current, float):
+        return float(text)
+    return type(current)(text) if current is not None else text
+
+
+def override(cfg, key: str, value):
+    """A copy of ``cfg`` with the dotted field ``key`` set (string values are parsed)."""
+    head, _, rest = key.partition(".")
+    names = {f.name for f in dataclasses.fields(cfg)}
+    if head not in names:
+        raise ValueError(f"unknown setting {key!r}; {type(cfg).__name__} has: {', '.join(sorted(names))}")
+    current = getattr(cfg, head)
+    if rest:
+        return dataclasses.replace(cfg, **{head: override(current, rest, value)})
+    new = _parse_value(current, value) if isinstance(value, str) else value
+    if isinstance(current, tuple) and isinstance(new, list):
+        new = tuple(new)
+    return dataclasses.replace(cfg, **{head: new})
+
+
+def _flatten(mapping: dict, prefix: str = "") -> dict[str, object]:
+    out: dict[str, object] = {}
+    for k, v in mapping.items():
+        if isinstance(v, dict):
+            out.update(_flatten(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def load_config(name_or_path: str, overrides: list[str] | None = None) -> TrainConfig:
+    """A preset name or a YAML file (``base: cpu`` plus nested overrides), then ``key=value`` pairs."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml"):
+        doc = yaml.safe_load(path.read_text()) or {}
+        cfg = preset(str(doc.pop("base", "cpu")))
+        for k, v in _flatten(doc).items():
+            cfg = override(cfg, k, v)
+    else:
+        cfg = preset(name_or_path)
+    for item in overrides or []:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"override {item!r} must look like key=value")
+        cfg = override(cfg, key.strip(), value.strip())
+    return cfg
+
+
+def to_dict(cfg) -> dict:
+    """Plain dict of a config (for the training record)."""
+    return dataclasses.asdict(cfg)

@@ -1,0 +1,118 @@
+"""Networks: Gaussian actor, critic, AMP discriminator, running observation normaliser."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+
+def mlp(sizes: tuple[int, ...], activation: type[nn.Module] = nn.ELU, out_gain: float = 1.0) -> nn.Sequential:
+    """Linear layers with ``activation`` between them (none after the last)."""
+    layers: list[nn.Module] = []
+    for i in range(len(sizes) - 1):
+        lin = nn.Linear(sizes[i], sizes[i + 1])
+        last = i == len(sizes) - 2
+        nn.init.orthogonal_(lin.weight, gain=out_gain if last else 2**0.5)
+        nn.init.zeros_(lin.bias)
+        layers.append(lin)
+        if not last:
+            layers.append(activation())
+    return nn.Sequential(*layers)
+
+
+class RunningNorm(nn.Module):
+    """Running mean / variance of observations (parallel Welford update), saved with the model.
+
+    ``forward`` returns ``clip((x - mean) / sqrt(var + eps), -clip, clip)``.
+    """
+
+    def __init__(self, size: int, clip: float = 5.0, eps: float = 1e-4) -> None:
+        super().__init__()
+        self.register_buffer("mean", torch.zeros(size, dtype=torch.float64))
+        self.register_buffer("var", torch.ones(size, dtype=torch.float64))
+        self.register_buffer("count", torch.tensor(eps, dtype=torch.float64))
+        self.clip = clip
+
+    @torch.no_grad()
+    def update(self, x: torch.Tensor) -> None:
+        """Fold a batch ``(B, size)`` into the statistics."""
+        x = x.to(torch.float64)
+        b_mean, b_var, b_count = x.mean(0), x.var(0, unbiased=False), x.shape[0]
+        delta = b_mean - self.mean
+        total = self.count + b_count
+        self.mean += delta * b_count / total
+        m2 = self.var * self.count + b_var * b_count + delta**2 * self.count * b_count / total
+        self.var = m2 / total
+        self.count = total
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Normalise (float32 out)."""
+        y = (x - self.mean.to(x.dtype)) / torch.sqrt(self.var.to(x.dtype) + 1e-8)
+        return torch.clamp(y, -self.clip, self.clip)
+
+
+class SplitEncoder(nn.Module):
+    """Passes most of the observation through and embeds one block (the 20×20 height map) small.
+
+    The paper encodes its height map with a CNN; a linear embedding of 400 → ``embed`` values keeps
+    the first layer of both MLPs a quarter smaller, which is most of their cost on a CPU.
+    """
+
+    def __init__(self, obs_dim: int, block: slice | None, embed: int = 32) -> None:
+        super().__init__()
+        self.block = block
+        if block is None:
+            self.out_dim = obs_dim
+            return
+        self.embed = nn.Sequential(nn.Linear(block.stop - block.start, embed), nn.ELU())
+        self.out_dim = obs_dim - (block.stop - block.start) + embed
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Encoded features."""
+        if self.block is None:
+            return x
+        b = self.block
+        return torch.cat([x[:, : b.start], x[:, b.stop :], self.embed(x[:, b])], dim=-1)
+
+
+class ActorCritic(nn.Module):
+    """Separate actor and critic MLPs on normalised observations; state-independent log std."""
+
+    def __init__(self, obs_dim: int, act_dim: int, actor_hidden: tuple[int, ...], critic_hidden: tuple[int, ...],
+                 init_log_std: float = -1.0, embed_block: slice | None = None,
+                 embed_dim: int = 32) -> None:  # fmt: skip
+        super().__init__()
+        self.norm = RunningNorm(obs_dim)
+        self.actor_enc = SplitEncoder(obs_dim, embed_block, embed_dim)
+        self.critic_enc = SplitEncoder(obs_dim, embed_block, embed_dim)
+        self.actor = mlp((self.actor_enc.out_dim, *actor_hidden, act_dim), out_gain=0.01)
+        self.critic = mlp((self.critic_enc.out_dim, *critic_hidden, 1), out_gain=1.0)
+        self.log_std = nn.Parameter(torch.full((act_dim,), init_log_std))
+
+    def distribution(self, obs: torch.Tensor) -> torch.distributions.Normal:
+        """Action distribution for raw observations."""
+        mean = self.actor(self.actor_enc(self.norm(obs)))
+        return torch.distributions.Normal(mean, self.log_std.exp().expand_as(mean))
+
+    def value(self, obs: torch.Tensor) -> torch.Tensor:
+        """State values ``(B,)``."""
+        return self.critic(self.critic_enc(self.norm(obs))).squeeze(-1)
+
+    @torch.no_grad()
+    def act(self, obs: torch.Tensor, deterministic: bool = False) -> torch.Tensor:
+        """Actions for raw observations (the mean when deterministic)."""
+        mean = self.actor(self.actor_enc(self.norm(obs)))
+        return mean if deterministic else mean + self.log_std.exp() * torch.randn_like(mean)
+
+
+class Discriminator(nn.Module):
+    """AMP discriminator: logit of "this transition comes from the motion data"."""
+
+    def __init__(self, in_dim: int, hidden: tuple[int, ...]) -> None:
+        super().__init__()
+        self.norm = RunningNorm(in_dim)
+        self.net = mlp((in_dim, *hidden, 1), activation=nn.ReLU)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Logits ``(B,)``."""
+        return self.net(self.norm(x)).squeeze(-1)

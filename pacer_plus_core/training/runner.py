@@ -1,0 +1,302 @@
+"""The training loop: rollouts, PPO and AMP updates, logging, checkpoints, resume.
+
+One iteration: ``horizon`` steps of every environment with the current policy, the observation
+normaliser updated from them, a discriminator update (AMP), then ``epochs`` passes of PPO. A
+checkpoint (everything needed to continue bit-for-bit: networks, optimisers, normalisers, RNG
+states, the environments' simulation state, the AMP replay buffer) is written every few minutes
+and on SIGINT/SIGTERM; ``export_policy`` writes the small fp16 policy file that ships.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from pacer_plus_core.env.layout import observation_layout, observation_size
+from pacer_plus_core.env.observations import BodyState
+from pacer_plus_core.env.pedestrian_env import PedestrianEnv
+from pacer_plus_core.env.rewards import Termination
+from pacer_plus_core.training import amp as amp_lib
+from pacer_plus_core.training import checkpoint
+from pacer_plus_core.training.config import TrainConfig, to_dict
+from pacer_plus_core.training.networks import ActorCritic, Discriminator
+from pacer_plus_core.training.ppo import gae, ppo_losses
+
+
+@dataclass
+class Progress:
+    """Counters that a resume restores."""
+
+    samples: int = 0
+    iterations: int = 0
+    wall_s: float = 0.0
+    best_reward: float = -1e9
+    history: list[dict] = field(default_factory=list)
+
+
+def _git_revision() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True,
+                              cwd=Path(__file__).parent).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+class Trainer:
+    """PPO (+ AMP) on the pedestrian environment."""
+
+    def __init__(self, cfg: TrainConfig, out: Path, env: PedestrianEnv | None = None) -> None:
+        torch.set_num_threads(cfg.threads)
+        torch.manual_seed(cfg.seed)
+        self.cfg = cfg
+        self.out = Path(out)
+        self.env = env or PedestrianEnv(cfg.env)
+        p = cfg.ppo
+        obs_dim = observation_size(cfg.env.with_prior)
+        block = observation_layout(cfg.env.with_prior)["height_map"].slice if p.height_map_embed else None
+        self.model = ActorCritic(obs_dim, 69, p.actor_hidden, p.critic_hidden, p.init_log_std, block,
+                                 p.height_map_embed or 32)  # fmt: skip
+        self.opt = torch.optim.Adam(self.model.parameters(), lr=p.lr)
+        self.progress = Progress()
+        self.disc = self.disc_opt = self.replay = self.demo = None
+        self._amp_buffer: list[np.ndarray] = []
+        if p.amp:
+            from pacer_plus_core.motion.library import library_clips
+
+            self.demo = amp_lib.demo_transitions(library_clips("locomotion"))
+            self.disc = Discriminator(amp_lib.TRANSITION_DIM, p.disc_hidden)
+            self.disc.norm.update(torch.from_numpy(self.demo))
+            self.disc_opt = torch.optim.Adam(self.disc.net.parameters(), lr=p.disc_lr)
+            self.replay = amp_lib.ReplayBuffer(p.replay_size, amp_lib.TRANSITION_DIM, seed=cfg.seed)
+            self.env.amp_reward_fn = self._amp_reward
+        self.rng = np.random.default_rng(cfg.seed + 1)
+        self.obs = self.env.reset()
+        self.env_steps_before_reset = np.zeros(self.env.num_envs, dtype=np.int64)
+        self._stop = False
+        self.timing = {"simulation": 0.0, "inference": 0.0, "update": 0.0}
+
+    # -- AMP hook -------------------------------------------------------------------------------
+    def _amp_reward(self, prev: BodyState, cur: BodyState) -> np.ndarray:
+        ground = self.env.terrain.height_at(cur.pos[:, 0, :2])
+        feats = amp_lib.transition_features(prev, cur, ground).astype(np.float32)
+        self._amp_buffer.append(feats)
+        return amp_lib.style_reward(self.disc, torch.from_numpy(feats)).numpy()
+
+    # -- one iteration --------------------------------------------------------------------------
+    def _rollout(self) -> dict:
+        p, n = self.cfg.ppo, self.env.num_envs
+        obs_b = torch.zeros(p.horizon, n, self.obs.shape[1])
+        act_b, logp_b = torch.zeros(p.horizon, n, 69), torch.zeros(p.horizon, n)
+        val_b, rew_b, done_b = torch.zeros(p.horizon, n), torch.zeros(p.horizon, n), torch.zeros(p.horizon, n)
+        terms: dict[str, float] = {}
+        reasons = np.zeros(len(Termination))
+        ep_lens: list[int] = []
+        timeouts: list[tuple[int, np.ndarray, torch.Tensor]] = []
+        for t in range(p.horizon):
+            t0 = time.perf_counter()
+            obs = torch.from_numpy(self.obs)
+            with torch.no_grad():
+                dist = self.model.distribution(obs)
+                action = dist.sample()
+                logp = dist.log_prob(action).sum(-1)
+            t1 = time.perf_counter()
+            res = self.env.step(action.numpy())
+            t2 = time.perf_counter()
+            reward = torch.from_numpy(res.rewards["total"]).float()
+            if res.truncated.any():  # time-outs keep their continuation value, added below
+                idx = np.flatnonzero(res.truncated)
+                timeouts.append((t, idx, torch.from_numpy(res.final_obs[idx])))
+            done = res.terminated | res.truncated
+            obs_b[t], act_b[t], logp_b[t], rew_b[t] = obs, action, logp, reward
+            done_b[t] = torch.from_numpy(done.astype(np.float32))
+            for k, v in res.rewards.items():
+                terms[k] = terms.get(k, 0.0) + float(v.mean()) / p.horizon
+            reasons += np.bincount(res.reason, minlength=len(Termination))
+            ep_lens += list(self.env_steps_before_reset[done])
+            self.env_steps_before_reset = np.where(done, 0, self.env_steps_before_reset + 1)
+            self.obs = res.obs
+            self.timing["inference"] += t1 - t0 + time.perf_counter() - t2
+            self.timing["simulation"] += t2 - t1
+        t3 = time.perf_counter()
+        with torch.no_grad():  # values in one large batch: cheaper per sample than step by step
+            val_b = self.model.value(obs_b.reshape(-1, obs_b.shape[-1])).reshape(p.horizon, n)
+            last_value = self.model.value(torch.from_numpy(self.obs))
+            for t, idx, final in timeouts:
+                rew_b[t, idx] += p.gamma * self.model.value(final)
+        self.timing["inference"] += time.perf_counter() - t3
+        adv, ret = gae(rew_b, val_b, done_b, last_value, p.gamma, p.lam)
+        return {"obs": obs_b, "act": act_b, "logp": logp_b, "val": val_b, "adv": adv, "ret": ret,
+                "terms": terms, "reasons": reasons, "ep_lens": ep_lens}  # fmt: skip
+
+    def _update_disc(self) -> dict[str, float]:
+        p = self.cfg.ppo
+        agent_now = np.concatenate(self._amp_buffer)
+        self._amp_buffer.clear()
+        stats: dict[str, float] = {}
+        for _ in range(p.disc_steps):
+            half = p.disc_batch // 2
+            agent = np.concatenate([agent_now[self.rng.integers(len(agent_now), size=half)],
+                                    self.replay.sample(half) if self.replay.size else
+                                    agent_now[self.rng.integers(len(agent_now), size=half)]])  # fmt: skip
+            demo = self.demo[self.rng.integers(len(self.demo), size=p.disc_batch)]
+            out = amp_lib.discriminator_loss(self.disc, torch.from_numpy(demo), torch.from_numpy(agent), p.gp_weight)
+            self.disc_opt.zero_grad()
+            out["loss"].backward()
+            self.disc_opt.step()
+            stats = {f"amp/{k}": float(v.detach()) for k, v in out.items()}
+        self.replay.add(agent_now)
+        return stats
+
+    def _update_policy(self, batch: dict) -> dict[str, float]:
+        p = self.cfg.ppo
+        obs = batch["obs"].reshape(-1, batch["obs"].shape[-1])
+        act, logp_old = batch["act"].reshape(-1, 69), batch["logp"].reshape(-1)
+        val_old, adv, ret = batch["val"].reshape(-1), batch["adv"].reshape(-1), batch["ret"].reshape(-1)
+        frac = min(self.progress.samples / max(self.cfg.max_samples, 1), 1.0)
+        for g in self.opt.param_groups:
+            g["lr"] = p.lr + (p.lr_final - p.lr) * frac
+        total = obs.shape[0]
+        stats: dict[str, float] = {}
+        for _ in range(p.epochs):
+            perm = torch.from_numpy(self.rng.permutation(total))
+            for start in range(0, total, p.minibatch):
+                idx = perm[start : start + p.minibatch]
+                dist = self.model.distribution(obs[idx])
+                a = adv[idx]
+                a = (a - a.mean()) / (a.std() + 1e-8)
+                out = ppo_losses(dist.log_prob(act[idx]).sum(-1), logp_old[idx], a, self.model.value(obs[idx]),
+                                 val_old[idx], ret[idx], dist.mean, p.clip, p.value_clip)  # fmt: skip
+                entropy = dist.entropy().sum(-1).mean()
+                loss = out["policy"] + p.value_coef * out["value"] + p.bounds_coef * out["bounds"]
+                loss = loss - p.entropy_coef * entropy
+                self.opt.zero_grad()
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(self.model.parameters(), p.max_grad_norm)
+                self.opt.step()
+                stats = {f"loss/{k}": float(v.detach()) for k, v in out.items()} | {"loss/entropy": float(entropy.detach())}
+        return stats
+
+    def iterate(self) -> dict:
+        """One rollout + update; returns the logged scalars."""
+        t0 = time.perf_counter()
+        batch = self._rollout()
+        self.model.norm.update(batch["obs"].reshape(-1, batch["obs"].shape[-1]))
+        t1 = time.perf_counter()
+        stats = self._update_disc() if self.disc is not None else {}
+        stats |= self._update_policy(batch)
+        self.timing["update"] += time.perf_counter() - t1
+        n = batch["obs"].shape[0] * batch["obs"].shape[1]
+        self.progress.samples += n
+        self.progress.iterations += 1
+        dt = time.perf_counter() - t0
+        self.progress.wall_s += dt
+        stats |= {f"reward/{k}": v for k, v in batch["terms"].items()}
+        for r in Termination:
+            stats[f"termination/{r.name.lower()}"] = float(batch["reasons"][r])
+        stats["episode/length"] = float(np.mean(batch["ep_lens"])) if batch["ep_lens"] else float("nan")
+        stats["perf/samples_per_s"] = n / dt
+        stats["policy/std"] = float(self.model.log_std.exp().mean())
+        return stats
+
+    # -- checkpoints ------------------------------------------------------------------------------
+    def _modules(self) -> dict[str, torch.nn.Module]:
+        return {"model": self.model} | ({"disc": self.disc} if self.disc is not None else {})
+
+    def _optimizers(self) -> dict[str, torch.optim.Optimizer]:
+        return {"opt": self.opt} | ({"disc_opt": self.disc_opt} if self.disc_opt is not None else {})
+
+    def save(self) -> Path:
+        """Write a resumable checkpoint and the training record into ``out``."""
+        env_state = self.env.get_state()
+        extra = {
+            "progress": self.progress.__dict__, "config": to_dict(self.cfg), "git_revision": _git_revision(),
+            "rng": {"trainer": self.rng.bit_generator.state, "env": self.env.rng.bit_generator.state,
+                    "replay": self.replay.rng.bit_generator.state if self.replay else None},
+            "replay": {"size": self.replay.size, "head": self.replay.head} if self.replay else None,
+        }  # fmt: skip
+        state_dir = self.out / "state"
+        state_dir.mkdir(parents=True, exist_ok=True)
+        np.savez(state_dir / "env_state.npz", obs=self.obs, steps_before_reset=self.env_steps_before_reset,
+                 **env_state, **({"replay": self.replay.data[: self.replay.size]} if self.replay else {}))  # fmt: skip
+        path = checkpoint.save(self.out, self._modules(), self._optimizers(), extra)
+        record = {"config": to_dict(self.cfg), "git_revision": extra["git_revision"], **self.progress.__dict__}
+        (self.out / "training_record.json").write_text(json.dumps(record, indent=1, default=str))
+        return path
+
+    def resume(self) -> None:
+        """Restore everything ``save`` wrote."""
+        meta = checkpoint.load(self.out, self._modules(), self._optimizers())
+        prog = meta["progress"]
+        self.progress = Progress(**prog)
+        self.rng.bit_generator.state = meta["rng"]["trainer"]
+        self.env.rng.bit_generator.state = meta["rng"]["env"]
+        with np.load(self.out / "state" / "env_state.npz", allow_pickle=False) as z:
+            state = {k: z[k] for k in z.files}
+        self.obs = state.pop("obs")
+        self.env_steps_before_reset = state.pop("steps_before_reset")
+        replay = state.pop("replay", None)
+        self.env.set_state(state)
+        if self.replay is not None and replay is not None:
+            self.replay.data[: len(replay)] = replay
+            self.replay.size, self.replay.head = meta["replay"]["size"], meta["replay"]["head"]
+            self.replay.rng.bit_generator.state = meta["rng"]["replay"]
+
+    def export_policy(self, path: Path) -> Path:
+        """The shipped policy: actor, log std and normaliser in fp16 safetensors, config in metadata."""
+        from safetensors.torch import save_file
+
+        keep = {k: v for k, v in self.model.state_dict().items() if not k.startswith("critic")}
+        tensors = {k: (v.half() if v.dtype == torch.float32 else v) for k, v in keep.items()}
+        meta = {"config": json.dumps(to_dict(self.cfg), default=str), "samples": str(self.progress.samples)}
+        save_file(tensors, str(path), metadata=meta)
+        return path
+
+    # -- the loop -------------------------------------------------------------------------------
+    def train(self, max_samples: int | None = None, progress_print=print) -> dict:
+        """Train until ``max_samples`` (default: the config's); returns the JSON summary."""
+        from torch.utils.tensorboard import SummaryWriter
+
+        target = max_samples or self.cfg.max_samples
+        writer = SummaryWriter(str(self.out / "tb"))
+        old = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        last_ckpt = time.perf_counter()
+        start_samples, t_start = self.progress.samples, time.perf_counter()
+        path = None
+        try:
+            while self.progress.samples < target and not self._stop:
+                stats = self.iterate()
+                for k, v in stats.items():
+                    writer.add_scalar(k, v, self.progress.samples)
+                self.progress.history.append({"samples": self.progress.samples,
+                                              "reward": stats["reward/total"],
+                                              "episode_length": stats["episode/length"]})  # fmt: skip
+                if self.progress.iterations % self.cfg.log_every == 0:
+                    rate = (self.progress.samples - start_samples) / (time.perf_counter() - t_start)
+                    eta = (target - self.progress.samples) / max(rate, 1e-9)
+                    progress_print(f"it {self.progress.iterations} samples {self.progress.samples} "
+                                   f"{rate:.0f}/s eta {eta / 60:.1f} min reward {stats['reward/total']:.3f} "
+                                   f"ep_len {stats['episode/length']:.1f}")  # fmt: skip
+                if time.perf_counter() - last_ckpt > 60 * self.cfg.checkpoint_minutes:
+                    path = self.save()
+                    last_ckpt = time.perf_counter()
+            path = self.save()
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+            writer.close()
+        wall = time.perf_counter() - t_start
+        done = self.progress.samples - start_samples
+        return {"samples": self.progress.samples, "samples_per_s": round(done / max(wall, 1e-9), 1),
+                "checkpoint": str(path), "iterations": self.progress.iterations, "wall_s": round(wall, 1),
+                "interrupted": self._stop,
+                "split_s": {k: round(v, 2) for k, v in self.timing.items()}}  # fmt: skip
+
+    def _on_signal(self, signum, frame) -> None:
+        self._stop = True

@@ -1,0 +1,121 @@
+import numpy as np
+import pytest
+import torch
+
+from pacer_plus_core.env.pedestrian_env import PedestrianEnv
+from pacer_plus_core.env.references import build_pool
+from pacer_plus_core.terrain import make_terrain
+from pacer_plus_core.training import amp
+from pacer_plus_core.training.checkpoint import CheckpointError
+from pacer_plus_core.training.config import load_config, override, preset
+from pacer_plus_core.training.networks import Discriminator, RunningNorm
+from pacer_plus_core.training.ppo import gae, ppo_losses
+from pacer_plus_core.training.runner import Trainer
+
+
+def test_gae_hand_values():
+    r = torch.tensor([[1.0], [1.0], [1.0]])
+    v = torch.tensor([[0.5], [0.5], [0.5]])
+    adv, ret = gae(r, v, torch.tensor([[0.0], [0.0], [1.0]]), torch.tensor([10.0]), 0.9, 0.8)
+    # t2: 1 - 0.5 = 0.5; t1: 0.95 + 0.72 * 0.5 = 1.31; t0: 0.95 + 0.72 * 1.31 = 1.8932
+    torch.testing.assert_close(adv[:, 0], torch.tensor([1.8932, 1.31, 0.5]))
+    torch.testing.assert_close(ret[:, 0], torch.tensor([2.3932, 1.81, 1.0]))
+    adv2, _ = gae(r, v, torch.zeros(3, 1), torch.tensor([2.0]), 0.9, 0.8)
+    # bootstraps from the last value: t2: 1 + 1.8 - 0.5 = 2.3
+    torch.testing.assert_close(adv2[:, 0], torch.tensor([2.82632, 2.606, 2.3]))
+
+
+def test_ppo_losses_hand_values():
+    out = ppo_losses(
+        new_log_prob=torch.log(torch.tensor([1.5, 0.5])), old_log_prob=torch.zeros(2),
+        advantages=torch.tensor([1.0, -1.0]), values=torch.tensor([1.0, 2.0]), old_values=torch.zeros(2),
+        returns=torch.ones(2), action_mean=torch.tensor([[1.5, 0.0], [-2.0, 0.5]]),
+    )  # fmt: skip
+    torch.testing.assert_close(out["policy"], torch.tensor(-0.2))  # min(1.2, -0.8) averaged, negated
+    torch.testing.assert_close(out["value"], torch.tensor(0.41))  # 0.5 * mean(max(0, .64), max(1, .64))
+    torch.testing.assert_close(out["bounds"], torch.tensor(0.625))  # mean(0.5^2, 1^2)
+    assert out["clip_frac"] == 1.0
+
+
+def test_gradient_penalty_of_a_linear_discriminator():
+    disc = Discriminator(3, ())
+    lin = disc.net[0]
+    with torch.no_grad():
+        lin.weight[:] = torch.tensor([[1.0, -2.0, 2.0]])
+    out = amp.discriminator_loss(disc, torch.randn(16, 3), torch.randn(16, 3), gp_weight=1.0)
+    torch.testing.assert_close(out["grad_penalty"], torch.tensor(9.0), rtol=1e-4, atol=1e-4)
+
+
+def test_running_norm_matches_batch_statistics():
+    x = torch.randn(1000, 4) * 3 + 1
+    norm = RunningNorm(4, eps=0.0)
+    norm.update(x[:300])
+    norm.update(x[300:])
+    torch.testing.assert_close(norm.mean, x.double().mean(0))
+    torch.testing.assert_close(norm.var, x.double().var(0, unbiased=False))
+    assert abs(float(norm(x).mean())) < 0.05
+
+
+def test_configs_and_overrides(tmp_path):
+    cpu, paper = preset("cpu"), preset("paper")
+    assert cpu.env.with_prior and cpu.env.residual_actions and not paper.env.with_prior
+    assert paper.ppo.actor_hidden == (2048, 1024) and paper.env.reward.w_amp == 0.5
+    c = load_config("cpu", ["ppo.lr=1e-4", "env.num_envs=8", "ppo.actor_hidden=128,64"])
+    assert c.ppo.lr == 1e-4 and c.env.num_envs == 8 and c.ppo.actor_hidden == (128, 64)
+    assert cpu.ppo.lr != 1e-4  # presets are never mutated
+    (tmp_path / "c.yaml").write_text("base: paper\nppo:\n  epochs: 3\nenv:\n  reward:\n    w_prior: 0.1\n")
+    y = load_config(str(tmp_path / "c.yaml"))
+    assert y.name == "paper" and y.ppo.epochs == 3 and y.env.reward.w_prior == 0.1
+    with pytest.raises(ValueError, match="unknown setting"):
+        override(cpu, "ppo.lrr", 1.0)
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    terrain = make_terrain("flat")
+    pool = build_pool(terrain, n_plans=2, duration=14.0, seed=0)
+    cfg = load_config("cpu", ["env.num_envs=4", "ppo.horizon=8", "ppo.minibatch=16", "ppo.disc_batch=16",
+                              "ppo.replay_size=256", "ppo.actor_hidden=32,32", "ppo.critic_hidden=32,32",
+                              "ppo.disc_hidden=16"])  # fmt: skip
+    return cfg, pool, terrain
+
+
+def _trainer(tiny, out):
+    cfg, pool, terrain = tiny
+    return Trainer(cfg, out, env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+
+
+def test_resume_continues_exactly(tiny, tmp_path):
+    a = _trainer(tiny, tmp_path / "a")
+    for _ in range(2):
+        a.iterate()
+    a.save()
+    a.iterate()
+    b = _trainer(tiny, tmp_path / "a")
+    b.resume()
+    b.iterate()
+    for (name, pa), (_, pb) in zip(a.model.state_dict().items(), b.model.state_dict().items(), strict=True):
+        torch.testing.assert_close(pa, pb, rtol=0, atol=0, msg=name)
+    np.testing.assert_array_equal(a.obs, b.obs)
+    assert a.progress.samples == b.progress.samples == 3 * 32
+
+
+def test_checkpoint_errors(tiny, tmp_path):
+    t = _trainer(tiny, tmp_path / "c")
+    with pytest.raises(CheckpointError, match="no checkpoint"):
+        t.resume()
+    t.save()
+    st = tmp_path / "c" / "checkpoint.safetensors"
+    st.write_bytes(st.read_bytes()[:1000])  # truncated / tampered
+    with pytest.raises(CheckpointError, match="unreadable"):
+        _trainer(tiny, tmp_path / "c").resume()
+
+
+def test_export_policy_is_small_fp16(tiny, tmp_path):
+    from safetensors.torch import load_file
+
+    t = _trainer(tiny, tmp_path / "e")
+    path = t.export_policy(tmp_path / "policy.safetensors")
+    tensors = load_file(str(path))
+    assert not any(k.startswith("critic") for k in tensors)
+    assert tensors["actor.0.weight"].dtype == torch.float16 and "norm.mean" in tensors

@@ -35,10 +35,10 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("give --out DIR for a new run or --resume DIR to continue one")
     out = args.resume or args.out
     if args.resume is not None:
-        saved = json.loads((args.resume / "checkpoint.json").read_text()) if (args.resume / "checkpoint.json").is_file() \
-            else None  # fmt: skip
-        if saved is None:
+        meta = args.resume / "checkpoint.json"
+        if not meta.is_file():
             raise ValueError(f"{args.resume}: no checkpoint to resume")
+        saved = json.loads(meta.read_text())
         cfg = load_config(saved["config"]["name"], [*_flatten_overrides(saved["config"]), *args.set])
     else:
         cfg = load_config(args.config, args.set)

@@ -180,7 +180,8 @@ class Trainer:
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(self.model.parameters(), p.max_grad_norm)
                 self.opt.step()
-                stats = {f"loss/{k}": float(v.detach()) for k, v in out.items()} | {"loss/entropy": float(entropy.detach())}
+                stats = {f"loss/{k}": float(v.detach()) for k, v in out.items()}
+                stats["loss/entropy"] = float(entropy.detach())
         return stats
 
     def iterate(self) -> dict:

@@ -111,3 +111,16 @@ def test_bench_env_json(capsys):
     assert main(["bench", "env", "--envs", "8", "--seconds", "1", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["control_steps_per_s"] > 0 and set(out["us_per_env_step"]) >= {"physics", "observations", "rewards"}
+
+
+def test_eval_json_keys(tmp_path, capsys):
+    suite = tmp_path / "s.yaml"
+    suite.write_text("cases:\n  - {name: a, waypoints: [[0, 0], [3, 0]], speed: 1.0, duration: 3.0}\n")
+    assert main(["eval", "--suite", str(suite), "--out", str(tmp_path / "o"), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    agg = report["aggregate"]
+    for key in ("success_rate", "traj_error_m", "fs_mm", "fl_mm", "vel_err", "acc_err"):
+        assert key in agg
+    for key in ("mpjpe_mm", "gmpjpe_mm"):
+        assert set(agg[key]) == {"whole", "upper", "left_arm", "right_arm"}
+    assert (tmp_path / "o" / "table.md").exists() and report["cases"][0]["case"] == "a"

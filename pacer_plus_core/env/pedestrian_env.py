@@ -134,14 +134,16 @@ class PedestrianEnv:
                                     self.terrain, prior)  # fmt: skip
 
     # -- resets --------------------------------------------------------------------------------
-    def _reset_ids(self, ids: np.ndarray) -> None:
+    def _reset_ids(self, ids: np.ndarray, frames: np.ndarray | None = None) -> None:
         t0 = time.perf_counter()
         cfg = self.config
         pool = self.pool
-        plans = self.rng.integers(pool.num_plans, size=len(ids))
-        lengths = pool.starts[plans + 1] - pool.starts[plans]
-        span = np.maximum(lengths - cfg.termination.episode_steps - 2, 1)
-        self.frame[ids] = pool.starts[plans] + (self.rng.random(len(ids)) * span).astype(np.int64)
+        if frames is None:  # reference-state initialisation anywhere in a random plan
+            plans = self.rng.integers(pool.num_plans, size=len(ids))
+            lengths = pool.starts[plans + 1] - pool.starts[plans]
+            span = np.maximum(lengths - cfg.termination.episode_steps - 2, 1)
+            frames = pool.starts[plans] + (self.rng.random(len(ids)) * span).astype(np.int64)
+        self.frame[ids] = frames
         f = self.frame[ids]
         qpos = np.concatenate([pool.body.pos[f, 0], pool.body.rot[f, 0], np.clip(pool.hinge[f], self._lo, self._hi)], 1)
         qvel = np.concatenate([pool.root_vel[f], pool.root_angvel_local[f], pool.hinge_vel[f]], 1)
@@ -160,9 +162,14 @@ class PedestrianEnv:
         self.prev_actions[ids] = 0.0
         self.timing["resets"] += time.perf_counter() - t0
 
-    def reset(self) -> np.ndarray:
-        """Reset every environment (reference-state initialisation); returns observations."""
-        self._reset_ids(np.arange(self.num_envs))
+    def reset(self, frames: np.ndarray | None = None) -> np.ndarray:
+        """Reset every environment (reference-state initialisation); returns observations.
+
+        Args:
+            frames: optional pool frame per environment to start from (evaluation starts each case
+                at its first frame); random otherwise.
+        """
+        self._reset_ids(np.arange(self.num_envs), None if frames is None else np.asarray(frames, dtype=np.int64))
         return self._observe(self._sim_state())
 
     # -- stepping ------------------------------------------------------------------------------

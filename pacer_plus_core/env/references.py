@@ -61,6 +61,29 @@ class ReferencePool:
         return BodyState(b.pos[frames], b.rot[frames], b.vel[frames], b.angvel[frames])
 
 
+def pool_from_plans(results) -> ReferencePool:
+    """A pool from already planned references (``planner.PlanResult``s), e.g. evaluation cases."""
+    fields: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "rot", "hinge", "cmask", "now", "future")}
+    starts = [0]
+    for result in results:
+        _append(fields, result)
+        starts.append(starts[-1] + result.reference.num_frames)
+    return _finish(fields, starts)
+
+
+def _append(fields: dict[str, list[np.ndarray]], result) -> None:
+    ref = result.reference
+    pos, grot = forward_kinematics(ref.local_rot, ref.root_pos)
+    times = result.times
+    fields["pos"].append(pos)
+    fields["rot"].append(grot)
+    fields["hinge"].append(mc.hinge_angles(ref))
+    fields["cmask"].append(result.content_mask)
+    fields["now"].append(result.trajectory.position(times))
+    future = times[:, None] + TRAJ_SPACING_S * np.arange(1, NUM_TRAJ_POINTS + 1)
+    fields["future"].append(result.trajectory.position(future))
+
+
 def build_pool(
     terrain: Terrain,
     n_plans: int = 32,
@@ -82,18 +105,13 @@ def build_pool(
         t0 = float(traj.times[0])
         c_start = t0 + rng.uniform(0.5, max(duration - 5.0, 1.0))
         result = plan(traj, content=content, content_start=c_start, height_fn=terrain, duration=duration)
-        ref = result.reference
-        pos, grot = forward_kinematics(ref.local_rot, ref.root_pos)
-        times = result.times
-        fields["pos"].append(pos)
-        fields["rot"].append(grot)
-        fields["hinge"].append(mc.hinge_angles(ref))
-        fields["cmask"].append(result.content_mask)
-        fields["now"].append(traj.position(times))
-        future = times[:, None] + TRAJ_SPACING_S * np.arange(1, NUM_TRAJ_POINTS + 1)
-        fields["future"].append(traj.position(future))
-        starts.append(starts[-1] + ref.num_frames)
+        _append(fields, result)
+        starts.append(starts[-1] + result.reference.num_frames)
         del p
+    return _finish(fields, starts)
+
+
+def _finish(fields: dict[str, list[np.ndarray]], starts: list[int]) -> ReferencePool:
     pos, grot = np.concatenate(fields["pos"]), np.concatenate(fields["rot"])
     hinge = np.concatenate(fields["hinge"])
     fps = float(cv.CONTROL_HZ)

@@ -1,0 +1,43 @@
+"""``pacer-plus eval``: run an evaluation suite on a policy (or on the kinematic planner)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``eval`` subcommand."""
+    p = sub.add_parser("eval", help="run an evaluation suite (the paper's metrics)",
+                       description="Plan every case of a suite and score it: with --policy the policy runs in "
+                       "MuJoCo; without it the kinematic planner itself is scored (the baseline).")  # fmt: skip
+    p.add_argument("--policy", type=Path, help="policy.safetensors (default: score the kinematic planner)")
+    p.add_argument("--suite", default="standard", help="standard or a YAML suite file")
+    p.add_argument("--cases", help="comma-separated case names to run (default all)")
+    p.add_argument("--out", type=Path, help="write report.json and table.md here")
+    p.add_argument("--json", action="store_true", help="print the JSON report")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Evaluate and report."""
+    from pacer_plus_core.evaluation import load_suite, markdown_table, run_suite
+    from pacer_plus_core.policy import Policy
+
+    cases = load_suite(args.suite)
+    if args.cases:
+        wanted = set(args.cases.split(","))
+        unknown = wanted - {c.name for c in cases}
+        if unknown:
+            raise ValueError(f"unknown cases: {', '.join(sorted(unknown))}")
+        cases = [c for c in cases if c.name in wanted]
+    policy = Policy(args.policy) if args.policy else None
+    report = run_suite(cases, policy)
+    table = markdown_table(report)
+    if args.out:
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "report.json").write_text(json.dumps(report, indent=2))
+        (args.out / "table.md").write_text(table + "\n")
+    print(json.dumps(report, indent=2) if args.json else table)
+    return 0

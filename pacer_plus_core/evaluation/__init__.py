@@ -1,0 +1,232 @@
+"""Evaluation suites: cases as YAML, the shipped ``standard`` suite, and running them.
+
+A case fixes terrain (type, seed), trajectory (waypoints + speed, or a seeded generator), content
+(library clip, text prompt or motion file), the tracked body part (preset or joint list, or
+``confidence`` for a video-style random mask), start time and duration. ``run_suite`` plans each
+case, then rolls it out with a policy in MuJoCo (or, with no policy, scores the kinematic planner
+itself — the baseline the policy is compared with) and computes the metrics of
+``pacer_plus_core.metrics``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core.metrics import foot as foot_metrics
+from pacer_plus_core.metrics import tracking
+from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
+from pacer_plus_core.terrain import TerrainKind, make_terrain
+from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory
+
+PARTS = ("whole", "upper", "left_arm", "right_arm")
+
+
+class SuiteError(ValueError):
+    """A malformed suite file (the message names the file, case and field)."""
+
+
+@dataclass(frozen=True)
+class Case:
+    """One evaluation case (see the module docstring)."""
+
+    name: str
+    terrain: str = "flat"
+    terrain_seed: int = 0
+    waypoints: tuple[tuple[float, float], ...] | None = None
+    speed: float = 1.3
+    trajectory_seed: int | None = None
+    content: str | None = None
+    part: str = "whole"
+    joints: tuple[str, ...] | None = None
+    start: float = 1.0
+    duration: float = 20.0
+    confidence_seed: int | None = None
+    body: dict = field(default_factory=dict)
+
+
+def _case_from(doc: dict, where: str) -> Case:
+    names = {f.name for f in dataclasses.fields(Case)}
+    unknown = sorted(set(doc) - names)
+    if unknown:
+        raise SuiteError(f"{where}: unknown fields {', '.join(unknown)}; valid: {', '.join(sorted(names))}")
+    if "name" not in doc:
+        raise SuiteError(f"{where}: every case needs a name")
+    d = dict(doc)
+    if d.get("waypoints") is not None:
+        try:
+            d["waypoints"] = tuple((float(x), float(y)) for x, y in d["waypoints"])
+        except (TypeError, ValueError):
+            raise SuiteError(f"{where}: waypoints must be a list of [x, y] pairs") from None
+    if d.get("joints") is not None:
+        d["joints"] = tuple(d["joints"])
+        cv.bodies_from_names(d["joints"])
+    if d.get("terrain", "flat") not in {k.value for k in TerrainKind}:
+        raise SuiteError(f"{where}: terrain must be one of {', '.join(k.value for k in TerrainKind)}")
+    if d.get("part", "whole") not in {p.value for p in cv.BodyPart} | {"confidence"}:
+        raise SuiteError(f"{where}: part must be a body-part preset or 'confidence'")
+    return Case(**d)
+
+
+def load_suite(name_or_path: str) -> list[Case]:
+    """``standard`` (shipped) or a YAML file with a ``cases:`` list."""
+    if name_or_path == "standard":
+        ref = resources.files("pacer_plus_core.evaluation") / "standard.yaml"
+        text, where = ref.read_text(), "standard suite"
+    else:
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise SuiteError(f"{path}: no such suite file")
+        text, where = path.read_text(), str(path)
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise SuiteError(f"{where}: not valid YAML ({exc})") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("cases"), list) or not doc["cases"]:
+        raise SuiteError(f"{where}: expected a non-empty 'cases:' list")
+    cases = []
+    for i, c in enumerate(doc["cases"]):
+        try:
+            cases.append(_case_from(c, f"{where}, case {i} ({c.get('name', '?') if isinstance(c, dict) else c})"))
+        except ValueError as exc:
+            raise SuiteError(str(exc)) from None
+    return cases
+
+
+def _trajectory(case: Case, terrain) -> Trajectory:
+    if case.waypoints is not None:
+        return Trajectory.from_waypoints(np.array(case.waypoints), speed=case.speed)
+    rng = np.random.default_rng(case.trajectory_seed or 0)
+    lo = max(0.3, case.speed - 0.3)
+    cfg = SamplerConfig(duration=case.duration, speed_range=(lo, case.speed + 0.3), stop_rate=0.0)
+    start = terrain.sample_walkable(rng, 1)[0]
+    return sample_trajectory(rng, cfg, start=(float(start[0]), float(start[1])))
+
+
+def _mask(case: Case) -> np.ndarray:
+    if case.joints is not None:
+        m = np.zeros(cv.NUM_BODIES, dtype=bool)
+        m[list(cv.bodies_from_names(case.joints))] = True
+        return m
+    if case.part == "confidence":  # video-style: a random fifth of the bodies unseen
+        rng = np.random.default_rng(case.confidence_seed or 0)
+        return rng.random(cv.NUM_BODIES) > 0.2
+    return np.array(cv.body_part_mask(case.part))
+
+
+def _content(case: Case):
+    if case.content is None:
+        return None, None
+    from pacer_plus_core.cli.plan_cmd import resolve_content
+
+    return resolve_content(case.content)
+
+
+def _metrics(pos, rot, ref_pos, root_xy, target_xy, mask, alive, fps, soles_rel) -> dict:
+    out = {"traj_error_m": tracking.trajectory_error_m(root_xy, target_xy),
+           "fs_mm": foot_metrics.foot_skate_mm(soles_rel), "fl_mm": foot_metrics.floating_mm(soles_rel),
+           "penetration_mm": foot_metrics.penetration_mm(soles_rel),
+           "vel_err": tracking.velocity_error_mm(pos, ref_pos, mask),
+           "acc_err": tracking.acceleration_error_mm(pos, ref_pos, mask),
+           "jitter": tracking.jitter(pos, fps), "mpjpe_mm": {}, "gmpjpe_mm": {}}  # fmt: skip
+    for part in PARTS:
+        m = mask & np.array(cv.body_part_mask(part))
+        out["mpjpe_mm"][part] = tracking.mpjpe_mm(pos, ref_pos, m) if m.any() else None
+        out["gmpjpe_mm"][part] = tracking.mpjpe_mm(pos, ref_pos, m, root_relative=False) if m.any() else None
+    out["success"] = bool(alive and tracking.tracking_success(pos, ref_pos, mask))
+    return out
+
+
+def run_case(case: Case, policy=None) -> dict:
+    """Plan the case and score it: the policy in MuJoCo, or the kinematic planner when None."""
+    from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
+    from pacer_plus_core.env.references import pool_from_plans
+    from pacer_plus_core.env.sampling import MaskSampler
+    from pacer_plus_core.planner import plan
+
+    terrain = make_terrain(case.terrain, seed=case.terrain_seed)
+    traj = _trajectory(case, terrain)
+    clip, default_part = _content(case)
+    mask = _mask(case)
+    part = default_part or (case.part if case.part != "confidence" else "whole")
+    result = plan(traj, content=clip, part=part, content_start=float(traj.times[0]) + case.start,
+                  height_fn=terrain, duration=case.duration)  # fmt: skip
+    ref = result.reference
+    ref_pos, ref_rot = forward_kinematics(ref.local_rot, ref.root_pos)
+    fps = ref.fps
+    if policy is None:
+        pos, rot, alive = ref_pos, ref_rot, True
+    else:
+        steps = ref.num_frames - 1
+        cfg = EnvConfig(num_envs=1, with_prior=policy.with_prior, residual_actions=policy.residual,
+                        action_scale=policy.action_scale, masks=MaskSampler(probs=(("none", 1.0),),
+                                                                            switch_range=(1e6, 1e6 + 1)))  # fmt: skip
+        cfg = dataclasses.replace(cfg, termination=dataclasses.replace(cfg.termination, episode_steps=steps + 1))
+        env = PedestrianEnv(cfg, pool=pool_from_plans([result]), terrain=terrain)
+        env.mask[:] = mask
+        obs = env.reset(frames=np.array([0]))
+        env.mask[:] = mask
+        pos_l, rot_l, alive = [env._xpos[0, 1:].copy()], [env._xquat[0, 1:].copy()], True
+        for _ in range(steps):
+            r = env.step(policy(obs))
+            if r.reason[0] != 0:
+                alive = False
+                break
+            obs = r.obs
+            pos_l.append(env._xpos[0, 1:].copy())
+            rot_l.append(env._xquat[0, 1:].copy())
+        pos, rot = np.stack(pos_l), np.stack(rot_l)
+    n = len(pos)
+    soles = sole_positions(pos, rot)
+    soles[..., 2] -= terrain.height_at(soles[..., :2])
+    metrics = _metrics(pos, rot, ref_pos[:n], pos[:, 0, :2], traj.position(result.times[:n]), mask, alive, fps,
+                       soles)  # fmt: skip
+    return {"case": case.name, "frames": n, "frames_planned": ref.num_frames, **metrics}
+
+
+def aggregate(rows: list[dict]) -> dict:
+    """Suite-level figures: success rate and means over cases (per part where defined)."""
+
+    def mean(key, part=None):
+        vals = [r[key][part] if part else r[key] for r in rows]
+        vals = [v for v in vals if v is not None and np.isfinite(v)]
+        return float(np.mean(vals)) if vals else None
+
+    agg = {"success_rate": float(np.mean([r["success"] for r in rows])), "cases": len(rows)}
+    for k in ("traj_error_m", "fs_mm", "fl_mm", "penetration_mm", "vel_err", "acc_err", "jitter"):
+        agg[k] = mean(k)
+    for k in ("mpjpe_mm", "gmpjpe_mm"):
+        agg[k] = {p: mean(k, p) for p in PARTS}
+    return agg
+
+
+def run_suite(cases: list[Case], policy=None) -> dict:
+    """Every case's metrics (``cases``) and the aggregate (``aggregate``)."""
+    rows = [run_case(c, policy) for c in cases]
+    return {"cases": rows, "aggregate": aggregate(rows),
+            "policy": "kinematic planner (no policy)" if policy is None else f"{policy.samples} samples"}  # fmt: skip
+
+
+def markdown_table(report: dict) -> str:
+    """The aggregate and per-case table as markdown."""
+    a = report["aggregate"]
+
+    def f(v):
+        return "-" if v is None else f"{v:.3f}" if isinstance(v, float) else str(v)
+
+    lines = ["| case | success | traj err (m) | MPJPE whole/upper/L/R (mm) | FS (mm) | FL (mm) |",
+             "|---|---|---|---|---|---|"]  # fmt: skip
+    for r in report["cases"]:
+        mp = "/".join(f(r["mpjpe_mm"][p]) for p in PARTS)
+        cells = [r["case"], str(r["success"]), f(r["traj_error_m"]), mp, f(r["fs_mm"]), f(r["fl_mm"])]
+        lines.append("| " + " | ".join(cells) + " |")
+    mp = "/".join(f(a["mpjpe_mm"][p]) for p in PARTS)
+    cells = ["**all**", f"{a['success_rate']:.2f}", f(a["traj_error_m"]), mp, f(a["fs_mm"]), f(a["fl_mm"])]
+    lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)

@@ -1,0 +1,70 @@
+import json
+
+import pytest
+import torch
+from safetensors.torch import save_file
+
+from pacer_plus_core.env.layout import observation_size
+from pacer_plus_core.evaluation import Case, SuiteError, aggregate, load_suite, markdown_table, run_case
+from pacer_plus_core.policy import Policy, PolicyError
+from pacer_plus_core.training.config import override, preset, to_dict
+from pacer_plus_core.training.networks import ActorCritic
+
+
+def test_standard_suite_covers_the_settings():
+    cases = load_suite("standard")
+    assert len(cases) >= 8
+    assert {c.terrain for c in cases} >= {"flat", "mixed", "curb"}
+    assert {c.part for c in cases} >= {"whole", "upper", "left_arm", "right_arm", "confidence"}
+    assert min(c.speed for c in cases) < 1.0 <= max(c.speed for c in cases)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [("cases: []", "non-empty"), ("cases:\n  - {speed: 1}", "needs a name"),
+     ("cases:\n  - {name: a, terain: flat}", "unknown fields terain"),
+     ("cases:\n  - {name: a, terrain: moon}", "terrain"),
+     ("cases:\n  - {name: a, joints: [R_Elbo]}", "R_Elbo"), ("cases: [", "not valid YAML")],
+)  # fmt: skip
+def test_bad_suites_name_file_case_and_field(tmp_path, text, message):
+    path = tmp_path / "suite.yaml"
+    path.write_text(text)
+    with pytest.raises(SuiteError, match=message):
+        load_suite(str(path))
+
+
+def test_kinematic_baseline_case():
+    row = run_case(Case(name="short", waypoints=((0, 0), (4, 0)), speed=1.2, duration=4.0, content="wave_right",
+                        part="right_arm"))  # fmt: skip
+    assert row["success"] and row["traj_error_m"] < 0.1 and row["mpjpe_mm"]["right_arm"] == 0.0
+    assert row["mpjpe_mm"]["left_arm"] is None  # not tracked in this case
+    agg = aggregate([row])
+    assert agg["success_rate"] == 1.0 and "whole" in agg["gmpjpe_mm"]
+    assert "| short | True |" in markdown_table({"cases": [row], "aggregate": agg})
+
+
+@pytest.fixture
+def random_policy(tmp_path):
+    cfg = override(override(preset("cpu"), "ppo.actor_hidden", (16,)), "ppo.critic_hidden", (16,))
+    model = ActorCritic(observation_size(True), 69, (16,), (16,))
+    tensors = {k: v.half() if v.dtype == torch.float32 else v for k, v in model.state_dict().items()
+               if not k.startswith("critic")}  # fmt: skip
+    path = tmp_path / "policy.safetensors"
+    save_file(tensors, str(path), metadata={"config": json.dumps(to_dict(cfg), default=str), "samples": "0"})
+    return path
+
+
+def test_policy_case_runs_in_mujoco(random_policy):
+    row = run_case(Case(name="p", waypoints=((0, 0), (3, 0)), speed=1.0, duration=2.0), Policy(random_policy))
+    assert 1 <= row["frames"] <= row["frames_planned"]
+    assert row["traj_error_m"] >= 0.0 and isinstance(row["success"], bool)
+
+
+def test_tampered_or_missing_policy(random_policy, tmp_path):
+    with pytest.raises(PolicyError, match="no such"):
+        Policy(tmp_path / "nope.safetensors")
+    data = random_policy.read_bytes()
+    bad = tmp_path / "bad.safetensors"
+    bad.write_bytes(data[: len(data) // 2])
+    with pytest.raises(PolicyError, match="unreadable"):
+        Policy(bad)

@@ -116,7 +116,7 @@ def test_bench_env_json(capsys):
 def test_eval_json_keys(tmp_path, capsys):
     suite = tmp_path / "s.yaml"
     suite.write_text("cases:\n  - {name: a, waypoints: [[0, 0], [3, 0]], speed: 1.0, duration: 3.0}\n")
-    assert main(["eval", "--suite", str(suite), "--out", str(tmp_path / "o"), "--json"]) == 0
+    assert main(["eval", "--kinematic", "--suite", str(suite), "--out", str(tmp_path / "o"), "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     agg = report["aggregate"]
     for key in ("success_rate", "traj_error_m", "fs_mm", "fl_mm", "vel_err", "acc_err"):

@@ -68,3 +68,27 @@ def test_tampered_or_missing_policy(random_policy, tmp_path):
     bad.write_bytes(data[: len(data) // 2])
     with pytest.raises(PolicyError, match="unreadable"):
         Policy(bad)
+
+
+def test_bad_cases_are_reported_and_the_rest_scored(tmp_path):
+    from pacer_plus_core.evaluation import run_suite
+
+    cases = [Case(name="nan", waypoints=((0, 0), (float("nan"), 1))),
+             Case(name="prompt", waypoints=((0, 0), (3, 0)), content="recite the alphabet backwards in latin"),
+             Case(name="file", waypoints=((0, 0), (3, 0)), content=str(tmp_path / "missing.bvh")),
+             Case(name="good", waypoints=((0, 0), (3, 0)), duration=3.0)]  # fmt: skip
+    report = run_suite(cases)
+    errors = {r["case"]: r["error"] for r in report["cases"] if "error" in r}
+    assert set(errors) == {"nan", "prompt", "file"}
+    assert "NaN" in errors["nan"] and "closest" in errors["prompt"] and "missing.bvh" in errors["file"]
+    assert report["aggregate"]["cases"] == 1 and report["aggregate"]["errors"] == 3
+    assert report["aggregate"]["success_rate"] == 1.0
+
+
+def test_evaluation_is_deterministic(random_policy):
+    from pacer_plus_core.evaluation import run_suite, strip_series
+
+    cases = [Case(name="a", trajectory_seed=3, speed=1.1, duration=2.0)]
+    policy = Policy(random_policy)
+    a, b = strip_series(run_suite(cases, policy)), strip_series(run_suite(cases, policy))
+    assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)

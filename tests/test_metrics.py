@@ -57,3 +57,16 @@ def test_kinetic_features_of_constant_velocity():
     f = distribution.kinetic_features(pos, 30.0).reshape(24, 3)
     np.testing.assert_allclose(f[:, 0], 1.5**2, rtol=1e-6)  # horizontal kinetic energy (unit mass)
     np.testing.assert_allclose(f[:, 1:], 0.0, atol=1e-9)
+
+
+def test_geometric_features_of_standing_and_constant_reference():
+    from pacer_plus_core.motion import clip as mc
+    from pacer_plus_core.motion.library import shipped_library
+
+    pos, _ = mc.fk(shipped_library()["dm_walk"])
+    f = distribution.geometric_features(pos, 30.0)
+    assert f.shape == (32,) and np.all((f >= 0) & (f <= 1))
+    assert f[28] == 0.0  # the body is never horizontal while walking
+    ref = np.tile(f, (5, 1))
+    gen, _ = distribution.normalise(np.tile(f, (5, 1)) + 0.5, ref)
+    assert np.all(np.isfinite(gen)) and np.abs(gen).max() == pytest.approx(0.5)  # constant dims keep unit scale

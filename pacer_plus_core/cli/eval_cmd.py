@@ -12,7 +12,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("eval", help="run an evaluation suite (the paper's metrics)",
                        description="Plan every case of a suite and score it: with --policy the policy runs in "
                        "MuJoCo; without it the kinematic planner itself is scored (the baseline).")  # fmt: skip
-    p.add_argument("--policy", type=Path, help="policy.safetensors (default: score the kinematic planner)")
+    p.add_argument("--policy", type=Path, help="policy.safetensors to run in MuJoCo")
+    p.add_argument("--kinematic", action="store_true",
+                   help="score the planner's reference alone (a baseline and the upper bound of tracking)")
     p.add_argument("--suite", default="standard", help="standard or a YAML suite file")
     p.add_argument("--cases", help="comma-separated case names to run (default all)")
     p.add_argument("--out", type=Path, help="write report.json and table.md here")
@@ -22,7 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Evaluate and report."""
-    from pacer_plus_core.evaluation import load_suite, markdown_table, run_suite
+    from pacer_plus_core.evaluation import load_suite, markdown_table, plot_report, run_suite, strip_series
     from pacer_plus_core.policy import Policy
 
     cases = load_suite(args.suite)
@@ -32,12 +34,16 @@ def run(args: argparse.Namespace) -> int:
         if unknown:
             raise ValueError(f"unknown cases: {', '.join(sorted(unknown))}")
         cases = [c for c in cases if c.name in wanted]
+    if (args.policy is None) == (not args.kinematic):
+        raise ValueError("give --policy FILE or --kinematic (no trained policy ships yet)")
     policy = Policy(args.policy) if args.policy else None
-    report = run_suite(cases, policy)
+    full = run_suite(cases, policy)
+    report = strip_series(full)
     table = markdown_table(report)
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "report.json").write_text(json.dumps(report, indent=2))
         (args.out / "table.md").write_text(table + "\n")
+        report["plots"] = [str(p) for p in plot_report(full, args.out)]
     print(json.dumps(report, indent=2) if args.json else table)
     return 0

@@ -11,6 +11,7 @@ itself — the baseline the policy is compared with) and computes the metrics of
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -19,8 +20,8 @@ import numpy as np
 import yaml
 
 from pacer_plus_core import conventions as cv
+from pacer_plus_core.metrics import distribution, tracking
 from pacer_plus_core.metrics import foot as foot_metrics
-from pacer_plus_core.metrics import tracking
 from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
 from pacer_plus_core.terrain import TerrainKind, make_terrain
 from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory
@@ -187,7 +188,48 @@ def run_case(case: Case, policy=None) -> dict:
     soles[..., 2] -= terrain.height_at(soles[..., :2])
     metrics = _metrics(pos, rot, ref_pos[:n], pos[:, 0, :2], traj.position(result.times[:n]), mask, alive, fps,
                        soles)  # fmt: skip
-    return {"case": case.name, "frames": n, "frames_planned": ref.num_frames, **metrics}
+    joint_err = np.linalg.norm(pos - ref_pos[:n], axis=-1).mean(axis=0) * 1000.0
+    return {"case": case.name, "frames": n, "frames_planned": ref.num_frames, **metrics,
+            "joint_error_mm": dict(zip(cv.BODY_NAMES, joint_err.round(2).tolist(), strict=True)),
+            "_series": {"root_xy": pos[:, 0, :2], "target_xy": traj.position(result.times[:n]), "pos": pos,
+                        "fps": fps}}  # fmt: skip
+
+
+@functools.cache
+def reference_features(segment_s: float = 10.0) -> tuple[np.ndarray, np.ndarray]:
+    """Kinetic and geometric features of the shipped locomotion (and mirrors), 10 s segments."""
+    from pacer_plus_core.motion import clip as mc
+    from pacer_plus_core.motion.library import library_clips
+
+    kin, geo = [], []
+    for c in library_clips("locomotion"):
+        for clip in (c, mc.mirror(c)):
+            pos, _ = mc.fk(clip)
+            n = int(segment_s * clip.fps)
+            for a in range(0, max(len(pos) - n, 0) + 1, n):
+                seg = pos[a : a + n]
+                if len(seg) >= 60:
+                    kin.append(distribution.kinetic_features(seg, clip.fps))
+                    geo.append(distribution.geometric_features(seg, clip.fps))
+    return np.array(kin), np.array(geo)
+
+
+def distribution_metrics(rows: list[dict]) -> dict[str, float | None]:
+    """FID_k, FID_g against the motion library, and diversity of the generated motion (kinetic)."""
+    gen_k, gen_g = [], []
+    for r in rows:
+        s = r.get("_series")
+        if s is None or len(s["pos"]) < 60:
+            continue
+        gen_k.append(distribution.kinetic_features(s["pos"], s["fps"]))
+        gen_g.append(distribution.geometric_features(s["pos"], s["fps"]))
+    if len(gen_k) < 2:
+        return {"fid_k": None, "fid_g": None, "diversity": None}
+    ref_k, ref_g = reference_features()
+    gk, rk = distribution.normalise(np.array(gen_k), ref_k)
+    gg, rg = distribution.normalise(np.array(gen_g), ref_g)
+    return {"fid_k": distribution.fid(gk, rk), "fid_g": distribution.fid(gg, rg),
+            "diversity": distribution.diversity(gk)}
 
 
 def aggregate(rows: list[dict]) -> dict:
@@ -198,19 +240,73 @@ def aggregate(rows: list[dict]) -> dict:
         vals = [v for v in vals if v is not None and np.isfinite(v)]
         return float(np.mean(vals)) if vals else None
 
-    agg = {"success_rate": float(np.mean([r["success"] for r in rows])), "cases": len(rows)}
+    errors = [r for r in rows if "error" in r]
+    rows = [r for r in rows if "error" not in r]
+    agg = {"success_rate": float(np.mean([r["success"] for r in rows])) if rows else None, "cases": len(rows),
+           "errors": len(errors)}  # fmt: skip
     for k in ("traj_error_m", "fs_mm", "fl_mm", "penetration_mm", "vel_err", "acc_err", "jitter"):
         agg[k] = mean(k)
     for k in ("mpjpe_mm", "gmpjpe_mm"):
         agg[k] = {p: mean(k, p) for p in PARTS}
+    agg.update(distribution_metrics(rows))
     return agg
 
 
 def run_suite(cases: list[Case], policy=None) -> dict:
     """Every case's metrics (``cases``) and the aggregate (``aggregate``)."""
-    rows = [run_case(c, policy) for c in cases]
-    return {"cases": rows, "aggregate": aggregate(rows),
-            "policy": "kinematic planner (no policy)" if policy is None else f"{policy.samples} samples"}  # fmt: skip
+    rows = []
+    for c in cases:
+        try:
+            rows.append(run_case(c, policy))
+        except (ValueError, OSError) as exc:  # a bad case is reported, the others still run
+            rows.append({"case": c.name, "error": str(exc)})
+    report = {"cases": rows, "aggregate": aggregate(rows),
+              "policy": "kinematic planner (no policy)" if policy is None else f"{policy.samples} samples"}  # fmt: skip
+    return report
+
+
+def strip_series(report: dict) -> dict:
+    """The report without the raw per-frame series (for JSON output)."""
+    return {**report, "cases": [{k: v for k, v in r.items() if k != "_series"} for r in report["cases"]]}
+
+
+def plot_report(report: dict, out: Path) -> list[Path]:
+    """PNG plots: trajectory overlays of every case and mean per-joint error."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import pyplot as plt
+
+    rows = [r for r in report["cases"] if "_series" in r]
+    paths = []
+    if not rows:
+        return paths
+    cols = min(3, len(rows))
+    nrows = (len(rows) + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(4 * cols, 3.6 * nrows), squeeze=False)
+    for ax, r in zip(axes.flat, rows, strict=False):
+        s = r["_series"]
+        ax.plot(*s["target_xy"].T, "k--", lw=1, label="trajectory")
+        ax.plot(*s["root_xy"].T, "r-", lw=1.5, label="pelvis")
+        ax.set_title(f"{r['case']} ({'ok' if r['success'] else 'failed'})", fontsize=9)
+        ax.set_aspect("equal", adjustable="datalim")
+    for ax in list(axes.flat)[len(rows):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=7)
+    fig.tight_layout()
+    paths.append(out / "trajectories.png")
+    fig.savefig(paths[-1], dpi=90)
+    plt.close(fig)
+    err = np.mean([list(r["joint_error_mm"].values()) for r in rows], axis=0)
+    fig, ax = plt.subplots(figsize=(9, 3))
+    ax.bar(range(len(err)), err)
+    ax.set_xticks(range(len(err)), cv.BODY_NAMES, rotation=70, fontsize=7)
+    ax.set_ylabel("mean error (mm)")
+    fig.tight_layout()
+    paths.append(out / "joint_error.png")
+    fig.savefig(paths[-1], dpi=90)
+    plt.close(fig)
+    return paths
 
 
 def markdown_table(report: dict) -> str:
@@ -223,10 +319,13 @@ def markdown_table(report: dict) -> str:
     lines = ["| case | success | traj err (m) | MPJPE whole/upper/L/R (mm) | FS (mm) | FL (mm) |",
              "|---|---|---|---|---|---|"]  # fmt: skip
     for r in report["cases"]:
+        if "error" in r:
+            lines.append(f"| {r['case']} | error: {r['error']} | | | | |")
+            continue
         mp = "/".join(f(r["mpjpe_mm"][p]) for p in PARTS)
         cells = [r["case"], str(r["success"]), f(r["traj_error_m"]), mp, f(r["fs_mm"]), f(r["fl_mm"])]
         lines.append("| " + " | ".join(cells) + " |")
     mp = "/".join(f(a["mpjpe_mm"][p]) for p in PARTS)
-    cells = ["**all**", f"{a['success_rate']:.2f}", f(a["traj_error_m"]), mp, f(a["fs_mm"]), f(a["fl_mm"])]
+    cells = ["**all**", f(a["success_rate"]), f(a["traj_error_m"]), mp, f(a["fs_mm"]), f(a["fl_mm"])]
     lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

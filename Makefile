@@ -16,11 +16,10 @@ $(VENV)/.installed-dev: $(VENV)/.installed
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $@
 
-# The main job. Until the runtime lands it builds a pedestrian body and renders it; nothing more.
+# The main job: a street of pedestrians recorded to an MCAP bag plus a GIF. Kinematic only until a
+# trained policy ships (the command says so loudly).
 demo: $(VENV)/.installed
-	$(VENV)/bin/pacer-plus humanoid --height 1.72 --mass 68 --sex female \
-		--mjcf $(DEMO_OUT)/body.xml --urdf $(DEMO_OUT)/body.urdf --png $(DEMO_OUT)/body.png
-	@echo "demo: built one pedestrian body (no simulation yet); open $(DEMO_OUT)/body.png"
+	$(VENV)/bin/pacer-plus demo --out $(DEMO_OUT)
 
 test: $(VENV)/.installed-dev
 	$(VENV)/bin/ruff check .

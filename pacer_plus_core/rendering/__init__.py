@@ -104,11 +104,17 @@ def render_many(
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
     cam.lookat[:] = lookat
     cam.distance, cam.azimuth, cam.elevation = distance, azimuth, elevation
-    opt, pert = mujoco.MjvOption(), mujoco.MjvPerturb()
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
     model.vis.global_.offheight = max(model.vis.global_.offheight, height)
     with mujoco.Renderer(model, height, width, max_geom=20000) as renderer:
-        renderer.update_scene(datas[0], cam)
-        for d in datas[1:]:
-            mujoco.mjv_addGeoms(model, d, opt, pert, mujoco.mjtCatBit.mjCAT_DYNAMIC, renderer.scene)
-        return renderer.render().copy()
+        return draw_many(renderer, model, datas, cam)
+
+
+def draw_many(renderer: mujoco.Renderer, model: mujoco.MjModel, datas: list[mujoco.MjData],
+              cam: mujoco.MjvCamera) -> np.ndarray:  # fmt: skip
+    """Render several simulations with an existing renderer (reuse it across video frames)."""
+    opt, pert = mujoco.MjvOption(), mujoco.MjvPerturb()
+    renderer.update_scene(datas[0], cam)
+    for d in datas[1:]:
+        mujoco.mjv_addGeoms(model, d, opt, pert, mujoco.mjtCatBit.mjCAT_DYNAMIC, renderer.scene)
+    return renderer.render().copy()

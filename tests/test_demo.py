@@ -34,3 +34,21 @@ def test_demo_bag_reads_back(tmp_path, capsys):
         tf = reader.deserialize(raw, tf_conn.msgtype)
         assert {t.child_frame_id for t in tf.transforms} >= {"ped_0/Pelvis", "ped_1/R_Hand"}
     assert Path(summary["video"]).read_bytes()[:3] == b"GIF"
+
+
+def test_bag_qos_profiles(tmp_path):
+    import numpy as np
+
+    from pacer_plus_core import rotations as rot
+    from pacer_plus_core.recording import BagRecorder
+
+    rec = BagRecorder(tmp_path / "bag")
+    rec.add_pedestrian("7", 0.0, "<robot name='p'/>", np.zeros((2, 2)))
+    rec.write_frame(0.0, {"7": (np.zeros((24, 3)), rot.quat_identity((24,)), np.zeros(69), np.zeros(69))})
+    rec.close()
+    info = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    topics = [t["topic_metadata"] for t in info["topics_with_message_count"]]
+    qos = {t["name"]: t["offered_qos_profiles"] for t in topics}
+    assert qos["/tf"][0]["depth"] == 100
+    assert qos["/pedestrians/7/robot_description"][0]["durability"] in (1, "transient_local")
+    assert qos["/pedestrians/7/joint_states"][0]["reliability"] in (1, "reliable")

@@ -5,9 +5,8 @@ local), ``/pedestrians/<id>/joint_states`` (the 69 ``<Body>_x/_y/_z`` hinges), `
 (one sphere per body, for Foxglove/RViz without URDF), ``/pedestrians/<id>/path`` (its trajectory,
 latched) and ``/pedestrians/<id>/robot_description`` (its URDF, latched). Messages are serialised
 with the rosbags Jazzy typestore (byte-exact CDR that rclpy, mcap-ros2 and Foxglove decode).
-The custom ``PedestrianStateArray`` arrives with the ROS node's message package; per-topic QoS
-profiles (depth 100 for /tf, transient-local for the latched topics) are still to be written into
-the bag metadata (rosbags' defaults are used now).
+Per-topic QoS goes into the bag metadata (reliable, depth 10; /tf depth 100; latched topics
+transient-local, depth 1). The custom ``PedestrianStateArray`` arrives with the ROS message package.
 """
 
 from __future__ import annotations
@@ -15,6 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
@@ -22,6 +22,25 @@ from pacer_plus_core import conventions as cv
 
 _TS = get_typestore(Stores.ROS2_JAZZY)
 T = _TS.types
+
+
+_ZERO = QosTime(sec=0, nsec=0)
+
+
+def _qos(depth: int, latched: bool = False) -> Qos:
+    """DESIGN.md's QoS: reliable, keep-last ``depth``, volatile (transient-local when latched)."""
+    return Qos(QosHistory.KEEP_LAST, depth, QosReliability.RELIABLE,
+               QosDurability.TRANSIENT_LOCAL if latched else QosDurability.VOLATILE, _ZERO, _ZERO,
+               QosLiveliness.AUTOMATIC, _ZERO, False)  # fmt: skip
+
+
+_TOPIC_QOS = {"/tf": _qos(100), "/tf_static": _qos(1, latched=True)}
+
+
+def _topic_qos(topic: str) -> Qos:
+    if topic.endswith(("/robot_description", "/path")):
+        return _qos(1, latched=True)
+    return _TOPIC_QOS.get(topic, _qos(10))
 
 
 def _stamp(t: float):
@@ -42,7 +61,9 @@ class BagRecorder:
 
     def _conn(self, topic: str, msgtype: str):
         if topic not in self._conns:
-            self._conns[topic] = self.writer.add_connection(topic, msgtype, typestore=_TS)
+            self._conns[topic] = self.writer.add_connection(
+                topic, msgtype, typestore=_TS, offered_qos_profiles=[_topic_qos(topic)]
+            )
             self.counts[topic] = 0
         return self._conns[topic]
 

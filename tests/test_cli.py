@@ -124,3 +124,11 @@ def test_eval_json_keys(tmp_path, capsys):
     for key in ("mpjpe_mm", "gmpjpe_mm"):
         assert set(agg[key]) == {"whole", "upper", "left_arm", "right_arm"}
     assert (tmp_path / "o" / "table.md").exists() and report["cases"][0]["case"] == "a"
+
+
+def test_bench_runtime_json(capsys):
+    assert main(["bench", "runtime", "--pedestrians", "1,2", "--seconds", "0.5", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [r["pedestrians"] for r in out["results"]] == [1, 2]
+    assert all(r["realtime_factor"] > 0 and {"physics", "inference", "planner", "io"} <= set(r["seconds"])
+               for r in out["results"])  # fmt: skip

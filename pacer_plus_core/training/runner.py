@@ -203,7 +203,7 @@ class Trainer:
             stats[f"termination/{r.name.lower()}"] = float(batch["reasons"][r])
         stats["episode/length"] = float(np.mean(batch["ep_lens"])) if batch["ep_lens"] else float("nan")
         stats["perf/samples_per_s"] = n / dt
-        stats["policy/std"] = float(self.model.log_std.exp().mean())
+        stats["policy/std"] = float(self.model.log_std.exp().mean().detach())
         return stats
 
     # -- checkpoints ------------------------------------------------------------------------------

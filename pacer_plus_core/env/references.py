@@ -98,7 +98,7 @@ def build_pool(
     cfg = sampler or SamplerConfig(duration=duration)
     fields: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "rot", "hinge", "cmask", "now", "future")}
     starts = [0]
-    for p in range(n_plans):
+    for _ in range(n_plans):
         start = terrain.sample_walkable(rng, 1)[0]
         traj = sample_trajectory(rng, cfg, start=(float(start[0]), float(start[1])))
         content = gestures[rng.integers(len(gestures))] if rng.random() < content_prob else None
@@ -107,7 +107,6 @@ def build_pool(
         result = plan(traj, content=content, content_start=c_start, height_fn=terrain, duration=duration)
         _append(fields, result)
         starts.append(starts[-1] + result.reference.num_frames)
-        del p
     return _finish(fields, starts)
 
 

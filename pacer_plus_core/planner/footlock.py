@@ -39,8 +39,6 @@ def lock_targets(
     toes: np.ndarray,
     contacts: np.ndarray,
     cfg: FootLockConfig = FootLockConfig(),
-    stand: tuple[float, float] | None = None,
-    ground: np.ndarray | None = None,
 ) -> np.ndarray:
     """Ankle targets ``(T, 2, 3)`` that keep planted joints where they touched down.
 
@@ -54,9 +52,6 @@ def lock_targets(
         toes: ``(T, 2, 3)`` animated toe joints.
         contacts: ``(T, 2, 2)`` [frame, foot, (ankle, toe)] planted.
         cfg: settings.
-        stand: standing heights of the ankle and toe joints above the sole; when given, a pin is
-            placed at exactly that height above ``ground`` (planted feet neither sink nor float).
-        ground: ``(T, 2)`` ground height under each foot (default 0).
     """
     targets = ankles.copy()
     for foot in (0, 1):
@@ -77,10 +72,7 @@ def lock_targets(
             if pin is None or pin[0] != kind or np.linalg.norm(joint[:2] - pin[1][:2]) > cfg.max_drift:
                 # a new pin starts where the (possibly already pinned) foot is now shown
                 shown = a + (offset if release or pin is not None else 0.0)
-                p = (shown if kind == "ankle" else shown + (toe - a)).copy()
-                if stand is not None:
-                    p[2] = (0.0 if ground is None else ground[t, foot]) + stand[0 if kind == "ankle" else 1]
-                pin = (kind, p)
+                pin = (kind, shown if kind == "ankle" else shown + (toe - a))
             targets[t, foot] = pin[1] if kind == "ankle" else pin[1] + (a - toe)
             offset = targets[t, foot] - a
             release = cfg.release_frames
@@ -127,11 +119,9 @@ def place_feet(
         soles = sole_positions(pos, grot)[..., 2] - ground_root[:, None]
         lowest = np.stack([soles[:, skel.sole_foot == f].min(axis=1) for f in (0, 1)], axis=1)
         ankles[..., 2] += np.maximum(clearance - lowest, 0.0)
-    under = np.zeros(ankles.shape[:2])
     if height_fn is not None:
         # an ankle keeps its height above the ground, now measured from the terrain under it
         under = np.asarray(height_fn(ankles[..., :2]), dtype=np.float64)
-        ankles = ankles.copy()
         ankles[..., 2] += under - ground_root[:, None]
     if contacts is None:
         return leg_ik(local_rot, root, ankles), root
@@ -139,10 +129,3 @@ def place_feet(
     targets = lock_targets(ankles, toes, contacts, cfg)
     return leg_ik(local_rot, root, targets), root
 
-
-def _standing_heights() -> tuple[float, float]:
-    """Ankle and toe joint heights above the sole of the default body standing."""
-    skel = default_skeleton()
-    pos, _ = forward_kinematics(np.tile([1.0, 0.0, 0.0, 0.0], (1, cv.NUM_BODIES, 1)),
-                                np.array([[0.0, 0.0, skel.pelvis_height]]))  # fmt: skip
-    return float(pos[0, _ANKLES[0], 2]), float(pos[0, _TOES[0], 2])

@@ -53,11 +53,9 @@ def demo_transitions(clips: list[mc.MotionClip]) -> np.ndarray:
             pos, grot = forward_kinematics(clip.local_rot, clip.root_pos)
             vel = mc.linear_velocity(pos, clip.fps)
             ang = mc.angular_velocity(grot, clip.fps)
-            s = BodyState(pos, grot, vel, ang)
             prev = BodyState(pos[:-1], grot[:-1], vel[1:], ang[1:])  # velocities as the env sees them
             cur = BodyState(pos[1:], grot[1:], vel[1:], ang[1:])
             out.append(transition_features(prev, cur))
-            del s
     return np.concatenate(out).astype(np.float32)
 
 

@@ -40,26 +40,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)  # fmt: skip
 
 
-def resolve_content(spec: str):
-    """A clip and its default part from a text prompt, library clip name, or motion file path."""
-    from pacer_plus_core.motion.clip import MotionError
-    from pacer_plus_core.motion.io import load_motion_file
-    from pacer_plus_core.motion.library import get_clip
-
-    if Path(spec).suffix.lower() in (".bvh", ".txt", ".json", ".npz"):
-        return load_motion_file(spec), None
-    try:
-        return get_clip(spec), None
-    except MotionError:
-        from pacer_plus_core.motion.text import content_from_text
-
-        c = content_from_text(spec)
-        return c.clip, c.part
-
-
 def run(args: argparse.Namespace) -> int:
     """Plan and report."""
     from pacer_plus_core import conventions as cv
+    from pacer_plus_core.motion.io import resolve_content
     from pacer_plus_core.motion.library import save_library
     from pacer_plus_core.planner import evaluate_plan, plan
     from pacer_plus_core.planner.database import default_database

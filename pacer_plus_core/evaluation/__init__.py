@@ -124,7 +124,7 @@ def _mask(case: Case) -> np.ndarray:
 def _content(case: Case):
     if case.content is None:
         return None, None
-    from pacer_plus_core.cli.plan_cmd import resolve_content
+    from pacer_plus_core.motion.io import resolve_content
 
     return resolve_content(case.content)
 

@@ -81,3 +81,21 @@ def load_motion_file(
         return next(iter(clips.values()))
     clip = mc.resample(clip, fps)
     return mc.ground_align(clip) if ground_align else clip
+
+
+def resolve_content(spec: str) -> tuple[MotionClip, cv.BodyPart | None]:
+    """A content clip from a motion file path, a library clip name, or a text prompt.
+
+    Returns the clip and the body part a text prompt names (None for files and clip names).
+    """
+    from pacer_plus_core.motion.library import get_clip
+
+    if Path(spec).suffix.lower() in (".bvh", ".txt", ".json", ".npz"):
+        return load_motion_file(spec), None
+    try:
+        return get_clip(spec), None
+    except MotionError:
+        from pacer_plus_core.motion.text import content_from_text
+
+        c = content_from_text(spec)
+        return c.clip, c.part

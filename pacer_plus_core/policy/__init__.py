@@ -12,6 +12,30 @@ from safetensors import SafetensorError, safe_open
 from pacer_plus_core.env.layout import observation_layout, observation_size
 
 
+def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int, path: str | Path,
+                git_revision: str | None = None) -> Path:  # fmt: skip
+    """Write the shippable policy file: the actor, its log std and normaliser in fp16 (no critic).
+
+    Args:
+        model_state: an ``ActorCritic`` state dict.
+        config: the training configuration (``training.config.to_dict``), stored as metadata.
+        samples: environment steps trained.
+        path: the ``.safetensors`` file to write.
+        git_revision: the code revision, recorded when known.
+    """
+    from safetensors.torch import save_file
+
+    keep = {k: v for k, v in model_state.items() if not k.startswith("critic")}
+    tensors = {k: (v.half() if v.dtype == torch.float32 else v).contiguous() for k, v in keep.items()}
+    meta = {"config": json.dumps(config, default=str), "samples": str(samples)}
+    if git_revision:
+        meta["git_revision"] = git_revision
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    save_file(tensors, str(path), metadata=meta)
+    return path
+
+
 class PolicyError(ValueError):
     """A missing, tampered or incompatible policy file."""
 

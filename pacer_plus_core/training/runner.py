@@ -250,14 +250,10 @@ class Trainer:
             self.replay.rng.bit_generator.state = meta["rng"]["replay"]
 
     def export_policy(self, path: Path) -> Path:
-        """The shipped policy: actor, log std and normaliser in fp16 safetensors, config in metadata."""
-        from safetensors.torch import save_file
+        """The shipped policy file (``policy.save_policy``) of the current model."""
+        from pacer_plus_core.policy import save_policy
 
-        keep = {k: v for k, v in self.model.state_dict().items() if not k.startswith("critic")}
-        tensors = {k: (v.half() if v.dtype == torch.float32 else v) for k, v in keep.items()}
-        meta = {"config": json.dumps(to_dict(self.cfg), default=str), "samples": str(self.progress.samples)}
-        save_file(tensors, str(path), metadata=meta)
-        return path
+        return save_policy(self.model.state_dict(), to_dict(self.cfg), self.progress.samples, path, _git_revision())
 
     # -- the loop -------------------------------------------------------------------------------
     def train(self, max_samples: int | None = None, progress_print=print) -> dict:

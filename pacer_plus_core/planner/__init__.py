@@ -110,27 +110,6 @@ def _jitter(pos: np.ndarray, fps: float) -> float:
     return float(np.linalg.norm(jerk, axis=-1).mean() * fps**3)
 
 
-def _source_skating(db: MotionDatabase, index: np.ndarray) -> float:
-    seg_fs = _segment_skating(db)
-    used = db.segment[index]
-    return float(np.mean(seg_fs[used]))
-
-
-_SEG_CACHE: dict[int, np.ndarray] = {}
-
-
-def _segment_skating(db: MotionDatabase) -> np.ndarray:
-    key = id(db)
-    if key not in _SEG_CACHE:
-        out = np.zeros(len(db.names))
-        for s in range(len(db.names)):
-            rows = np.flatnonzero(db.segment == s)
-            pos, grot = forward_kinematics(db.local_rot[rows], db.root_pos[rows])
-            out[s] = foot_metrics.foot_skate_mm(sole_positions(pos, grot))
-        _SEG_CACHE[key] = out
-    return _SEG_CACHE[key]
-
-
 def evaluate_plan(result: PlanResult, database: MotionDatabase | None = None) -> dict[str, float]:
     """Quality figures of a plan (the ``pacer-plus plan --json`` payload, without timing)."""
     db = database or default_database()
@@ -147,7 +126,7 @@ def evaluate_plan(result: PlanResult, database: MotionDatabase | None = None) ->
         "root_error_mean_m": float(err.mean()),
         "root_error_max_m": float(err.max()),
         "foot_skating": foot_metrics.foot_skate_mm(soles),
-        "source_foot_skating": _source_skating(db, result.playback.index),
+        "source_foot_skating": float(np.mean(db.segment_skating[db.segment[result.playback.index]])),
         "penetration_mm": foot_metrics.penetration_mm(soles),
         "jitter": _jitter(pos, ref.fps),
         "max_joint_ang_acc_rad_s2": float(acc.max()),

@@ -16,6 +16,7 @@ from scipy.spatial import cKDTree
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
+from pacer_plus_core.metrics import foot as foot_metrics
 from pacer_plus_core.motion import clip as mc
 from pacer_plus_core.motion.clip import MotionClip
 from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics
@@ -55,6 +56,8 @@ class MotionDatabase:
         features: ``(F, D)`` normalised, weighted features.
         scale: ``(D,)`` the per-dimension divisor used (raw / scale = features).
         contacts: ``(F, 2, 2)`` left / right foot's ankle / toe joint planted in the source clip.
+        segment_skating: ``(S,)`` foot skating (mm/frame) of each source clip, the baseline a plan's
+            skating is compared with.
         names: source clip names by segment.
         tree: KD-tree over the searchable frames' features.
         tree_index: database frame of each tree row.
@@ -69,6 +72,7 @@ class MotionDatabase:
     features: np.ndarray
     scale: np.ndarray
     contacts: np.ndarray
+    segment_skating: np.ndarray
     names: tuple[str, ...]
     tree: cKDTree
     tree_index: np.ndarray
@@ -143,8 +147,9 @@ def _prepare(clips: list[MotionClip]) -> list[MotionClip]:
 def build_database(clips: list[MotionClip]) -> MotionDatabase:
     """Database over ``clips`` and their mirrors (short cyclic clips are looped first)."""
     prepared = _prepare(clips)
-    feats, rots, roots, segs, nxt, search, contacts = [], [], [], [], [], [], []
+    feats, rots, roots, segs, nxt, search, contacts, skating = [], [], [], [], [], [], [], []
     for k, c in enumerate(prepared):
+        skating.append(foot_metrics.foot_skate_mm(mc.soles(c)))
         t = c.num_frames
         feats.append(raw_features(c.local_rot, c.root_pos, c.fps))
         contacts.append(planted_joints(c))
@@ -166,7 +171,8 @@ def build_database(clips: list[MotionClip]) -> MotionDatabase:
     return MotionDatabase(
         local_rot=local_rot, root_pos=np.concatenate(roots), yaw=rot.heading_angle(local_rot[:, 0]),
         segment=np.concatenate(segs), has_next=np.concatenate(nxt), searchable=searchable, features=features,
-        scale=scale, contacts=np.concatenate(contacts), names=tuple(c.name for c in prepared),
+        scale=scale, contacts=np.concatenate(contacts), segment_skating=np.array(skating),
+        names=tuple(c.name for c in prepared),
         tree=cKDTree(features[searchable]),
         tree_index=np.flatnonzero(searchable),
     )  # fmt: skip

@@ -122,10 +122,10 @@ class Playback:
     z_offsets: np.ndarray
 
 
-def _detilt(db: MotionDatabase, i: int) -> np.ndarray:
-    """Database pose of frame i with the root's yaw removed, ``(24, 4)``."""
+def _detilt(db: MotionDatabase, i: int | np.ndarray) -> np.ndarray:
+    """Database pose of frame(s) i with the root's yaw removed, ``(..., 24, 4)``."""
     q = db.local_rot[i].copy()
-    q[0] = rot.quat_mul(rot.quat_from_heading(np.asarray(-db.yaw[i])), q[0])
+    q[..., 0, :] = rot.quat_mul(rot.quat_from_heading(np.asarray(-db.yaw[i])), q[..., 0, :])
     return q
 
 
@@ -207,8 +207,7 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
 def assemble(db: MotionDatabase, play: Playback, cfg: PlannerConfig) -> tuple[np.ndarray, np.ndarray]:
     """Local rotations ``(T, 24, 4)`` and root positions ``(T, 3)`` from the playback decisions."""
     i = play.index
-    base = db.local_rot[i].copy()
-    base[:, 0] = rot.quat_mul(rot.quat_from_heading(-db.yaw[i]), base[:, 0])
+    base = _detilt(db, i)
     w = _decay(cfg.blend_halflife, play.since)
     local = _pose_with_offset(play.offsets[play.offset_id], base, np.repeat(w[:, None], cv.NUM_BODIES, 1))
     local[:, 0] = rot.quat_mul(rot.quat_from_heading(play.yaw), local[:, 0])

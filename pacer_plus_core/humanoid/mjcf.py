@@ -19,7 +19,8 @@ FRICTION = (1.0, 0.005, 0.0001)
 GROUND_HALF_SIZE = 50.0
 
 
-def _fmt(values) -> str:
+def format_numbers(values) -> str:
+    """Space-separated numbers with 6 significant digits, as MJCF and URDF attributes take them."""
     return " ".join(f"{float(v):.6g}" for v in values)
 
 
@@ -28,9 +29,9 @@ def _geom_element(parent: ET.Element, link: Link) -> None:
     attrs = {"name": f"{link.name}_geom", "type": g.kind.value, "rgba": _color(link.name)}
     if g.kind is GeomKind.CAPSULE:
         p0, p1 = g.endpoints()
-        attrs.update(fromto=_fmt([*p0, *p1]), size=_fmt(g.size[:1]))
+        attrs.update(fromto=format_numbers([*p0, *p1]), size=format_numbers(g.size[:1]))
     else:
-        attrs.update(pos=_fmt(g.pos), size=_fmt(g.size))
+        attrs.update(pos=format_numbers(g.pos), size=format_numbers(g.size))
     ET.SubElement(parent, "geom", attrs)
 
 
@@ -43,9 +44,9 @@ def _color(name: str) -> str:
 
 
 def _body_element(parent: ET.Element, spec: BodySpec, link: Link, fixed_base: bool) -> ET.Element:
-    attrs = {"name": link.name, "pos": _fmt(link.offset)}
+    attrs = {"name": link.name, "pos": format_numbers(link.offset)}
     if link.parent is None:
-        attrs["pos"] = _fmt((0.0, 0.0, spec.pelvis_height))
+        attrs["pos"] = format_numbers((0.0, 0.0, spec.pelvis_height))
     body = ET.SubElement(parent, "body", attrs)
     if link.parent is None and not fixed_base:
         ET.SubElement(body, "freejoint", {"name": "root"})
@@ -58,7 +59,7 @@ def _body_element(parent: ET.Element, spec: BodySpec, link: Link, fixed_base: bo
                 "name": f"{link.name}_{axis_name}",
                 "type": "hinge",
                 "axis": axis,
-                "range": _fmt((lo, hi)),
+                "range": format_numbers((lo, hi)),
                 "damping": f"{link.gains.kd:.6g}",
                 "armature": f"{ARMATURE:.6g}",
             },
@@ -66,7 +67,7 @@ def _body_element(parent: ET.Element, spec: BodySpec, link: Link, fixed_base: bo
     ET.SubElement(
         body,
         "inertial",
-        {"pos": _fmt(link.com), "mass": f"{link.mass:.6g}", "diaginertia": _fmt(link.inertia)},
+        {"pos": format_numbers(link.com), "mass": f"{link.mass:.6g}", "diaginertia": format_numbers(link.inertia)},
     )
     _geom_element(body, link)
     return body
@@ -95,7 +96,7 @@ def to_mjcf(spec: BodySpec, *, floor: bool = True, fixed_base: bool = False, mod
             "integrator": "implicitfast",
             "solver": "Newton",
             "cone": "pyramidal",
-            "gravity": _fmt(cv.GRAVITY),
+            "gravity": format_numbers(cv.GRAVITY),
         },
     )
     ET.SubElement(root, "size", {"memory": "4M"})
@@ -103,7 +104,7 @@ def to_mjcf(spec: BodySpec, *, floor: bool = True, fixed_base: bool = False, mod
     ET.SubElement(
         default,
         "geom",
-        {"contype": "1", "conaffinity": "1", "condim": "3", "friction": _fmt(FRICTION), "margin": "0.001"},
+        {"contype": "1", "conaffinity": "1", "condim": "3", "friction": format_numbers(FRICTION), "margin": "0.001"},
     )
     ET.SubElement(default, "joint", {"limited": "true"})
     ET.SubElement(default, "position", {"ctrllimited": "true", "forcelimited": "true", "gear": "1"})
@@ -117,7 +118,7 @@ def to_mjcf(spec: BodySpec, *, floor: bool = True, fixed_base: bool = False, mod
             {
                 "name": "floor",
                 "type": "plane",
-                "size": _fmt((GROUND_HALF_SIZE, GROUND_HALF_SIZE, 0.1)),
+                "size": format_numbers((GROUND_HALF_SIZE, GROUND_HALF_SIZE, 0.1)),
                 "rgba": "0.55 0.58 0.6 1",
             },
         )
@@ -142,8 +143,8 @@ def to_mjcf(spec: BodySpec, *, floor: bool = True, fixed_base: bool = False, mod
                     "name": name,
                     "joint": name,
                     "kp": f"{link.gains.kp:.6g}",
-                    "ctrlrange": _fmt((lo, hi)),
-                    "forcerange": _fmt((-link.gains.force_limit, link.gains.force_limit)),
+                    "ctrlrange": format_numbers((lo, hi)),
+                    "forcerange": format_numbers((-link.gains.force_limit, link.gains.force_limit)),
                 },
             )
     ET.indent(root)

@@ -16,12 +16,9 @@ from scipy.spatial.transform import Rotation
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.humanoid.body import BodySpec, GeomKind, Link
+from pacer_plus_core.humanoid.mjcf import format_numbers as _fmt
 
 JOINT_VELOCITY_LIMIT = 20.0  # rad/s, informational for URDF consumers
-
-
-def _fmt(values) -> str:
-    return " ".join(f"{float(v):.6g}" for v in values)
 
 
 def _shape(parent: ET.Element, link: Link) -> None:

@@ -12,6 +12,7 @@ import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.metrics import foot as foot_metrics
+from pacer_plus_core.metrics import tracking
 from pacer_plus_core.motion import clip as mc
 from pacer_plus_core.motion.align import align_to_trajectory
 from pacer_plus_core.motion.clip import MotionClip
@@ -103,13 +104,6 @@ def plan(
     return PlanResult(reference, content_mask, weight, trajectory, start, play, height_fn)
 
 
-def _jitter(pos: np.ndarray, fps: float) -> float:
-    if pos.shape[0] < 4:
-        return 0.0
-    jerk = pos[3:] - 3 * pos[2:-1] + 3 * pos[1:-2] - pos[:-3]
-    return float(np.linalg.norm(jerk, axis=-1).mean() * fps**3)
-
-
 def evaluate_plan(result: PlanResult, database: MotionDatabase | None = None) -> dict[str, float]:
     """Quality figures of a plan (the ``pacer-plus plan --json`` payload, without timing)."""
     db = database or default_database()
@@ -128,7 +122,7 @@ def evaluate_plan(result: PlanResult, database: MotionDatabase | None = None) ->
         "foot_skating": foot_metrics.foot_skate_mm(soles),
         "source_foot_skating": float(np.mean(db.segment_skating[db.segment[result.playback.index]])),
         "penetration_mm": foot_metrics.penetration_mm(soles),
-        "jitter": _jitter(pos, ref.fps),
+        "jitter": tracking.jitter(pos, ref.fps),
         "max_joint_ang_acc_rad_s2": float(acc.max()),
         "frames": ref.num_frames,
     }

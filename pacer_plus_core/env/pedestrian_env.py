@@ -6,7 +6,13 @@ failure), ``truncated`` (time-out), the termination ``reason`` and, for finished
 observation before their automatic reset (``final_obs``, for bootstrapping time-outs).
 
 Each pedestrian is its own simulation of one shared model (``mujoco.batch.Batch``, MuJoCo's
-threads release the GIL), PD control at 30 Hz with 4 physics substeps (120 Hz).
+threads release the GIL), PD control at 30 Hz with ``PHYSICS_SUBSTEPS`` physics substeps (60 Hz).
+
+**Assist.** An optional *virtual assistant* (Yu, Turk & Liu, SIGGRAPH 2018, "Learning symmetric and
+low-energy locomotion"): a PD wrench on the pelvis pulling it toward the reference root, scaled by
+``assist`` in [0, 1] (``assist_scale`` at run time) and capped. Training starts with it on and lowers
+it as the policy becomes able to balance; ``assist = 0`` is unassisted physics. The wrench applied is
+reported per step (``assist_force``) so that no number hides it.
 """
 
 from __future__ import annotations
@@ -51,6 +57,12 @@ class EnvConfig:
         action_scale: radians per unit action.
         with_prior: include the planner-prior observation block.
         threads: MuJoCo threads.
+        feedforward: residual actions around the *next* reference frame with velocity
+            feed-forward (see ``_pd_base``) instead of around the current frame's angles.
+        assist: initial virtual-assistant scale (0 = off; see the module docstring).
+        assist_kp, assist_kd: pelvis position gains at scale 1 (N/m, N·s/m).
+        assist_kp_rot, assist_kd_rot: pelvis orientation gains at scale 1 (N·m/rad, N·m·s/rad).
+        assist_max_force, assist_max_torque: caps at scale 1 (N, N·m).
     """
 
     num_envs: int = 64
@@ -63,6 +75,14 @@ class EnvConfig:
     action_scale: float = 0.5
     with_prior: bool = True
     threads: int = 2
+    feedforward: bool = True
+    assist: float = 0.0
+    assist_kp: float = 2000.0
+    assist_kd: float = 300.0
+    assist_kp_rot: float = 600.0
+    assist_kd_rot: float = 60.0
+    assist_max_force: float = 700.0
+    assist_max_torque: float = 300.0
     reward: RewardConfig = field(default_factory=RewardConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)
     masks: MaskSampler = field(default_factory=MaskSampler)
@@ -96,6 +116,13 @@ class PedestrianEnv:
         self._qpos, self._qvel, self._ctrl = (self.batch.bind(k) for k in ("qpos", "qvel", "ctrl"))
         self._xpos, self._xquat = self.batch.bind("xpos"), self.batch.bind("xquat")
         self._force = self.batch.bind("actuator_force")
+        self._xfrc = self.batch.bind("xfrc_applied")
+        dof = self.model.actuator_trnid[:, 0]
+        self._kd_over_kp = self.model.dof_damping[self.model.jnt_dofadr[dof]] / self.model.actuator_gainprm[:, 0]
+        self.assist_scale = float(config.assist)
+        """Current virtual-assistant scale (the trainer's curriculum lowers it)."""
+        self.assist_force = np.zeros(n)
+        """Norm of the assist force applied in the last step per environment (N)."""
         self._lo, self._hi = self.model.actuator_ctrlrange[:, 0].copy(), self.model.actuator_ctrlrange[:, 1].copy()
         self.rng = np.random.default_rng(config.seed)
         self.frame = np.zeros(n, dtype=np.int64)  # global pool frame of each env
@@ -179,11 +206,12 @@ class PedestrianEnv:
         actions = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
         if not np.all(np.isfinite(actions)):
             raise ValueError("actions contain NaN or infinite values")
-        base = self.pool.hinge[self.frame] if cfg.residual_actions else 0.0
+        base = self._pd_base() if cfg.residual_actions else 0.0
         t0 = time.perf_counter()
         self._prev_pos[:] = self._xpos[:, 1:]
         self._prev_rot[:] = self._xquat[:, 1:]
         self._ctrl[:] = np.clip(base + cfg.action_scale * actions, self._lo, self._hi)
+        self._apply_assist()
         self.batch.step(nstep=cv.PHYSICS_SUBSTEPS, stage=mujoco.mjtStage.mjSTAGE_VEL)
         t1 = time.perf_counter()
         self.timing["physics"] += t1 - t0
@@ -225,6 +253,44 @@ class PedestrianEnv:
         self.timing["observations"] += time.perf_counter() - t2
         return StepResult(obs, terms, (reason != Termination.NONE) & (reason != Termination.TIMEOUT),
                           reason == Termination.TIMEOUT, reason, final_obs)  # fmt: skip
+
+    def _pd_base(self) -> np.ndarray:
+        """Residual-action origin: the reference hinge angles the step should reach.
+
+        With ``feedforward``, the next frame's angles shifted by ``kd / kp`` times its joint
+        velocities, so that the damping-only PD (torque = kp (target - q) - kd q') behaves as
+        kp (q* - q) + kd (q*' - q') and does not lag a moving reference.
+        """
+        f1 = self.frame + 1 if self.config.feedforward else self.frame
+        base = self.pool.hinge[f1]
+        if self.config.feedforward:
+            base = base + self._kd_over_kp * self.pool.hinge_vel[f1]
+        return base
+
+    def _apply_assist(self) -> None:
+        """Set the pelvis assist wrench toward the next reference frame (zero when off)."""
+        cfg = self.config
+        s = self.assist_scale
+        if s <= 0.0:
+            if self.assist_force.any():
+                self._xfrc[:] = 0.0
+                self.assist_force[:] = 0.0
+            return
+        f1 = self.frame + 1
+        ref_pos, ref_rot = self.pool.body.pos[f1, 0], self.pool.body.rot[f1, 0]
+        ref_vel, ref_w = self.pool.body.vel[f1, 0], self.pool.body.angvel[f1, 0]
+        quat = self._xquat[:, 1]
+        angvel = rot.quat_apply(quat, self._qvel[:, 3:6])
+        force = s * (cfg.assist_kp * (ref_pos - self._xpos[:, 1]) + cfg.assist_kd * (ref_vel - self._qvel[:, :3]))
+        err = rot.quat_to_axis_angle(rot.quat_mul(ref_rot, rot.quat_conjugate(quat)))
+        torque = s * (cfg.assist_kp_rot * err + cfg.assist_kd_rot * (ref_w - angvel))
+        fn = np.linalg.norm(force, axis=1, keepdims=True)
+        tn = np.linalg.norm(torque, axis=1, keepdims=True)
+        force *= np.minimum(1.0, s * cfg.assist_max_force / np.maximum(fn, 1e-9))
+        torque *= np.minimum(1.0, s * cfg.assist_max_torque / np.maximum(tn, 1e-9))
+        self._xfrc[:, 1, :3] = force
+        self._xfrc[:, 1, 3:] = torque
+        self.assist_force[:] = np.linalg.norm(force, axis=1)
 
     # -- saving and restoring --------------------------------------------------------------------
     _STATE_FIELDS = ("frame", "steps", "mask", "mask_switch", "prev_actions", "_prev_pos", "_prev_rot")

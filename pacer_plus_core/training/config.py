@@ -38,6 +38,10 @@ class PPOConfig:
         amp: train a discriminator and feed its style reward to the environment.
         disc_lr, disc_batch, disc_steps, replay_size, gp_weight: discriminator settings (steps
             per iteration).
+        assist_target_steps: the assist curriculum lowers the environment's virtual assistant
+            while episodes end in failure less often than once per this many steps.
+        assist_decay: relative decrease of the assist per qualifying iteration.
+        assist_floor: below this the assist is switched off for good.
     """
 
     horizon: int = 32
@@ -64,6 +68,9 @@ class PPOConfig:
     disc_steps: int = 1
     replay_size: int = 100_000
     gp_weight: float = 5.0
+    assist_target_steps: int = 150
+    assist_decay: float = 0.02
+    assist_floor: float = 0.02
 
 
 @dataclass(frozen=True)
@@ -96,8 +103,9 @@ def preset(name: str) -> TrainConfig:
     if name == "cpu":
         # tracked-joint termination at PHC's evaluation distance (0.5 m) rather than 0.3 m: PACER+
         # switches its 0.25 m termination on only after 10k epochs, far beyond a CPU run
-        env = EnvConfig(termination=TerminationConfig(max_joint_error=0.5))
-        return TrainConfig(name="cpu", env=env)
+        # full virtual assistant at the start, lowered by the curriculum (training/LOG.md, cpu_v3)
+        env = EnvConfig(termination=TerminationConfig(max_joint_error=0.5), assist=1.0)
+        return TrainConfig(name="cpu", env=env, ppo=PPOConfig(init_log_std=-2.0))
     if name == "paper":
         env = EnvConfig(with_prior=False, residual_actions=False, action_scale=3.14159,
                         reward=RewardConfig(w_traj=0.25, w_motion=0.25, w_prior=0.0, w_amp=0.5))  # fmt: skip

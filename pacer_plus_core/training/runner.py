@@ -38,6 +38,8 @@ class Progress:
     iterations: int = 0
     wall_s: float = 0.0
     best_reward: float = -1e9
+    assist: float = 0.0
+    failure_rate: float = 0.0
     history: list[dict] = field(default_factory=list)
 
 
@@ -64,7 +66,7 @@ class Trainer:
         self.model = ActorCritic(obs_dim, 69, p.actor_hidden, p.critic_hidden, p.init_log_std, block,
                                  p.height_map_embed or 32)  # fmt: skip
         self.opt = torch.optim.Adam(self.model.parameters(), lr=p.lr)
-        self.progress = Progress()
+        self.progress = Progress(assist=cfg.env.assist, failure_rate=1.0 / max(p.assist_target_steps, 1))
         self.disc = self.disc_opt = self.replay = self.demo = None
         self._amp_buffer: list[np.ndarray] = []
         if p.amp:
@@ -203,8 +205,33 @@ class Trainer:
             stats[f"termination/{r.name.lower()}"] = float(batch["reasons"][r])
         stats["episode/length"] = float(np.mean(batch["ep_lens"])) if batch["ep_lens"] else float("nan")
         stats["perf/samples_per_s"] = n / dt
+        self._assist_curriculum(float(batch["reasons"][[Termination.FALL, Termination.TRACKING,
+                                                         Termination.TRAJECTORY]].sum()) / n)  # fmt: skip
+        stats["curriculum/assist"] = self.progress.assist
+        stats["curriculum/failures_per_1k"] = 1000 * self.progress.failure_rate
         stats["policy/std"] = float(self.model.log_std.exp().mean().detach())
         return stats
+
+    def _assist_curriculum(self, failures_per_sample: float) -> None:
+        """Lower the virtual assistant while episodes last (Yu et al. 2018), raise it if they collapse.
+
+        ``failure_rate`` is an exponential average of failures per sample (≈ 1 / episode length);
+        below ``1 / assist_target_steps`` the assist shrinks by ``assist_decay`` per iteration, above
+        three times that it grows back by a tenth of that (never above the configured start).
+        """
+        p = self.cfg.ppo
+        prog = self.progress
+        prog.failure_rate = 0.9 * prog.failure_rate + 0.1 * failures_per_sample
+        if prog.assist <= 0.0:
+            return
+        target = 1.0 / max(p.assist_target_steps, 1)
+        if prog.failure_rate < target:
+            prog.assist *= 1.0 - p.assist_decay
+            if prog.assist < p.assist_floor:
+                prog.assist = 0.0
+        elif prog.failure_rate > 3 * target:
+            prog.assist = min(self.cfg.env.assist, prog.assist * (1.0 + 0.1 * p.assist_decay))
+        self.env.assist_scale = prog.assist
 
     # -- checkpoints ------------------------------------------------------------------------------
     def _modules(self) -> dict[str, torch.nn.Module]:
@@ -236,6 +263,7 @@ class Trainer:
         meta = checkpoint.load(self.out, self._modules(), self._optimizers())
         prog = meta["progress"]
         self.progress = Progress(**prog)
+        self.env.assist_scale = self.progress.assist
         self.rng.bit_generator.state = meta["rng"]["trainer"]
         self.env.rng.bit_generator.state = meta["rng"]["env"]
         with np.load(self.out / "state" / "env_state.npz", allow_pickle=False) as z:
@@ -253,7 +281,10 @@ class Trainer:
         """The shipped policy file (``policy.save_policy``) of the current model."""
         from pacer_plus_core.policy import save_policy
 
-        return save_policy(self.model.state_dict(), to_dict(self.cfg), self.progress.samples, path, _git_revision())
+        from pacer_plus_core.training.config import override
+
+        cfg = override(self.cfg, "env.assist", self.progress.assist)  # the assist the policy was trained to
+        return save_policy(self.model.state_dict(), to_dict(cfg), self.progress.samples, path, _git_revision())
 
     # -- the loop -------------------------------------------------------------------------------
     def train(self, max_samples: int | None = None, progress_print=print) -> dict:

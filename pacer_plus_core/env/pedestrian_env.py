@@ -27,6 +27,7 @@ from mujoco.batch import Batch
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
+from pacer_plus_core.env import control
 from pacer_plus_core.env.observations import BodyState, compute_observations
 from pacer_plus_core.env.references import ReferencePool, build_pool
 from pacer_plus_core.env.rewards import (
@@ -58,7 +59,7 @@ class EnvConfig:
         with_prior: include the planner-prior observation block.
         threads: MuJoCo threads.
         feedforward: residual actions around the *next* reference frame with velocity
-            feed-forward (see ``_pd_base``) instead of around the current frame's angles.
+            feed-forward (``control.pd_targets``) instead of around the current frame's angles.
         assist: initial virtual-assistant scale (0 = off; see the module docstring).
         assist_kp, assist_kd: pelvis position gains at scale 1 (N/m, N·s/m).
         assist_kp_rot, assist_kd_rot: pelvis orientation gains at scale 1 (N·m/rad, N·m·s/rad).
@@ -117,8 +118,7 @@ class PedestrianEnv:
         self._xpos, self._xquat = self.batch.bind("xpos"), self.batch.bind("xquat")
         self._force = self.batch.bind("actuator_force")
         self._xfrc = self.batch.bind("xfrc_applied")
-        dof = self.model.actuator_trnid[:, 0]
-        self._kd_over_kp = self.model.dof_damping[self.model.jnt_dofadr[dof]] / self.model.actuator_gainprm[:, 0]
+        self._kd_over_kp = control.kd_over_kp(self.model)
         self.assist_scale = float(config.assist)
         """Current virtual-assistant scale (the trainer's curriculum lowers it)."""
         self.assist_force = np.zeros(n)
@@ -172,8 +172,7 @@ class PedestrianEnv:
             frames = pool.starts[plans] + (self.rng.random(len(ids)) * span).astype(np.int64)
         self.frame[ids] = frames
         f = self.frame[ids]
-        qpos = np.concatenate([pool.body.pos[f, 0], pool.body.rot[f, 0], np.clip(pool.hinge[f], self._lo, self._hi)], 1)
-        qvel = np.concatenate([pool.root_vel[f], pool.root_angvel_local[f], pool.hinge_vel[f]], 1)
+        qpos, qvel = control.reference_qpos_qvel(pool, f, self._lo, self._hi)
         self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
         self._qpos[ids] = qpos
         self._qvel[ids] = qvel
@@ -206,11 +205,13 @@ class PedestrianEnv:
         actions = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
         if not np.all(np.isfinite(actions)):
             raise ValueError("actions contain NaN or infinite values")
-        base = self._pd_base() if cfg.residual_actions else 0.0
+        f1 = self.frame + 1 if cfg.feedforward else self.frame
+        targets = control.pd_targets(actions, self.pool.hinge[f1], self.pool.hinge_vel[f1], self._kd_over_kp,
+                                     cfg.action_scale, cfg.residual_actions, cfg.feedforward, self._lo, self._hi)
         t0 = time.perf_counter()
         self._prev_pos[:] = self._xpos[:, 1:]
         self._prev_rot[:] = self._xquat[:, 1:]
-        self._ctrl[:] = np.clip(base + cfg.action_scale * actions, self._lo, self._hi)
+        self._ctrl[:] = targets
         self._apply_assist()
         self.batch.step(nstep=cv.PHYSICS_SUBSTEPS, stage=mujoco.mjtStage.mjSTAGE_VEL)
         t1 = time.perf_counter()
@@ -254,19 +255,6 @@ class PedestrianEnv:
         return StepResult(obs, terms, (reason != Termination.NONE) & (reason != Termination.TIMEOUT),
                           reason == Termination.TIMEOUT, reason, final_obs)  # fmt: skip
 
-    def _pd_base(self) -> np.ndarray:
-        """Residual-action origin: the reference hinge angles the step should reach.
-
-        With ``feedforward``, the next frame's angles shifted by ``kd / kp`` times its joint
-        velocities, so that the damping-only PD (torque = kp (target - q) - kd q') behaves as
-        kp (q* - q) + kd (q*' - q') and does not lag a moving reference.
-        """
-        f1 = self.frame + 1 if self.config.feedforward else self.frame
-        base = self.pool.hinge[f1]
-        if self.config.feedforward:
-            base = base + self._kd_over_kp * self.pool.hinge_vel[f1]
-        return base
-
     def _apply_assist(self) -> None:
         """Set the pelvis assist wrench toward the next reference frame (zero when off)."""
         cfg = self.config
@@ -280,14 +268,9 @@ class PedestrianEnv:
         ref_pos, ref_rot = self.pool.body.pos[f1, 0], self.pool.body.rot[f1, 0]
         ref_vel, ref_w = self.pool.body.vel[f1, 0], self.pool.body.angvel[f1, 0]
         quat = self._xquat[:, 1]
-        angvel = rot.quat_apply(quat, self._qvel[:, 3:6])
-        force = s * (cfg.assist_kp * (ref_pos - self._xpos[:, 1]) + cfg.assist_kd * (ref_vel - self._qvel[:, :3]))
-        err = rot.quat_to_axis_angle(rot.quat_mul(ref_rot, rot.quat_conjugate(quat)))
-        torque = s * (cfg.assist_kp_rot * err + cfg.assist_kd_rot * (ref_w - angvel))
-        fn = np.linalg.norm(force, axis=1, keepdims=True)
-        tn = np.linalg.norm(torque, axis=1, keepdims=True)
-        force *= np.minimum(1.0, s * cfg.assist_max_force / np.maximum(fn, 1e-9))
-        torque *= np.minimum(1.0, s * cfg.assist_max_torque / np.maximum(tn, 1e-9))
+        force, torque = control.assist_wrench(s, cfg, self._xpos[:, 1], self._qvel[:, :3], quat,
+                                              rot.quat_apply(quat, self._qvel[:, 3:6]), ref_pos, ref_vel, ref_rot,
+                                              ref_w)  # fmt: skip
         self._xfrc[:, 1, :3] = force
         self._xfrc[:, 1, 3:] = torque
         self.assist_force[:] = np.linalg.norm(force, axis=1)

@@ -163,19 +163,21 @@ def run_case(case: Case, policy=None) -> dict:
     fps = ref.fps
     if policy is None:
         pos, rot, alive = ref_pos, ref_rot, True
+        assist_n = 0.0
     else:
         steps = ref.num_frames - 1
-        cfg = EnvConfig(num_envs=1, with_prior=policy.with_prior, residual_actions=policy.residual,
-                        action_scale=policy.action_scale, masks=MaskSampler(probs=(("none", 1.0),),
-                                                                            switch_range=(1e6, 1e6 + 1)))  # fmt: skip
+        cfg = EnvConfig(num_envs=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
+                        **policy.env_overrides())  # fmt: skip
         cfg = dataclasses.replace(cfg, termination=dataclasses.replace(cfg.termination, episode_steps=steps + 1))
         env = PedestrianEnv(cfg, pool=pool_from_plans([result]), terrain=terrain)
         env.mask[:] = mask
         obs = env.reset(frames=np.array([0]))
         env.mask[:] = mask
         pos_l, rot_l, alive = [env._xpos[0, 1:].copy()], [env._xquat[0, 1:].copy()], True
+        assist_l = [0.0]
         for _ in range(steps):
             r = env.step(policy(obs))
+            assist_l.append(float(env.assist_force[0]))
             if r.reason[0] != 0:
                 alive = False
                 break
@@ -183,6 +185,7 @@ def run_case(case: Case, policy=None) -> dict:
             pos_l.append(env._xpos[0, 1:].copy())
             rot_l.append(env._xquat[0, 1:].copy())
         pos, rot = np.stack(pos_l), np.stack(rot_l)
+        assist_n = float(np.mean(assist_l))
     n = len(pos)
     soles = sole_positions(pos, rot)
     soles[..., 2] -= terrain.height_at(soles[..., :2])
@@ -190,6 +193,7 @@ def run_case(case: Case, policy=None) -> dict:
                        soles)  # fmt: skip
     joint_err = np.linalg.norm(pos - ref_pos[:n], axis=-1).mean(axis=0) * 1000.0
     return {"case": case.name, "frames": n, "frames_planned": ref.num_frames, **metrics,
+            "assist_force_n": round(assist_n, 1),
             "joint_error_mm": dict(zip(cv.BODY_NAMES, joint_err.round(2).tolist(), strict=True)),
             "_series": {"root_xy": pos[:, 0, :2], "target_xy": traj.position(result.times[:n]), "pos": pos,
                         "fps": fps}}  # fmt: skip
@@ -244,7 +248,7 @@ def aggregate(rows: list[dict]) -> dict:
     rows = [r for r in rows if "error" not in r]
     agg = {"success_rate": float(np.mean([r["success"] for r in rows])) if rows else None, "cases": len(rows),
            "errors": len(errors)}  # fmt: skip
-    for k in ("traj_error_m", "fs_mm", "fl_mm", "penetration_mm", "vel_err", "acc_err", "jitter"):
+    for k in ("traj_error_m", "fs_mm", "fl_mm", "penetration_mm", "vel_err", "acc_err", "jitter", "assist_force_n"):
         agg[k] = mean(k)
     for k in ("mpjpe_mm", "gmpjpe_mm"):
         agg[k] = {p: mean(k, p) for p in PARTS}

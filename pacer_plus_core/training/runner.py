@@ -280,7 +280,6 @@ class Trainer:
     def export_policy(self, path: Path) -> Path:
         """The shipped policy file (``policy.save_policy``) of the current model."""
         from pacer_plus_core.policy import save_policy
-
         from pacer_plus_core.training.config import override
 
         cfg = override(self.cfg, "env.assist", self.progress.assist)  # the assist the policy was trained to

@@ -1,0 +1,66 @@
+"""Low-level control shared by the training environment and the runtime.
+
+PD targets from policy actions (residual around the planned reference, with velocity feed-forward),
+the virtual-assistant pelvis wrench, and reference-state initialisation of a free-floating humanoid.
+Everything is batched over pedestrians; the caller owns the MuJoCo data.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from pacer_plus_core import rotations as rot
+
+
+def kd_over_kp(model: mujoco.MjModel) -> np.ndarray:
+    """Per actuator, the joint damping over the position gain (s): the feed-forward shift."""
+    dof = model.jnt_dofadr[model.actuator_trnid[:, 0]]
+    return model.dof_damping[dof] / model.actuator_gainprm[:, 0]
+
+
+def pd_targets(actions: np.ndarray, hinge: np.ndarray, hinge_vel: np.ndarray, ratio: np.ndarray,
+               action_scale: float, residual: bool, feedforward: bool, lo: np.ndarray,
+               hi: np.ndarray) -> np.ndarray:  # fmt: skip
+    """Position-actuator targets ``(N, 69)``.
+
+    Args:
+        actions: policy actions in [-1, 1].
+        hinge, hinge_vel: the reference angles and rates the step aims for (the next frame with
+            ``feedforward``, else the current frame).
+        ratio: ``kd_over_kp(model)``.
+        residual: targets around the reference (``cpu``), else absolute (``paper``).
+        feedforward: shift the target by ``kd / kp`` times the reference rate, so the damping-only PD
+            (torque = kp (target - q) - kd q') acts as kp (q* - q) + kd (q*' - q').
+        lo, hi: actuator control range.
+    """
+    base = 0.0
+    if residual:
+        base = hinge + ratio * hinge_vel if feedforward else hinge
+    return np.clip(base + action_scale * actions, lo, hi)
+
+
+def assist_wrench(scale: float, cfg, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, angvel: np.ndarray,
+                  ref_pos: np.ndarray, ref_vel: np.ndarray, ref_rot: np.ndarray,
+                  ref_angvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The virtual assistant's pelvis force and torque ``(N, 3)`` each (world frame).
+
+    A PD toward the reference root (Yu, Turk & Liu 2018), gains and caps from ``cfg`` (an
+    ``EnvConfig``) scaled by ``scale``. ``angvel`` is the pelvis's world angular velocity.
+    """
+    force = scale * (cfg.assist_kp * (ref_pos - pos) + cfg.assist_kd * (ref_vel - vel))
+    err = rot.quat_to_axis_angle(rot.quat_mul(ref_rot, rot.quat_conjugate(quat)))
+    torque = scale * (cfg.assist_kp_rot * err + cfg.assist_kd_rot * (ref_angvel - angvel))
+    fn = np.linalg.norm(force, axis=1, keepdims=True)
+    tn = np.linalg.norm(torque, axis=1, keepdims=True)
+    force *= np.minimum(1.0, scale * cfg.assist_max_force / np.maximum(fn, 1e-9))
+    torque *= np.minimum(1.0, scale * cfg.assist_max_torque / np.maximum(tn, 1e-9))
+    return force, torque
+
+
+def reference_qpos_qvel(pool, frames: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Free-joint + hinge ``qpos (N, 76)`` and ``qvel (N, 75)`` of a ``ReferencePool`` at ``frames``."""
+    f = frames
+    qpos = np.concatenate([pool.body.pos[f, 0], pool.body.rot[f, 0], np.clip(pool.hinge[f], lo, hi)], 1)
+    qvel = np.concatenate([pool.root_vel[f], pool.root_angvel_local[f], pool.hinge_vel[f]], 1)
+    return qpos, qvel

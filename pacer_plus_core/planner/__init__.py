@@ -57,7 +57,7 @@ class PlanResult:
 def plan(
     trajectory: Trajectory,
     content: MotionClip | None = None,
-    part: cv.BodyPart | str | None = None,
+    part: cv.BodyPart | str | list[str] | tuple[str, ...] | None = None,
     content_start: float | None = None,
     blend: float = 0.3,
     height_fn: HeightFn | None = None,
@@ -70,7 +70,8 @@ def plan(
     Args:
         trajectory: the path (``Trajectory``).
         content: a content clip (gesture, library clip, imported file, text match), or None.
-        part: body part the content drives (default: the clip's own part, else whole body).
+        part: body part the content drives: a preset, or a list of body / joint names (default: the
+            clip's own part, else whole body).
         content_start: trajectory time the content starts (default: 1 s after the path starts).
         blend: blend-in and blend-out window of the content (s).
         height_fn: terrain height function (None: flat ground).
@@ -86,7 +87,11 @@ def plan(
     weight = np.zeros(t)
     if content is not None:
         chosen = part if part is not None else content.meta.get("part", cv.BodyPart.WHOLE.value)
-        part_mask = np.array(cv.body_part_mask(chosen))
+        if isinstance(chosen, list | tuple):  # body or joint names (a JointTrajectory's joint_names)
+            part_mask = np.zeros(cv.NUM_BODIES, dtype=bool)
+            part_mask[list(cv.bodies_from_names(chosen))] = True
+        else:
+            part_mask = np.array(cv.body_part_mask(chosen))
         whole = bool(part_mask[0])
         c_start = start + 1.0 if content_start is None else float(content_start)
         b = min(blend, 0.5 * content.duration)

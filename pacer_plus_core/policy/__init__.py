@@ -52,6 +52,7 @@ class Policy:
         from pacer_plus_core.training.networks import ActorCritic
 
         path = Path(path)
+        self.path = path
         if not path.is_file():
             raise PolicyError(f"{path}: no such policy file")
         try:

@@ -1,29 +1,57 @@
-"""A rosbag2 writer for pedestrians: MCAP storage, metadata version 9.
+"""A rosbag2 writer for pedestrians: MCAP storage, metadata version 9, written with ``rosbags``.
 
-Topics (DESIGN.md): ``/tf`` (``map → ped_<id>/<Body>``, depth 100), ``/tf_static`` (transient
-local), ``/pedestrians/<id>/joint_states`` (the 69 ``<Body>_x/_y/_z`` hinges), ``/pedestrians/markers``
-(one sphere per body, for Foxglove/RViz without URDF), ``/pedestrians/<id>/path`` (its trajectory,
-latched) and ``/pedestrians/<id>/robot_description`` (its URDF, latched). Messages are serialised
-with the rosbags Jazzy typestore (byte-exact CDR that rclpy, mcap-ros2 and Foxglove decode).
-Per-topic QoS goes into the bag metadata (reliable, depth 10; /tf depth 100; latched topics
-transient-local, depth 1). The custom ``PedestrianStateArray`` arrives with the ROS message package.
+Topics (DESIGN.md): ``/tf`` (``map → ped_<id>/<Body>``, depth 100), ``/tf_static`` (``map →
+pacer_plus/terrain``, transient local), ``/pedestrians/<id>/joint_states`` (the 69
+``<Body>_x/_y/_z`` hinges), ``/pedestrians/markers`` (one sphere list per pedestrian, for
+Foxglove/RViz without URDF), ``/pedestrians/states`` (``pacer_plus/msg/PedestrianStateArray``, its
+definition registered from ``msg_defs/`` so that readers decode it), ``/pedestrians/<id>/path`` and
+``/pedestrians/<id>/robot_description`` (latched). Per-topic QoS goes into the bag metadata.
+
+**Speed.** Serialising ~1,200 transforms and markers per frame through rosbags' generic CDR code
+costs ~250 ms for 50 pedestrians. The per-frame messages therefore go through ``CdrTemplate``: the
+message is serialised once by rosbags with sentinel numbers in its varying fields, the sentinels'
+byte offsets are found, and later frames only overwrite those bytes (byte-exact to rosbags; tested).
+
+**Crash safety.** Every ``flush_s`` of simulated time the pending MCAP chunk is closed and the file
+flushed (rosbags would otherwise buffer up to 1 MiB), so a killed process loses at most that much;
+``close()`` (also on Ctrl-C, through the callers' ``finally``) writes the summary and
+``metadata.yaml``. ``repair()`` rebuilds a readable bag from the chunks of a crashed recording.
 """
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from pacer_plus_core import conventions as cv
 
-_TS = get_typestore(Stores.ROS2_JAZZY)
+MSG_DIRS = (Path(__file__).resolve().parents[2] / "msg_defs" / "msg",)
+"""Where the project's ``.msg`` files are found (the source tree; a ROS install has them too)."""
+
+
+@functools.cache
+def typestore():
+    """The Jazzy typestore with the ``pacer_plus/msg/*`` types registered from ``msg_defs/``."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for folder in MSG_DIRS:
+        for f in sorted(folder.glob("*.msg")):
+            types.update(get_types_from_msg(f.read_text(), f"pacer_plus/msg/{f.stem}"))
+    if "pacer_plus/msg/PedestrianStateArray" not in types:
+        raise FileNotFoundError(f"pacer_plus message definitions not found in {', '.join(map(str, MSG_DIRS))}")
+    store.register(types)
+    return store
+
+
+_TS = typestore()
 T = _TS.types
-
-
+STATE_ARRAY = "pacer_plus/msg/PedestrianStateArray"
 _ZERO = QosTime(sec=0, nsec=0)
 
 
@@ -37,107 +65,288 @@ def _qos(depth: int, latched: bool = False) -> Qos:
 _TOPIC_QOS = {"/tf": _qos(100), "/tf_static": _qos(1, latched=True)}
 
 
-def _topic_qos(topic: str) -> Qos:
+def topic_qos(topic: str) -> Qos:
+    """The QoS a topic is offered with."""
     if topic.endswith(("/robot_description", "/path")):
         return _qos(1, latched=True)
     return _TOPIC_QOS.get(topic, _qos(10))
 
 
-def _stamp(t: float):
+def stamp(t: float):
+    """A ``builtin_interfaces/Time`` for ``t`` seconds."""
     sec = int(np.floor(t))
     return T["builtin_interfaces/msg/Time"](sec=sec, nanosec=round((t - sec) * 1e9) % 1_000_000_000)
 
 
-class BagRecorder:
-    """Write pedestrian frames into ``path`` (a rosbag2 directory; must not exist)."""
+def _header(t: float, frame_id: str):
+    return T["std_msgs/msg/Header"](stamp=stamp(t), frame_id=frame_id)
 
-    def __init__(self, path: str | Path, frame_id: str = "map") -> None:
+
+class CdrTemplate:
+    """Fast re-serialisation of a message whose layout is fixed and whose numbers change.
+
+    Args:
+        build: ``build(values, sec, nanosec) -> message`` where ``values`` is a float64 array of
+            ``size`` numbers placed in the message's float64 fields, and the stamp(s) take ``sec`` /
+            ``nanosec``.
+        size: how many float64 values vary.
+        msgtype: the message type name.
+    """
+
+    _SEC, _NSEC = 0x5EC5EC5E, 0x2ABCDE7F  # sentinel stamp (nanosec < 1e9)
+
+    def __init__(self, build: Callable, size: int, msgtype: str) -> None:
+        self.build, self.size, self.msgtype = build, size, msgtype
+        rng = np.random.default_rng(12345)
+        sentinels = rng.uniform(1.0, 2.0, size) * 1e-200  # byte patterns that occur nowhere else
+        raw = np.frombuffer(_TS.serialize_cdr(build(sentinels, self._SEC, self._NSEC), msgtype), dtype=np.uint8)
+        data = raw.tobytes()
+        offsets = np.empty(size, dtype=np.int64)
+        for i, v in enumerate(sentinels):
+            pos = data.find(np.float64(v).tobytes())
+            if pos < 0:
+                raise RuntimeError(f"{msgtype}: value {i} is not a float64 field of the message")
+            offsets[i] = pos
+        stamp_bytes = np.array([self._SEC, self._NSEC], dtype="<u4").tobytes()
+        stamps, start = [], 0
+        while (pos := data.find(stamp_bytes, start)) >= 0:
+            stamps.append(pos)
+            start = pos + 8
+        self.template = raw.copy()
+        self._val_idx = (offsets[:, None] + np.arange(8)).ravel()
+        self._stamp_idx = (np.asarray(stamps, dtype=np.int64)[:, None] + np.arange(8)).ravel()
+
+    def serialize(self, values: np.ndarray, t: float) -> bytes:
+        """The CDR bytes of ``build(values, stamp(t))``."""
+        s = stamp(t)
+        buf = self.template.copy()
+        buf[self._val_idx] = np.ascontiguousarray(values, dtype="<f8").reshape(-1).view(np.uint8)
+        if len(self._stamp_idx):
+            st = np.tile(np.array([s.sec, s.nanosec], dtype="<u4").view(np.uint8), len(self._stamp_idx) // 8)
+            buf[self._stamp_idx] = st
+        return buf.tobytes()
+
+
+def _tf_builder(pids: tuple[str, ...], frame_id: str):
+    def build(values, sec, nsec):
+        v = values.reshape(len(pids), cv.NUM_BODIES, 7)
+        st = T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec)
+        out = []
+        for i, pid in enumerate(pids):
+            for b, name in enumerate(cv.BODY_NAMES):
+                x = v[i, b]
+                tr = T["geometry_msgs/msg/Transform"](
+                    translation=T["geometry_msgs/msg/Vector3"](x=x[0], y=x[1], z=x[2]),
+                    rotation=T["geometry_msgs/msg/Quaternion"](x=x[4], y=x[5], z=x[6], w=x[3]))  # fmt: skip
+                out.append(T["geometry_msgs/msg/TransformStamped"](
+                    header=T["std_msgs/msg/Header"](stamp=st, frame_id=frame_id),
+                    child_frame_id=f"ped_{pid}/{name}", transform=tr))  # fmt: skip
+        return T["tf2_msgs/msg/TFMessage"](transforms=out)
+
+    return build
+
+
+def _marker(pid: str, points: list, st, frame_id: str, index: int):
+    m = T["visualization_msgs/msg/Marker"]
+    hue = (index * 0.618034) % 1.0  # a distinct, stable colour per pedestrian
+    r, g, b = (float(0.55 + 0.4 * np.cos(2 * np.pi * (hue + k / 3))) for k in range(3))
+    return m(
+        header=T["std_msgs/msg/Header"](stamp=st, frame_id=frame_id), ns="pedestrians", id=index, type=7,
+        action=0, pose=T["geometry_msgs/msg/Pose"](
+            position=T["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)),
+        scale=T["geometry_msgs/msg/Vector3"](x=0.09, y=0.09, z=0.09),
+        color=T["std_msgs/msg/ColorRGBA"](r=r, g=g, b=b, a=1.0),
+        lifetime=T["builtin_interfaces/msg/Duration"](sec=0, nanosec=200_000_000), frame_locked=False,
+        points=points, colors=[], texture_resource="", texture=T["sensor_msgs/msg/CompressedImage"](
+            header=T["std_msgs/msg/Header"](stamp=st, frame_id=""), format="", data=np.zeros(0, np.uint8)),
+        uv_coordinates=[], text=f"ped_{pid}", mesh_resource="",
+        mesh_file=T["visualization_msgs/msg/MeshFile"](filename="", data=np.zeros(0, np.uint8)),
+        mesh_use_embedded_materials=False,
+    )  # fmt: skip
+
+
+def _markers_builder(pids: tuple[str, ...], frame_id: str, indices: tuple[int, ...]):
+    def build(values, sec, nsec):
+        v = values.reshape(len(pids), cv.NUM_BODIES, 3)
+        st = T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec)
+        markers = [_marker(pid, [T["geometry_msgs/msg/Point"](x=p[0], y=p[1], z=p[2]) for p in v[i]], st, frame_id,
+                           indices[i]) for i, pid in enumerate(pids)]  # fmt: skip
+        return T["visualization_msgs/msg/MarkerArray"](markers=markers)
+
+    return build
+
+
+def _joint_state_build(values, sec, nsec):
+    q, dq = values[: cv.NUM_DOF], values[cv.NUM_DOF :]
+    return T["sensor_msgs/msg/JointState"](
+        header=T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec), frame_id=""),
+        name=list(cv.JOINT_NAMES), position=np.asarray(q, dtype=np.float64),
+        velocity=np.asarray(dq, dtype=np.float64), effort=np.zeros(0))  # fmt: skip
+
+
+class BagRecorder:
+    """Write pedestrian frames into ``path`` (a rosbag2 directory; must not exist).
+
+    Args:
+        path: the bag directory.
+        frame_id: world frame of everything recorded.
+        flush_s: simulated seconds between chunk flushes (crash safety).
+    """
+
+    def __init__(self, path: str | Path, frame_id: str = "map", flush_s: float = 1.0) -> None:
         self.path = Path(path)
         self.frame_id = frame_id
+        self.flush_s = flush_s
         self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
         self._conns: dict[str, object] = {}
         self.counts: dict[str, int] = {}
+        self._templates: dict[tuple, CdrTemplate] = {}
+        self._index: dict[str, int] = {}
+        self._last_flush = 0.0
+        self._closed = False
 
+    # -- low level --------------------------------------------------------------------------------
     def _conn(self, topic: str, msgtype: str):
         if topic not in self._conns:
-            self._conns[topic] = self.writer.add_connection(
-                topic, msgtype, typestore=_TS, offered_qos_profiles=[_topic_qos(topic)]
-            )
+            self._conns[topic] = self.writer.add_connection(topic, msgtype, typestore=_TS,
+                                                            offered_qos_profiles=[topic_qos(topic)])  # fmt: skip
             self.counts[topic] = 0
         return self._conns[topic]
 
-    def _write(self, topic: str, msgtype: str, t: float, msg) -> None:
-        conn = self._conn(topic, msgtype)
-        self.writer.write(conn, round(t * 1e9), _TS.serialize_cdr(msg, msgtype))
+    def write_raw(self, topic: str, msgtype: str, t: float, data: bytes) -> None:
+        """Write already serialised CDR bytes."""
+        self.writer.write(self._conn(topic, msgtype), round(t * 1e9), data)
         self.counts[topic] += 1
 
-    def add_pedestrian(
-        self, pid: str, t: float, urdf: str, path_xy: np.ndarray, path_z: np.ndarray | None = None
-    ) -> None:
+    def write(self, topic: str, msgtype: str, t: float, msg) -> None:
+        """Serialise and write one message (any Jazzy or ``pacer_plus`` type)."""
+        self.write_raw(topic, msgtype, t, _TS.serialize_cdr(msg, msgtype))
+
+    def _template(self, key: tuple, build: Callable, size: int, msgtype: str) -> CdrTemplate:
+        if key not in self._templates:
+            self._templates[key] = CdrTemplate(build, size, msgtype)
+        return self._templates[key]
+
+    # -- pedestrians ------------------------------------------------------------------------------
+    def add_static(self, t: float = 0.0) -> None:
+        """``/tf_static``: the terrain frame (identity under ``frame_id``)."""
+        tr = T["geometry_msgs/msg/TransformStamped"](
+            header=_header(t, self.frame_id), child_frame_id="pacer_plus/terrain",
+            transform=T["geometry_msgs/msg/Transform"](
+                translation=T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
+                rotation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))  # fmt: skip
+        self.write("/tf_static", "tf2_msgs/msg/TFMessage", t, T["tf2_msgs/msg/TFMessage"](transforms=[tr]))
+
+    def add_pedestrian(self, pid: str, t: float, urdf: str, path_xy: np.ndarray,
+                       path_z: np.ndarray | None = None) -> None:  # fmt: skip
         """Latched per-pedestrian topics: robot description and trajectory."""
-        self._write(
-            f"/pedestrians/{pid}/robot_description", "std_msgs/msg/String", t, T["std_msgs/msg/String"](data=urdf)
-        )
-        header = T["std_msgs/msg/Header"](stamp=_stamp(t), frame_id=self.frame_id)
+        self._index.setdefault(pid, len(self._index))
+        string = T["std_msgs/msg/String"](data=urdf)
+        self.write(f"/pedestrians/{pid}/robot_description", "std_msgs/msg/String", t, string)
+        header = _header(t, self.frame_id)
         poses = []
-        for k, (x, y) in enumerate(path_xy):
+        for k, (x, y) in enumerate(np.asarray(path_xy, dtype=np.float64)):
             z = 0.0 if path_z is None else float(path_z[k])
             pose = T["geometry_msgs/msg/Pose"](
                 position=T["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=z),
-                orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
-            )
+                orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0))  # fmt: skip
             poses.append(T["geometry_msgs/msg/PoseStamped"](header=header, pose=pose))
-        self._write(
-            f"/pedestrians/{pid}/path", "nav_msgs/msg/Path", t, T["nav_msgs/msg/Path"](header=header, poses=poses)
-        )
+        msg = T["nav_msgs/msg/Path"](header=header, poses=poses)
+        self.write(f"/pedestrians/{pid}/path", "nav_msgs/msg/Path", t, msg)
 
-    def write_frame(self, t: float, states: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]) -> None:
-        """One frame: ``{id: (body positions (24, 3), rotations (24, 4), hinge angles (69,), their rates)}``."""
-        stamp = _stamp(t)
-        transforms, markers = [], []
-        for pid, (pos, rot, q, dq) in states.items():
-            for b, name in enumerate(cv.BODY_NAMES):
-                tr = T["geometry_msgs/msg/Transform"](
-                    translation=T["geometry_msgs/msg/Vector3"](
-                        x=float(pos[b, 0]), y=float(pos[b, 1]), z=float(pos[b, 2])
-                    ),
-                    rotation=T["geometry_msgs/msg/Quaternion"](w=float(rot[b, 0]), x=float(rot[b, 1]),
-                                                               y=float(rot[b, 2]), z=float(rot[b, 3])),
-                )  # fmt: skip
-                header = T["std_msgs/msg/Header"](stamp=stamp, frame_id=self.frame_id)
-                transforms.append(
-                    T["geometry_msgs/msg/TransformStamped"](
-                        header=header, child_frame_id=f"ped_{pid}/{name}", transform=tr
-                    )
-                )
-                markers.append(self._marker(pid, b, pos[b], stamp))
-            js = T["sensor_msgs/msg/JointState"](header=T["std_msgs/msg/Header"](stamp=stamp, frame_id=""),
-                                                  name=list(cv.JOINT_NAMES), position=np.asarray(q, dtype=np.float64),
-                                                  velocity=np.asarray(dq, dtype=np.float64),
-                                                  effort=np.zeros(0))  # fmt: skip
-            self._write(f"/pedestrians/{pid}/joint_states", "sensor_msgs/msg/JointState", t, js)
-        self._write("/tf", "tf2_msgs/msg/TFMessage", t, T["tf2_msgs/msg/TFMessage"](transforms=transforms))
-        self._write("/pedestrians/markers", "visualization_msgs/msg/MarkerArray", t,
-                    T["visualization_msgs/msg/MarkerArray"](markers=markers))  # fmt: skip
+    def write_frame(self, t: float, states: Sequence) -> None:
+        """One frame of every pedestrian.
 
-    def _marker(self, pid: str, b: int, p: np.ndarray, stamp):
-        m = T["visualization_msgs/msg/Marker"]
-        return m(
-            header=T["std_msgs/msg/Header"](stamp=stamp, frame_id=self.frame_id), ns=f"ped_{pid}", id=b, type=2,
-            action=0, pose=T["geometry_msgs/msg/Pose"](
+        Args:
+            t: simulation time (s): the stamp and the bag time of every message.
+            states: objects with ``pid``, ``pos (24, 3)``, ``rot (24, 4)``, ``hinge (69,)`` and
+                ``hinge_vel (69,)`` (``runtime.PedestrianState``; with its other fields the frame
+                also goes to ``/pedestrians/states``).
+        """
+        if not states:
+            return
+        pids = tuple(s.pid for s in states)
+        for pid in pids:
+            self._index.setdefault(pid, len(self._index))
+        pos = np.stack([s.pos for s in states])
+        rot = np.stack([s.rot for s in states])
+        n = len(pids)
+        tf = self._template(("tf", pids), _tf_builder(pids, self.frame_id), n * cv.NUM_BODIES * 7,
+                            "tf2_msgs/msg/TFMessage")  # fmt: skip
+        self.write_raw("/tf", tf.msgtype, t, tf.serialize(np.concatenate([pos, rot], axis=-1), t))
+        indices = tuple(self._index[p] for p in pids)
+        mk = self._template(("markers", pids), _markers_builder(pids, self.frame_id, indices), n * cv.NUM_BODIES * 3,
+                            "visualization_msgs/msg/MarkerArray")  # fmt: skip
+        self.write_raw("/pedestrians/markers", mk.msgtype, t, mk.serialize(pos, t))
+        js = self._template(("joint_states",), _joint_state_build, 2 * cv.NUM_DOF, "sensor_msgs/msg/JointState")
+        for s in states:
+            self.write_raw(f"/pedestrians/{s.pid}/joint_states", js.msgtype, t,
+                           js.serialize(np.concatenate([s.hinge, s.hinge_vel]), t))  # fmt: skip
+        if hasattr(states[0], "fallen"):
+            self.write("/pedestrians/states", STATE_ARRAY, t, self._state_array(t, states))
+        if t - self._last_flush >= self.flush_s:
+            self.flush()
+            self._last_flush = t
+
+    def _state_array(self, t: float, states: Sequence):
+        items = []
+        for s in states:
+            p, q = s.pos[0], s.rot[0]
+            pose = T["geometry_msgs/msg/Pose"](
                 position=T["geometry_msgs/msg/Point"](x=float(p[0]), y=float(p[1]), z=float(p[2])),
-                orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)),
-            scale=T["geometry_msgs/msg/Vector3"](x=0.08, y=0.08, z=0.08),
-            color=T["std_msgs/msg/ColorRGBA"](r=0.9, g=0.5, b=0.3, a=1.0),
-            lifetime=T["builtin_interfaces/msg/Duration"](sec=0, nanosec=200_000_000), frame_locked=False,
-            points=[], colors=[], texture_resource="", texture=T["sensor_msgs/msg/CompressedImage"](
-                header=T["std_msgs/msg/Header"](stamp=stamp, frame_id=""), format="", data=np.zeros(0, np.uint8)),
-            uv_coordinates=[], text="", mesh_resource="",
-            mesh_file=T["visualization_msgs/msg/MeshFile"](filename="", data=np.zeros(0, np.uint8)),
-            mesh_use_embedded_materials=False,
-        )  # fmt: skip
+                orientation=T["geometry_msgs/msg/Quaternion"](x=float(q[1]), y=float(q[2]), z=float(q[3]),
+                                                              w=float(q[0])))  # fmt: skip
+            v3 = T["geometry_msgs/msg/Vector3"]
+            twist = T["geometry_msgs/msg/Twist"](linear=v3(*map(float, s.vel)), angular=v3(*map(float, s.angvel)))
+            items.append(T["pacer_plus/msg/PedestrianState"](
+                id=s.pid, mode=0 if str(s.mode) == "physics" else 1, pose=pose, twist=twist, fallen=bool(s.fallen),
+                recovering=bool(s.recovering), falls=int(s.falls), trajectory_error=float(s.traj_error),
+                tracking_error=float(s.tracking_error), assist_force=float(s.assist_force)))  # fmt: skip
+        return T[STATE_ARRAY](header=_header(t, self.frame_id), pedestrians=items)
+
+    def flush(self) -> None:
+        """Close the pending MCAP chunk and push it to disk."""
+        storage = self.writer.storage
+        if storage is not None and storage.chunk.bio.tell():
+            storage.close_chunk()
+            storage.bio.flush()
 
     def close(self) -> None:
-        """Finish the bag (writes metadata.yaml and the MCAP summary)."""
-        self.writer.close()
+        """Finish the bag (writes the MCAP summary and ``metadata.yaml``); safe to call twice."""
+        if not self._closed:
+            self._closed = True
+            self.writer.close()
+
+    def __enter__(self) -> BagRecorder:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def repair(path: str | Path, out: str | Path) -> Path:
+    """Rebuild a readable bag at ``out`` from a crashed recording's ``.mcap`` (complete chunks).
+
+    The ``mcap`` reader scans the file record by record (no summary needed); every message whose
+    chunk reached the disk is rewritten with its channel's type and QoS into a fresh bag.
+    """
+    from mcap.exceptions import McapError
+    from mcap.reader import NonSeekingReader
+
+    path = Path(path)
+    files = [path] if path.suffix == ".mcap" else sorted(path.glob("*.mcap"))
+    if not files:
+        raise FileNotFoundError(f"{path}: no .mcap file")
+    rec = BagRecorder(out)
+    try:
+        with files[0].open("rb") as f:
+            try:
+                for schema, channel, message in NonSeekingReader(f, validate_crcs=False).iter_messages():
+                    rec.write_raw(channel.topic, schema.name, message.log_time / 1e9, message.data)
+            except (McapError, EOFError, ValueError, KeyError):  # the truncated tail
+                pass
+    finally:
+        rec.close()
+    return Path(out)

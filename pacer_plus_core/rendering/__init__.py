@@ -118,3 +118,62 @@ def draw_many(renderer: mujoco.Renderer, model: mujoco.MjModel, datas: list[mujo
     for d in datas[1:]:
         mujoco.mjv_addGeoms(model, d, opt, pert, mujoco.mjtCatBit.mjCAT_DYNAMIC, renderer.scene)
     return renderer.render().copy()
+
+
+def render_pedestrian_video(frames: list[list[tuple[mujoco.MjModel, np.ndarray]]], scene: mujoco.MjModel,
+                            path: str | Path, fps: float, camera: dict | None = None,
+                            follow: list[np.ndarray | None] | None = None, size: tuple[int, int] = (360, 640),
+                            progress: bool = True) -> Path:  # fmt: skip
+    """Render recorded pedestrian poses to an MP4 (``imageio-ffmpeg``) or a GIF (Pillow).
+
+    Args:
+        frames: per video frame, ``(model, qpos)`` of every pedestrian (models may differ by body).
+        scene: the model whose static geometry (terrain) is drawn; its own humanoid is hidden.
+        path: ``.mp4`` or ``.gif``.
+        fps: frames per second of the video.
+        camera: ``{"lookat": [x, y, z], "distance", "azimuth", "elevation"}`` for a fixed camera.
+        follow: per frame a point the camera looks at (a following camera), or None entries.
+        size: (height, width) in pixels.
+        progress: show a progress bar on stderr.
+    """
+    from tqdm import tqdm
+
+    path = Path(path)
+    if path.suffix.lower() not in (".mp4", ".gif"):
+        raise ValueError(f"{path}: video must be .mp4 or .gif")
+    camera = camera or {}
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.lookat[:] = camera.get("lookat", (0.0, 0.0, 0.8))
+    cam.distance = float(camera.get("distance", 6.0 if follow else 12.0))
+    cam.azimuth, cam.elevation = float(camera.get("azimuth", 120.0)), float(camera.get("elevation", -22.0))
+    scene.vis.quality.shadowsize = 0  # software GL: shadows cost most of the frame time
+    hidden = mujoco.MjData(scene)
+    hidden.qpos[2] = -100.0  # the scene model's own humanoid, out of sight
+    mujoco.mj_kinematics(scene, hidden)
+    datas: dict[int, mujoco.MjData] = {}
+    opt, pert = mujoco.MjvOption(), mujoco.MjvPerturb()
+    images = []
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with mujoco.Renderer(scene, size[0], size[1], max_geom=40000) as renderer:
+        for k, items in enumerate(tqdm(frames, desc=f"render {path.name}", unit="frame", disable=not progress)):
+            if follow is not None and follow[k] is not None:
+                target = np.asarray(follow[k], dtype=np.float64)
+                cam.lookat[:] = 0.9 * np.asarray(cam.lookat) + 0.1 * target if k else target
+            renderer.update_scene(hidden, cam)
+            for model, qpos in items:
+                d = datas.setdefault(id(model), mujoco.MjData(model))
+                d.qpos[:] = qpos
+                mujoco.mj_kinematics(model, d)
+                mujoco.mjv_addGeoms(model, d, opt, pert, mujoco.mjtCatBit.mjCAT_DYNAMIC, renderer.scene)
+            images.append(renderer.render().copy())
+    if path.suffix.lower() == ".gif":
+        pil = [Image.fromarray(im) for im in images]
+        pil[0].save(path, save_all=True, append_images=pil[1:], duration=round(1000 / fps), loop=0)
+    else:
+        import imageio.v2 as imageio
+
+        with imageio.get_writer(path, fps=fps, codec="libx264", quality=7, macro_block_size=8) as w:
+            for im in images:
+                w.append_data(im)
+    return path

@@ -1,5 +1,5 @@
-"""Runtime: pedestrians animated over time (kinematic mode today; physics mode needs a policy)."""
+"""Runtime: pedestrians animated over time, in physics or kinematic mode (``Simulation``)."""
 
-from pacer_plus_core.runtime.kinematic import KinematicCrowd, Pedestrian
+from pacer_plus_core.runtime.simulation import NO_POLICY, Mode, PedestrianState, Simulation
 
-__all__ = ["KinematicCrowd", "Pedestrian"]
+__all__ = ["NO_POLICY", "Mode", "PedestrianState", "Simulation"]

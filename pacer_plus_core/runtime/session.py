@@ -1,0 +1,146 @@
+"""Running a scenario end to end: simulate, record the bag, render the video, summarise.
+
+Used by ``pacer-plus run`` and ``pacer-plus demo``. Ctrl-C (SIGINT) stops the loop after the
+current frame and the bag is closed properly; the summary says ``interrupted``.
+"""
+
+from __future__ import annotations
+
+import logging
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core.runtime.scenario import Scenario
+from pacer_plus_core.runtime.simulation import Mode, Simulation
+from pacer_plus_core.terrain import make_terrain
+
+log = logging.getLogger("pacer_plus.runtime")
+
+DEFAULT_POLICY = Path(__file__).resolve().parents[1] / "policy" / "data" / "pedestrian.safetensors"
+"""The shipped policy (loaded by ``demo``, ``run``, the ROS node and the SUMO bridge by default)."""
+
+
+def default_policy():
+    """The shipped ``Policy``, or None (with a logged warning) while none ships."""
+    from pacer_plus_core.policy import Policy
+
+    if DEFAULT_POLICY.is_file():
+        return Policy(DEFAULT_POLICY)
+    log.warning("no shipped policy at %s", DEFAULT_POLICY)
+    return None
+
+
+def resolve_policy(spec: str | None):
+    """``None``/``"default"``: the shipped policy; ``"none"``: kinematic only; else a policy file path."""
+    from pacer_plus_core.policy import Policy
+
+    if spec in (None, "default"):
+        return default_policy()
+    if spec == "none":
+        return None
+    return Policy(spec)
+
+
+def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None, seconds: float | None = None,
+                progress: bool = True, video_fps: int | None = None) -> dict:  # fmt: skip
+    """Simulate ``scenario`` with ``policy`` into ``out/bag`` (replaced), optionally render ``video``.
+
+    Returns the summary: ``pedestrians``, ``sim_seconds``, ``wall_seconds``, ``realtime_factor``
+    (simulated over wall seconds of simulation and recording, rendering excluded), ``falls``, ``bag``,
+    ``video``, per-stage seconds, modes, warnings, ``interrupted``.
+    """
+    from tqdm import tqdm
+
+    from pacer_plus_core.humanoid import build_humanoid
+    from pacer_plus_core.recording import BagRecorder
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    bag_path = out / "bag"
+    if bag_path.exists():
+        shutil.rmtree(bag_path)
+    duration = float(seconds if seconds is not None else scenario.duration)
+    terrain = make_terrain(scenario.terrain, seed=scenario.terrain_seed)
+    sim = Simulation(terrain, policy=policy, seed=scenario.seed)
+    t0 = time.perf_counter()
+    for p in scenario.pedestrians:
+        sim.add(p.pid, p.trajectory, body=p.body, content=p.content, parts=p.parts, start_time=p.start, mode=p.mode,
+                content_start=p.content_start)  # fmt: skip
+    urdfs: dict = {}
+    announced: set[str] = set()
+    frames = round(duration * cv.CONTROL_HZ)
+    gif = video is not None and Path(video).suffix.lower() == ".gif"
+    video_fps = video_fps or (10 if gif else 15)  # GIFs are large: fewer, smaller frames
+    every = max(1, round(cv.CONTROL_HZ / video_fps))
+    video_frames: list = []
+    follow: list = []
+    target = scenario.camera.get("target") if scenario.camera.get("mode") == "follow" else None
+    t_record = 0.0
+    interrupted = False
+    rec = BagRecorder(bag_path)
+    rec.add_static(0.0)
+    done = 0
+    try:
+        for k in tqdm(range(frames), desc="simulate", unit="frame", disable=not progress):
+            sim.step()
+            states = sim.states()
+            a = time.perf_counter()
+            for s in states:
+                if s.pid not in announced:
+                    announced.add(s.pid)
+                    body = sim.pedestrians[s.pid].body
+                    if body not in urdfs:
+                        urdfs[body] = build_humanoid(body.height, body.mass, body.sex).urdf()
+                    traj = sim.pedestrians[s.pid].trajectory
+                    rec.add_pedestrian(s.pid, sim.time, urdfs[body], traj.points,
+                                       terrain.height_at(traj.points))  # fmt: skip
+            rec.write_frame(sim.time, states)
+            t_record += time.perf_counter() - a
+            if video is not None and k % every == 0:
+                video_frames.append([(sim.model_of(s.pid), _qpos(s)) for s in states])
+                tgt = next((s.pos[0] for s in states if s.pid == target), None)
+                follow.append(tgt)
+            done = k + 1
+    except KeyboardInterrupt:
+        interrupted = True
+        log.warning("interrupted at t=%.2f s; closing the bag", sim.time)
+    finally:
+        rec.close()
+        sim.close()
+    wall = time.perf_counter() - t0
+    sim_s = done / cv.CONTROL_HZ
+    render_s = 0.0
+    if video is not None and video_frames and not interrupted:
+        a = time.perf_counter()
+        from pacer_plus_core.rendering import render_pedestrian_video
+
+        scene = sim.model_of(scenario.pedestrians[0].pid)
+        fixed = None if target else scenario.camera
+        render_pedestrian_video(video_frames, scene, video, fps=cv.CONTROL_HZ / every, camera=fixed,
+                                follow=follow if target else None, progress=progress,
+                                size=(270, 480) if gif else (360, 640))  # fmt: skip
+        render_s = time.perf_counter() - a
+    states = {p.pid: p for p in sim.pedestrians.values()}
+    modes = {m.value: sum(1 for pid in states if sim.mode_of(pid) is m) for m in Mode}
+    warnings = sorted({w for p in states.values() for w in p.warnings})
+    if policy is None and any(p.mode is Mode.PHYSICS for p in scenario.pedestrians):
+        warnings.insert(0, "no policy: physics pedestrians ran KINEMATIC (planner playback, no physics)")
+    return {
+        "scenario": scenario.name, "pedestrians": len(scenario.pedestrians), "sim_seconds": round(sim_s, 3),
+        "wall_seconds": round(wall, 2), "realtime_factor": round(sim_s / max(wall, 1e-9), 3),
+        "falls": int(sum(p.falls for p in states.values())), "bag": str(bag_path),
+        "video": str(video) if video is not None and render_s else None, "messages": int(sum(rec.counts.values())),
+        "modes": modes, "policy": getattr(policy, "path", None) and str(policy.path),
+        "assist": float(policy.assist) if policy is not None else None,
+        "stage_seconds": {**{k: round(v, 3) for k, v in sim.timing.items()}, "recording": round(t_record, 3),
+                          "rendering": round(render_s, 3)},
+        "warnings": warnings, "interrupted": interrupted,
+    }  # fmt: skip
+
+
+def _qpos(state) -> np.ndarray:
+    return np.concatenate([state.pos[0], state.rot[0], state.hinge])

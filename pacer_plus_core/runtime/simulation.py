@@ -1,0 +1,461 @@
+"""The runtime: a street of pedestrians, each in ``physics`` or ``kinematic`` mode, stepped at 30 Hz.
+
+``Simulation`` holds any number of pedestrians; ``add`` / ``update`` / ``remove`` work at any time,
+``step()`` advances one control frame and ``states()`` reads every pedestrian out.
+
+* **physics**: the trained policy drives the pedestrian's own MuJoCo humanoid (one ``MjData`` per
+  pedestrian, models shared per body shape; pedestrians do not collide with each other). Policy
+  inference is batched over all physics pedestrians; ``mj_step`` runs in a thread pool (MuJoCo
+  releases the GIL). Control is ``env.control``'s, exactly as in training.
+* **kinematic**: the planner's reference is played directly (no physics): the cheap level of detail,
+  and the fallback when no policy is given — said loudly through ``logging`` and in every state.
+
+A fallen physics pedestrian (a non-foot body near the ground, the training termination's test) is
+flagged, left to fall for ``recover_after`` seconds, then re-initialised on its path from the
+planner's pose and flagged ``recovering`` for a second. Switching modes is seamless: kinematic →
+physics starts the simulation from the displayed reference pose and velocities; physics →
+kinematic (and any re-plan of a kinematic pedestrian) blends from the last shown pose to the
+reference over ``BLEND_S``. Everything is deterministic for a given seed and input sequence.
+"""
+
+from __future__ import annotations
+
+import enum
+import logging
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.env import control
+from pacer_plus_core.env.observations import BodyState, compute_observations
+from pacer_plus_core.env.pedestrian_env import EnvConfig
+from pacer_plus_core.env.references import ReferencePool, pool_from_plans
+from pacer_plus_core.env.rewards import FALL_BODIES, TerminationConfig
+from pacer_plus_core.env.scene import scene_model
+from pacer_plus_core.humanoid.body import BodyParams, design_body
+from pacer_plus_core.motion.clip import MotionClip
+from pacer_plus_core.planner import PlanResult, plan
+from pacer_plus_core.terrain import Terrain, make_terrain
+from pacer_plus_core.trajectory import Trajectory
+
+log = logging.getLogger("pacer_plus.runtime")
+
+BLEND_S = 0.5
+"""Seconds over which a kinematic pedestrian blends from its last shown pose into a new reference."""
+NO_POLICY = "no policy loaded: physics pedestrians run KINEMATIC (planner playback, no physics)"
+
+
+class Mode(enum.StrEnum):
+    """How a pedestrian is animated."""
+
+    PHYSICS = "physics"
+    KINEMATIC = "kinematic"
+
+
+@dataclass(frozen=True)
+class PedestrianState:
+    """One pedestrian at one frame.
+
+    Attributes:
+        pid: identifier.
+        mode: the mode it is animated in now (``kinematic`` when physics was asked for without a policy).
+        pos, rot: ``(24, 3)`` / ``(24, 4)`` world body positions and rotations (w-first).
+        hinge, hinge_vel: ``(69,)`` joint angles (rad) and rates (rad/s), ``JOINT_NAMES`` order.
+        vel, angvel: pelvis linear and angular velocity (world frame).
+        fallen: on the ground after a fall (physics only).
+        recovering: re-initialised after a fall within the last second.
+        falls: falls so far.
+        traj_error: pelvis xy distance to where the trajectory is now (m).
+        tracking_error: mean body position error to the reference (m).
+        assist_force: the virtual assistant's pelvis force this frame (N; 0 for unassisted policies).
+        warnings: problems met while planning this pedestrian (e.g. content that failed).
+    """
+
+    pid: str
+    mode: Mode
+    pos: np.ndarray
+    rot: np.ndarray
+    hinge: np.ndarray
+    hinge_vel: np.ndarray
+    vel: np.ndarray
+    angvel: np.ndarray
+    fallen: bool
+    recovering: bool
+    falls: int
+    traj_error: float
+    tracking_error: float
+    assist_force: float
+    warnings: tuple[str, ...] = ()
+
+
+@dataclass
+class _Pedestrian:
+    pid: str
+    mode: Mode
+    body: BodyParams
+    trajectory: Trajectory
+    content: str | MotionClip | None
+    parts: str | tuple[str, ...] | None
+    start_time: float
+    result: PlanResult | None = None
+    pool: ReferencePool | None = None
+    offset_tick: int = 0
+    plan_start_tick: int = 0
+    data: mujoco.MjData | None = None
+    pos: np.ndarray = field(default_factory=lambda: np.zeros((cv.NUM_BODIES, 3)))
+    rot: np.ndarray = field(default_factory=lambda: np.tile([1.0, 0, 0, 0], (cv.NUM_BODIES, 1)))
+    prev_pos: np.ndarray = field(default_factory=lambda: np.zeros((cv.NUM_BODIES, 3)))
+    prev_rot: np.ndarray = field(default_factory=lambda: np.tile([1.0, 0, 0, 0], (cv.NUM_BODIES, 1)))
+    hinge: np.ndarray = field(default_factory=lambda: np.zeros(cv.NUM_DOF))
+    hinge_vel: np.ndarray = field(default_factory=lambda: np.zeros(cv.NUM_DOF))
+    active: bool = False
+    fallen_at: float | None = None
+    recovered_at: float | None = None
+    falls: int = 0
+    blend: tuple[np.ndarray, np.ndarray, np.ndarray, int] | None = None  # pos, rot, hinge, start tick
+    assist_force: float = 0.0
+    warnings: list[str] = field(default_factory=list)
+
+
+class Simulation:
+    """Pedestrians on one terrain, stepped together at 30 Hz (see the module docstring).
+
+    Args:
+        terrain: the ground (a ``Terrain`` or a ``TerrainKind`` name); flat by default.
+        policy: a ``Policy`` (or a path to a policy file) for physics mode; None → kinematic only.
+        threads: worker threads for the physics.
+        recover_after: seconds a fallen pedestrian lies before it is re-initialised on its path.
+        seed: seed of everything random in the runtime (kept for reproducible extensions; the
+            physics and the deterministic policy are not random).
+    """
+
+    def __init__(self, terrain: Terrain | str = "flat", policy=None, threads: int = 2, recover_after: float = 1.0,
+                 seed: int = 0) -> None:  # fmt: skip
+        from pacer_plus_core.policy import Policy
+
+        self.terrain = make_terrain(terrain, seed=seed) if isinstance(terrain, str) else terrain
+        self.policy = Policy(policy) if isinstance(policy, str) or hasattr(policy, "__fspath__") else policy
+        self.env_cfg = EnvConfig(**self.policy.env_overrides()) if self.policy is not None else EnvConfig()
+        self.termination = TerminationConfig()
+        self.recover_after = recover_after
+        self.seed = seed
+        self.tick = 0
+        self.pedestrians: dict[str, _Pedestrian] = {}
+        self._models: dict[BodyParams, tuple[mujoco.MjModel, np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._pool = ThreadPoolExecutor(max_workers=max(1, threads)) if threads > 1 else None
+        self.threads = max(1, threads)
+        self.timing = {"planner": 0.0, "observations": 0.0, "inference": 0.0, "physics": 0.0, "kinematic": 0.0}
+        if self.policy is None:
+            log.warning(NO_POLICY)
+
+    @property
+    def time(self) -> float:
+        """Simulation time (s)."""
+        return self.tick / cv.CONTROL_HZ
+
+    # -- pedestrians ------------------------------------------------------------------------------
+    def add(self, pid: str, trajectory: Trajectory, *, body: BodyParams | None = None,
+            content: str | MotionClip | None = None, parts: str | tuple[str, ...] | None = None,
+            start_time: float | None = None, mode: Mode | str = Mode.PHYSICS,
+            content_start: float | None = None) -> None:  # fmt: skip
+        """Add (or replace) a pedestrian; it appears at ``start_time`` (default: now).
+
+        Trajectory times count from ``start_time``; the content starts ``content_start`` seconds
+        along the path (default 0.5 s after its first point).
+
+        Content that cannot be resolved or composited is dropped with a logged warning (kept in the
+        pedestrian's ``warnings``); the pedestrian walks its path without it.
+        """
+        pid = str(pid)
+        if not pid or any(c in pid for c in " /"):
+            raise ValueError(f"pedestrian id {pid!r}: must be non-empty without spaces or '/'")
+        start = self.time if start_time is None else float(start_time)
+        if not np.isfinite(start):
+            raise ValueError(f"pedestrian {pid}: start time must be finite")
+        p = _Pedestrian(pid, Mode(mode), body or BodyParams(), trajectory, content, parts, start)
+        self._plan(p, trajectory, offset_tick=round(start * cv.CONTROL_HZ), content_start=content_start)
+        self.pedestrians[pid] = p
+        if start <= self.time + 1e-9:
+            self._activate(p)
+
+    def update(self, pid: str, *, trajectory: Trajectory | None = None, content: str | MotionClip | None = None,
+               parts: str | tuple[str, ...] | None = None, mode: Mode | str | None = None,
+               clear_content: bool = False) -> None:  # fmt: skip
+        """Change a pedestrian's path, content, parts or mode from now on (re-planned, no pop)."""
+        p = self._get(pid)
+        replan = trajectory is not None or content is not None or parts is not None or clear_content
+        if content is not None or clear_content:
+            p.content = content
+        if parts is not None:
+            p.parts = parts
+        if replan:
+            shown = (p.pos.copy(), p.rot.copy(), p.hinge.copy())
+            if trajectory is not None:  # a new path: its times count from now
+                p.trajectory = trajectory
+                self._plan(p, trajectory, offset_tick=self.tick)
+            else:  # same path and clock, new content from now (the planner is deterministic: no jump)
+                tau = (self.tick - p.offset_tick) / cv.CONTROL_HZ
+                self._plan(p, p.trajectory, offset_tick=p.offset_tick, content_start=tau + 0.5)
+            if p.active and p.mode is Mode.KINEMATIC:
+                p.blend = (*shown, self.tick)
+        if mode is not None and Mode(mode) is not p.mode:
+            self._switch(p, Mode(mode))
+
+    def remove(self, pid: str) -> None:
+        """Drop a pedestrian (unknown ids are ignored)."""
+        self.pedestrians.pop(str(pid), None)
+
+    def _get(self, pid: str) -> _Pedestrian:
+        try:
+            return self.pedestrians[str(pid)]
+        except KeyError:
+            raise KeyError(f"no pedestrian {pid!r}; known: {', '.join(sorted(self.pedestrians)) or 'none'}") from None
+
+    def model_of(self, pid: str) -> mujoco.MjModel:
+        """The MuJoCo scene model of a pedestrian's body (for rendering its poses)."""
+        return self._model(self._get(pid).body)[0]
+
+    def mode_of(self, pid: str) -> Mode:
+        """The mode a pedestrian is animated in now (kinematic when physics lacks a policy)."""
+        return Mode.PHYSICS if self._physics(self._get(pid)) else Mode.KINEMATIC
+
+    def _model(self, body: BodyParams):
+        if body not in self._models:
+            model = scene_model(design_body(body), self.terrain)
+            lo, hi = model.actuator_ctrlrange[:, 0].copy(), model.actuator_ctrlrange[:, 1].copy()
+            self._models[body] = (model, lo, hi, control.kd_over_kp(model))
+        return self._models[body]
+
+    def _plan(self, p: _Pedestrian, traj: Trajectory, offset_tick: int, content_start: float | None = None) -> None:
+        """Plan ``traj`` for ``p``; trajectory time 0 is at ``offset_tick``; content from ``content_start``."""
+        import time as _time
+
+        t0 = _time.perf_counter()
+        clip, part = None, None
+        if p.content is not None:
+            try:
+                clip, part = self._resolve(p.content)
+            except (ValueError, OSError) as exc:
+                self._warn(p, f"content {p.content!r} dropped ({exc})")
+        part = p.parts or part
+        begin = float(traj.times[0]) + 0.5 if content_start is None else content_start
+        try:
+            result = plan(traj, content=clip, part=part, content_start=begin if clip is not None else None,
+                          height_fn=self.terrain)  # fmt: skip
+        except ValueError as exc:
+            if clip is None:
+                raise
+            self._warn(p, f"content {p.content!r} dropped ({exc})")
+            result = plan(traj, height_fn=self.terrain)
+        p.result = result
+        p.pool = pool_from_plans([result])
+        p.offset_tick = offset_tick
+        p.plan_start_tick = offset_tick + round(float(result.start_time) * cv.CONTROL_HZ)
+        self.timing["planner"] += _time.perf_counter() - t0
+
+    @staticmethod
+    def _warn(p: _Pedestrian, text: str) -> None:
+        msg = f"pedestrian {p.pid}: {text}"
+        log.warning(msg)
+        p.warnings.append(msg)
+
+    @staticmethod
+    def _resolve(content: str | MotionClip) -> tuple[MotionClip, str | None]:
+        if isinstance(content, MotionClip):
+            return content, None
+        from pacer_plus_core.motion.io import resolve_content
+
+        clip, part = resolve_content(content)
+        return clip, (part.value if part is not None else None)
+
+    def _frame(self, p: _Pedestrian, tick: int | None = None) -> int:
+        k = (self.tick if tick is None else tick) - p.plan_start_tick
+        return int(np.clip(k, 0, len(p.pool.hinge) - 2))
+
+    # -- activation, modes, recovery ----------------------------------------------------------------
+    def _physics(self, p: _Pedestrian) -> bool:
+        return p.mode is Mode.PHYSICS and self.policy is not None
+
+    def _activate(self, p: _Pedestrian) -> None:
+        p.active = True
+        f = self._frame(p)
+        p.pos, p.rot = p.pool.body.pos[f].copy(), p.pool.body.rot[f].copy()
+        p.hinge, p.hinge_vel = p.pool.hinge[f].copy(), p.pool.hinge_vel[f].copy()
+        p.prev_pos = p.pos - p.pool.body.vel[f] * cv.CONTROL_DT
+        p.prev_rot = rot.quat_mul(rot.quat_from_axis_angle(-p.pool.body.angvel[f] * cv.CONTROL_DT), p.rot)
+        if self._physics(p):
+            self._init_physics(p, f)
+
+    def _init_physics(self, p: _Pedestrian, f: int) -> None:
+        model, lo, hi, _ = self._model(p.body)
+        d = p.data or mujoco.MjData(model)
+        mujoco.mj_resetData(model, d)
+        qpos, qvel = control.reference_qpos_qvel(p.pool, np.array([f]), lo, hi)
+        d.qpos[:], d.qvel[:] = qpos[0], qvel[0]
+        d.ctrl[:] = qpos[0, 7:]
+        mujoco.mj_forward(model, d)
+        p.data = d
+        p.pos, p.rot = d.xpos[1:].copy(), d.xquat[1:].copy()
+
+    def _switch(self, p: _Pedestrian, mode: Mode) -> None:
+        p.mode = mode
+        if not p.active:
+            return
+        if mode is Mode.PHYSICS and self.policy is not None:
+            f = self._frame(p)
+            self._init_physics(p, f)  # from the reference pose being shown
+            p.pos, p.rot = p.pool.body.pos[f].copy(), p.pool.body.rot[f].copy()
+        elif mode is Mode.KINEMATIC:
+            p.blend = (p.pos.copy(), p.rot.copy(), p.hinge.copy(), self.tick)
+            p.data = None
+            p.fallen_at = None
+
+    # -- stepping ---------------------------------------------------------------------------------
+    def step(self) -> None:
+        """Advance every pedestrian by one 30 Hz frame."""
+        import time as _time
+
+        self.tick += 1
+        for p in self.pedestrians.values():
+            if not p.active and p.start_time <= self.time + 1e-9:
+                self._activate(p)
+        active = [p for p in self.pedestrians.values() if p.active]
+        phys = [p for p in active if self._physics(p)]
+        if phys:
+            self._step_physics(phys)
+        t0 = _time.perf_counter()
+        for p in active:
+            if not self._physics(p):
+                self._step_kinematic(p)
+        self.timing["kinematic"] += _time.perf_counter() - t0
+
+    def _step_kinematic(self, p: _Pedestrian) -> None:
+        f = self._frame(p)
+        p.prev_pos, p.prev_rot = p.pos, p.rot
+        pos, quat, hinge = p.pool.body.pos[f], p.pool.body.rot[f], p.pool.hinge[f]
+        p.hinge_vel = p.pool.hinge_vel[f]
+        if p.blend is not None:
+            b_pos, b_rot, b_hinge, start = p.blend
+            w = (self.tick - start) / (BLEND_S * cv.CONTROL_HZ)
+            if w >= 1.0:
+                p.blend = None
+            else:
+                s = 0.5 - 0.5 * np.cos(np.pi * w)  # smooth in and out
+                pos = (1 - s) * b_pos + s * pos
+                quat = rot.quat_slerp(b_rot, quat, np.full((cv.NUM_BODIES, 1), s))
+                hinge = (1 - s) * b_hinge + s * hinge
+        p.pos, p.rot, p.hinge = pos.copy(), quat.copy(), hinge.copy()
+        p.assist_force = 0.0
+
+    def _step_physics(self, peds: list[_Pedestrian]) -> None:
+        import time as _time
+
+        t0 = _time.perf_counter()
+        cfg = self.env_cfg
+        frames = [self._frame(p, self.tick - 1) for p in peds]  # the frame each pedestrian is at
+        pos = np.stack([p.pos for p in peds])
+        quat = np.stack([p.rot for p in peds])
+        prev_pos = np.stack([p.prev_pos for p in peds])
+        prev_rot = np.stack([p.prev_rot for p in peds])
+        dt = cv.CONTROL_DT
+        sim = BodyState(pos, quat, (pos - prev_pos) / dt, rot.angular_velocity(prev_rot, quat, dt))
+        refs = [p.pool.state(np.array([f])) for p, f in zip(peds, frames, strict=True)]
+        ref = BodyState(*(np.concatenate([getattr(r, k) for r in refs]) for k in ("pos", "rot", "vel", "angvel")))
+        mask = np.stack([p.pool.content_mask[f] for p, f in zip(peds, frames, strict=True)])
+        future = np.stack([p.pool.traj_future[f] for p, f in zip(peds, frames, strict=True)])
+        obs = compute_observations(sim, ref, mask, future, self.terrain, ref if self.policy.with_prior else None)
+        t1 = _time.perf_counter()
+        actions = np.clip(self.policy(obs), -1.0, 1.0)
+        t2 = _time.perf_counter()
+        assist = self.policy.assist
+        for i, (p, f) in enumerate(zip(peds, frames, strict=True)):
+            _, lo, hi, ratio = self._model(p.body)
+            f1 = f + 1 if cfg.feedforward else f
+            d = p.data
+            d.ctrl[:] = control.pd_targets(actions[i], p.pool.hinge[f1], p.pool.hinge_vel[f1], ratio, cfg.action_scale,
+                                           cfg.residual_actions, cfg.feedforward, lo, hi)  # fmt: skip
+            if assist > 0.0 and p.fallen_at is None:
+                b = p.pool.body
+                force, torque = control.assist_wrench(
+                    assist, cfg, d.xpos[1][None], d.qvel[None, :3], d.xquat[1][None],
+                    rot.quat_apply(d.xquat[1], d.qvel[3:6])[None], b.pos[f + 1, 0][None], b.vel[f + 1, 0][None],
+                    b.rot[f + 1, 0][None], b.angvel[f + 1, 0][None])  # fmt: skip
+                d.xfrc_applied[1, :3], d.xfrc_applied[1, 3:] = force[0], torque[0]
+                p.assist_force = float(np.linalg.norm(force[0]))
+            else:
+                d.xfrc_applied[1] = 0.0
+                p.assist_force = 0.0
+        t3 = _time.perf_counter()
+        self._run_physics(peds)
+        t4 = _time.perf_counter()
+        now = self.time
+        for p in peds:
+            d = p.data
+            p.prev_pos, p.prev_rot = p.pos, p.rot
+            p.pos, p.rot = d.xpos[1:].copy(), d.xquat[1:].copy()
+            p.hinge, p.hinge_vel = d.qpos[7:].copy(), d.qvel[6:].copy()
+            if p.recovered_at is not None and now - p.recovered_at >= 1.0:
+                p.recovered_at = None
+            if p.fallen_at is None:
+                ground = self.terrain.height_at(p.pos[:, :2])
+                height = p.pos[:, 2] - ground
+                tc = self.termination
+                if np.any(height[list(FALL_BODIES)] < tc.fall_height) or height[0] < tc.min_pelvis_height:
+                    p.fallen_at, p.falls = now, p.falls + 1
+                    log.info("pedestrian %s fell at t=%.2f s", p.pid, now)
+            elif now - p.fallen_at >= self.recover_after:
+                f = self._frame(p)
+                self._init_physics(p, f)
+                p.prev_pos = p.pos - p.pool.body.vel[f] * cv.CONTROL_DT
+                p.prev_rot = p.rot.copy()
+                p.fallen_at, p.recovered_at = None, now
+        self.timing["observations"] += (t1 - t0) + (t3 - t2) + (_time.perf_counter() - t4)
+        self.timing["inference"] += t2 - t1
+        self.timing["physics"] += t4 - t3
+
+    def _run_physics(self, peds: list[_Pedestrian]) -> None:
+        def run(chunk):
+            for p in chunk:
+                mujoco.mj_step(self._models[p.body][0], p.data, nstep=cv.PHYSICS_SUBSTEPS)
+
+        if self._pool is None or len(peds) < 2 * self.threads:
+            run(peds)
+            return
+        chunks = [peds[i :: self.threads] for i in range(self.threads)]
+        list(self._pool.map(run, chunks))
+
+    # -- reading out --------------------------------------------------------------------------------
+    def states(self) -> list[PedestrianState]:
+        """Every active pedestrian's state now."""
+        out = []
+        for p in self.pedestrians.values():
+            if not p.active:
+                continue
+            f = self._frame(p)
+            ref_pos = p.pool.body.pos[f]
+            traj_now = p.pool.traj_now[f]
+            vel = (p.pos[0] - p.prev_pos[0]) / cv.CONTROL_DT
+            angvel = rot.angular_velocity(p.prev_rot[0], p.rot[0], cv.CONTROL_DT)
+            mode = Mode.PHYSICS if self._physics(p) else Mode.KINEMATIC
+            warnings = tuple(p.warnings) + ((NO_POLICY,) if p.mode is Mode.PHYSICS and self.policy is None else ())
+            out.append(PedestrianState(
+                p.pid, mode, p.pos, p.rot, p.hinge, p.hinge_vel, vel, angvel, p.fallen_at is not None,
+                p.recovered_at is not None, p.falls, float(np.linalg.norm(p.pos[0, :2] - traj_now)),
+                float(np.linalg.norm(p.pos - ref_pos, axis=-1).mean()), p.assist_force, warnings))  # fmt: skip
+        return out
+
+    def close(self) -> None:
+        """Stop the worker threads."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
+    def __enter__(self) -> Simulation:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

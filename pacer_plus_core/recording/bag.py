@@ -329,23 +329,32 @@ class BagRecorder:
 def repair(path: str | Path, out: str | Path) -> Path:
     """Rebuild a readable bag at ``out`` from a crashed recording's ``.mcap`` (complete chunks).
 
-    The ``mcap`` reader scans the file record by record (no summary needed); every message whose
-    chunk reached the disk is rewritten with its channel's type and QoS into a fresh bag.
+    The ``mcap`` stream reader scans the file record by record (no summary needed); every message
+    whose chunk reached the disk is rewritten with its channel's type and QoS into a fresh bag.
     """
     from mcap.exceptions import McapError
-    from mcap.reader import NonSeekingReader
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
 
     path = Path(path)
     files = [path] if path.suffix == ".mcap" else sorted(path.glob("*.mcap"))
     if not files:
         raise FileNotFoundError(f"{path}: no .mcap file")
     rec = BagRecorder(out)
+    schemas: dict[int, str] = {}
+    channels: dict[int, tuple[str, str]] = {}
     try:
         with files[0].open("rb") as f:
             try:
-                for schema, channel, message in NonSeekingReader(f, validate_crcs=False).iter_messages():
-                    rec.write_raw(channel.topic, schema.name, message.log_time / 1e9, message.data)
-            except (McapError, EOFError, ValueError, KeyError):  # the truncated tail
+                for r in StreamReader(f, skip_magic=False, emit_chunks=False).records:
+                    if isinstance(r, Schema):
+                        schemas[r.id] = r.name
+                    elif isinstance(r, Channel):
+                        channels[r.id] = (r.topic, schemas[r.schema_id])
+                    elif isinstance(r, Message) and r.channel_id in channels:
+                        topic, msgtype = channels[r.channel_id]
+                        rec.write_raw(topic, msgtype, r.log_time / 1e9, r.data)
+            except (McapError, EOFError, ValueError):  # the truncated tail
                 pass
     finally:
         rec.close()

@@ -1,0 +1,158 @@
+"""The bag: three independent readers, byte-exact fast serialisation, Ctrl-C and crash safety."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.highlevel import AnyReader
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.cli import main
+from pacer_plus_core.recording import BagRecorder
+from pacer_plus_core.recording.bag import _TS, CdrTemplate, _joint_state_build, _markers_builder, _tf_builder, repair
+
+
+@pytest.fixture(scope="module")
+def demo_bag(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo")
+    summary_file = out / "summary.json"
+    assert main(["demo", "--out", str(out), "--pedestrians", "3", "--seconds", "2", "--policy", "none",
+                 "--no-progress", "--json"]) == 0  # fmt: skip
+    summary_file.write_text("{}")
+    return out / "bag"
+
+
+def test_bag_reads_with_rosbags(demo_bag):
+    frames = 2 * cv.CONTROL_HZ
+    with AnyReader([demo_bag]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        for pid in "012":
+            assert counts[f"/pedestrians/{pid}/joint_states"] == frames
+            assert counts[f"/pedestrians/{pid}/robot_description"] == 1 and counts[f"/pedestrians/{pid}/path"] == 1
+        assert counts["/tf"] == frames and counts["/pedestrians/markers"] == frames
+        assert counts["/pedestrians/states"] == frames and counts["/tf_static"] == 1
+        conn = next(c for c in reader.connections if c.topic == "/pedestrians/0/joint_states")
+        msgs = [reader.deserialize(raw, conn.msgtype) for _, _, raw in reader.messages(connections=[conn])]
+        assert list(msgs[0].name) == list(cv.JOINT_NAMES) and len(msgs[0].position) == 69
+        stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in msgs]
+        assert np.allclose(np.diff(stamps), 1 / cv.CONTROL_HZ, atol=1e-6)  # simulation time
+        assert np.ptp([m.position for m in msgs], axis=0).max() > 0.1  # the joints move
+
+
+def test_bag_reads_with_mcap_ros2(demo_bag):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    topics, states = {}, None
+    with next(demo_bag.glob("*.mcap")).open("rb") as f:
+        for _, channel, _, msg in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages():
+            topics[channel.topic] = topics.get(channel.topic, 0) + 1
+            if channel.topic == "/pedestrians/states":
+                states = msg
+    assert topics["/pedestrians/1/joint_states"] == 2 * cv.CONTROL_HZ
+    assert [s.id for s in states.pedestrians] == ["0", "1", "2"]  # the custom type decodes
+    assert states.pedestrians[0].mode == 1 and states.pedestrians[0].tracking_error < 0.05
+
+
+def test_bag_metadata(demo_bag):
+    info = yaml.safe_load((demo_bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["version"] == 9 and info["storage_identifier"] == "mcap"
+    topics = {t["topic_metadata"]["name"]: t for t in info["topics_with_message_count"]}
+    assert topics["/pedestrians/states"]["topic_metadata"]["type"] == "pacer_plus/msg/PedestrianStateArray"
+    assert topics["/tf"]["message_count"] == 2 * cv.CONTROL_HZ
+    qos = {k: v["topic_metadata"]["offered_qos_profiles"][0] for k, v in topics.items()}
+    assert qos["/tf"]["depth"] == 100 and qos["/tf_static"]["durability"] in (1, "transient_local")
+    assert qos["/pedestrians/0/robot_description"]["durability"] in (1, "transient_local")
+    assert qos["/pedestrians/0/joint_states"]["reliability"] in (1, "reliable")
+    assert sum(t["message_count"] for t in topics.values()) == info["message_count"]
+
+
+def test_templates_are_byte_exact():
+    rng = np.random.default_rng(3)
+    pids = ("a", "bb", "ccc")
+    for build, size, msgtype in [(_tf_builder(pids, "map"), 3 * 24 * 7, "tf2_msgs/msg/TFMessage"),
+                                 (_markers_builder(pids, "map", (0, 1, 2)), 3 * 24 * 3,
+                                  "visualization_msgs/msg/MarkerArray"),
+                                 (_joint_state_build, 138, "sensor_msgs/msg/JointState")]:  # fmt: skip
+        tpl = CdrTemplate(build, size, msgtype)
+        for t in (0.0, 12.345678, 1e5 + 0.5):
+            v = rng.normal(size=size)
+            sec = int(np.floor(t))
+            expected = _TS.serialize_cdr(build(v, sec, round((t - sec) * 1e9) % 10**9), msgtype)
+            assert tpl.serialize(v, t) == expected
+
+
+def _states(n, t):
+    return [SimpleNamespace(pid=str(i), pos=np.full((24, 3), t + i), rot=rot.quat_identity((24,)),
+                            hinge=np.full(69, t), hinge_vel=np.zeros(69)) for i in range(n)]  # fmt: skip
+
+
+def test_frames_with_changing_pedestrians(tmp_path):
+    with BagRecorder(tmp_path / "bag") as rec:
+        for k in range(10):
+            rec.write_frame(k / 30, _states(1 + k % 3, k / 30))
+    with AnyReader([tmp_path / "bag"]) as reader:
+        conn = next(c for c in reader.connections if c.topic == "/tf")
+        sizes = [len(reader.deserialize(raw, conn.msgtype).transforms) for _, _, raw in reader.messages([conn])]
+        assert sizes == [24 * (1 + k % 3) for k in range(10)]
+
+
+_RUN = [sys.executable, "-m", "pacer_plus_core.cli", "run", "sidewalk_crowd", "--policy", "none", "--seconds", "60",
+        "--no-progress", "--json"]  # fmt: skip
+
+
+def _start(out: Path) -> subprocess.Popen:
+    return subprocess.Popen([*_RUN, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_frames(out: Path, seconds: float = 120.0) -> None:
+    deadline = time.monotonic() + seconds
+    mcap = out / "bag" / "bag.mcap"
+    while time.monotonic() < deadline:  # a few flushed chunks of frames
+        if mcap.exists() and mcap.stat().st_size > 400_000:
+            return
+        time.sleep(0.2)
+    raise AssertionError("the run wrote no frames")
+
+
+def test_ctrl_c_leaves_a_valid_bag(tmp_path):
+    proc = _start(tmp_path)
+    try:
+        _wait_for_frames(tmp_path)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    summary = json.loads(out)
+    assert summary["interrupted"] and 0 < summary["sim_seconds"] < 60
+    with AnyReader([tmp_path / "bag"]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts["/pedestrians/p0/joint_states"] == round(summary["sim_seconds"] * cv.CONTROL_HZ)
+
+
+def test_crash_loses_at_most_a_second(tmp_path):
+    proc = _start(tmp_path)
+    try:
+        _wait_for_frames(tmp_path)
+        time.sleep(1.0)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        proc.kill()
+    assert not (tmp_path / "bag" / "metadata.yaml").exists()  # a crash: no summary, no metadata
+    fixed = repair(tmp_path / "bag", tmp_path / "repaired")
+    with AnyReader([fixed]) as reader:
+        conn = next(c for c in reader.connections if c.topic == "/pedestrians/p0/joint_states")
+        times = [ts for _, ts, _ in reader.messages([conn])]
+    assert len(times) >= cv.CONTROL_HZ  # at least a second of frames survived
+    assert np.allclose(np.diff(times), 1e9 / cv.CONTROL_HZ, atol=1e3)  # contiguous: only the tail is lost

@@ -45,7 +45,7 @@ from pacer_plus_core.trajectory import Trajectory
 log = logging.getLogger("pacer_plus.runtime")
 
 BLEND_S = 0.5
-"""Seconds over which a kinematic pedestrian blends from its last shown pose into a new reference."""
+"""Seconds over which a kinematic pedestrian's offset from its last shown pose to a new reference decays."""
 NO_POLICY = "no policy loaded: physics pedestrians run KINEMATIC (planner playback, no physics)"
 
 
@@ -116,7 +116,7 @@ class _Pedestrian:
     fallen_at: float | None = None
     recovered_at: float | None = None
     falls: int = 0
-    blend: tuple[np.ndarray, np.ndarray, np.ndarray, int] | None = None  # pos, rot, hinge, start tick
+    blend: tuple[np.ndarray, np.ndarray, np.ndarray, int] | None = None  # offsets (pos, rot, hinge), start tick
     assist_force: float = 0.0
     warnings: list[str] = field(default_factory=list)
 
@@ -200,8 +200,8 @@ class Simulation:
             else:  # same path and clock, new content from now (the planner is deterministic: no jump)
                 tau = (self.tick - p.offset_tick) / cv.CONTROL_HZ
                 self._plan(p, p.trajectory, offset_tick=p.offset_tick, content_start=tau + 0.5)
-            if p.active and p.mode is Mode.KINEMATIC:
-                p.blend = (*shown, self.tick)
+            if p.active and not self._physics(p):
+                self._start_blend(p, shown)
         if mode is not None and Mode(mode) is not p.mode:
             self._switch(p, Mode(mode))
 
@@ -301,6 +301,13 @@ class Simulation:
         p.data = d
         p.pos, p.rot = d.xpos[1:].copy(), d.xquat[1:].copy()
 
+    def _start_blend(self, p: _Pedestrian, shown: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
+        """Blend from the ``shown`` (pos, rot, hinge) into the reference over ``BLEND_S``."""
+        f = self._frame(p)
+        b = p.pool.body
+        d_rot = rot.quat_mul(shown[1], rot.quat_conjugate(b.rot[f]))
+        p.blend = (shown[0] - b.pos[f], d_rot, shown[2] - p.pool.hinge[f], self.tick)
+
     def _switch(self, p: _Pedestrian, mode: Mode) -> None:
         p.mode = mode
         if not p.active:
@@ -310,7 +317,7 @@ class Simulation:
             self._init_physics(p, f)  # from the reference pose being shown
             p.pos, p.rot = p.pool.body.pos[f].copy(), p.pool.body.rot[f].copy()
         elif mode is Mode.KINEMATIC:
-            p.blend = (p.pos.copy(), p.rot.copy(), p.hinge.copy(), self.tick)
+            self._start_blend(p, (p.pos.copy(), p.rot.copy(), p.hinge.copy()))
             p.data = None
             p.fallen_at = None
 
@@ -338,16 +345,17 @@ class Simulation:
         p.prev_pos, p.prev_rot = p.pos, p.rot
         pos, quat, hinge = p.pool.body.pos[f], p.pool.body.rot[f], p.pool.hinge[f]
         p.hinge_vel = p.pool.hinge_vel[f]
-        if p.blend is not None:
-            b_pos, b_rot, b_hinge, start = p.blend
+        if p.blend is not None:  # decay the offset from the last shown pose (inertialisation-like)
+            d_pos, d_rot, d_hinge, start = p.blend
             w = (self.tick - start) / (BLEND_S * cv.CONTROL_HZ)
             if w >= 1.0:
                 p.blend = None
             else:
-                s = 0.5 - 0.5 * np.cos(np.pi * w)  # smooth in and out
-                pos = (1 - s) * b_pos + s * pos
-                quat = rot.quat_slerp(b_rot, quat, np.full((cv.NUM_BODIES, 1), s))
-                hinge = (1 - s) * b_hinge + s * hinge
+                keep = 0.5 + 0.5 * np.cos(np.pi * w)  # 1 → 0, smooth at both ends
+                pos = pos + keep * d_pos
+                ident = np.tile([1.0, 0.0, 0.0, 0.0], (cv.NUM_BODIES, 1))
+                quat = rot.quat_mul(rot.quat_slerp(ident, d_rot, np.full((cv.NUM_BODIES, 1), keep)), quat)
+                hinge = hinge + keep * d_hinge
         p.pos, p.rot, p.hinge = pos.copy(), quat.copy(), hinge.copy()
         p.assist_force = 0.0
 

@@ -1,0 +1,181 @@
+"""The runtime: modes, add/update/remove, falls and recovery, seamless switching, determinism, scenarios."""
+
+import logging
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core.env.layout import observation_size
+from pacer_plus_core.policy import Policy, save_policy
+from pacer_plus_core.runtime import Mode, Simulation
+from pacer_plus_core.runtime.scenario import ScenarioError, load_scenario, parse_scenario
+from pacer_plus_core.training.config import load_config, to_dict
+from pacer_plus_core.training.networks import ActorCritic
+from pacer_plus_core.trajectory import Trajectory
+
+
+@pytest.fixture(scope="module")
+def untrained(tmp_path_factory):
+    """A policy file of any quality (an untrained network) with the ``cpu`` control."""
+    torch.manual_seed(0)
+    cfg = load_config("cpu", ["ppo.actor_hidden=64,64", "ppo.critic_hidden=64,64", "env.assist=0"])
+    model = ActorCritic(observation_size(True), 69, (64, 64), (64, 64), cfg.ppo.init_log_std)
+    path = save_policy(model.state_dict(), to_dict(cfg), 0, tmp_path_factory.mktemp("p") / "p.safetensors")
+    return Policy(path)
+
+
+def _walk(y=0.0, speed=1.2):
+    return Trajectory.from_waypoints(np.array([[0.0, y], [8.0, y]]), speed=speed)
+
+
+def test_kinematic_add_update_remove_and_start_times():
+    sim = Simulation("flat")
+    sim.add("a", _walk(), mode="kinematic")
+    sim.add("b", _walk(2.0), mode="kinematic", start_time=1.0)
+    assert [s.pid for s in sim.states()] == ["a"]
+    for _ in range(45):
+        sim.step()
+    states = {s.pid: s for s in sim.states()}
+    assert set(states) == {"a", "b"}
+    assert states["a"].pos[0, 0] > 1.0 > states["b"].pos[0, 0]  # b started a second later
+    assert states["a"].traj_error < 0.15 and states["a"].tracking_error == 0.0
+    before = states["a"].pos.copy()
+    sim.update("a", trajectory=Trajectory.from_waypoints(np.array([before[0, :2], before[0, :2] + [0, 5]])))
+    sim.step()
+    after = {s.pid: s for s in sim.states()}["a"].pos
+    assert np.abs(after - before).max() < 0.1  # re-planned onto a new path without a pop
+    sim.remove("b")
+    sim.remove("unknown")
+    assert [s.pid for s in sim.states()] == ["a"]
+    with pytest.raises(KeyError, match="no pedestrian"):
+        sim.update("zz", mode="physics")
+    with pytest.raises(ValueError, match="id"):
+        sim.add("bad id", _walk())
+
+
+def test_no_policy_runs_kinematic_loudly(caplog):
+    with caplog.at_level(logging.WARNING):
+        sim = Simulation("flat")
+    assert "KINEMATIC" in caplog.text
+    sim.add("p", _walk())
+    sim.step()
+    s = sim.states()[0]
+    assert s.mode is Mode.KINEMATIC and any("KINEMATIC" in w for w in s.warnings)
+
+
+def test_physics_falls_are_detected_and_recovered(untrained):
+    sim = Simulation("flat", policy=untrained, recover_after=0.5)
+    sim.add("p", _walk())
+    seen_fallen = seen_recovering = False
+    for _ in range(150):
+        sim.step()
+        s = sim.states()[0]
+        assert s.mode is Mode.PHYSICS and np.all(np.isfinite(s.pos))
+        seen_fallen |= s.fallen
+        seen_recovering |= s.recovering
+    assert seen_fallen and seen_recovering and s.falls >= 1  # an untrained policy falls, and is brought back
+    assert s.traj_error < 1.5  # re-initialised on its path, so it never drifts away
+
+
+def _joint_trajectory(policy, seed):
+    sim = Simulation("curb", policy=policy, seed=seed)
+    for i in range(3):
+        sim.add(str(i), _walk(1.0 + i), content="wave_right" if i == 1 else None)
+    out = []
+    for _ in range(40):
+        sim.step()
+        out.append(np.stack([s.hinge for s in sim.states()]))
+    sim.close()
+    return np.stack(out)
+
+
+def test_same_seed_same_joint_trajectories(untrained):
+    a, b = _joint_trajectory(untrained, 0), _joint_trajectory(untrained, 0)
+    assert np.array_equal(a, b)
+
+
+def _jumps(positions):
+    """Per frame, the largest body displacement beyond what the neighbouring frames predict (m)."""
+    p = np.stack(positions)
+    return np.linalg.norm(p[2:] - 2 * p[1:-1] + p[:-2], axis=-1).max(axis=1)
+
+
+def test_mode_switches_are_seamless(untrained):
+    sim = Simulation("flat", policy=untrained)
+    sim.add("p", _walk(), mode="kinematic")
+    pos = []
+    for k in range(40):
+        if k == 15:
+            sim.update("p", mode="physics")
+        if k == 22:
+            sim.update("p", mode="kinematic")
+        sim.step()
+        s = sim.states()[0]
+        pos.append(s.pos.copy())
+        assert s.mode is (Mode.PHYSICS if 15 <= k < 22 else Mode.KINEMATIC)
+    kinematic_only = []
+    ref = Simulation("flat")
+    ref.add("p", _walk(), mode="kinematic")
+    for _ in range(40):
+        ref.step()
+        kinematic_only.append(ref.states()[0].pos.copy())
+    # a pop is a jump of tens of centimetres in one frame; around the switches the motion stays within a
+    # few centimetres of the reference's own frame-to-frame acceleration
+    extra = _jumps(pos) - _jumps(kinematic_only)
+    assert extra[12:30].max() < 0.04, extra.round(3)
+
+
+def test_bad_content_at_run_time_is_dropped_with_a_warning(caplog):
+    sim = Simulation("flat")
+    with caplog.at_level(logging.WARNING):
+        sim.add("good", _walk(), content="wave_right", mode="kinematic")
+        sim.add("bad", _walk(2.0), content="/nonexistent/motion.bvh", mode="kinematic")
+    assert "dropped" in caplog.text
+    for _ in range(60):
+        sim.step()
+    states = {s.pid: s for s in sim.states()}
+    assert states["bad"].warnings and not states["good"].warnings
+    assert states["bad"].traj_error < 0.2 and states["good"].traj_error < 0.2
+
+
+def test_shipped_scenarios_validate():
+    for name in ("crossing", "sidewalk_crowd", "wave_at_car"):
+        sc = load_scenario(name)
+        assert sc.pedestrians and sc.duration > 0
+
+
+def test_scenario_errors_are_all_named(tmp_path):
+    doc = {
+        "duration": 5, "terrain": "curb", "colour": "red",
+        "pedestrians": [
+            {"id": "a", "path": [[0, 0], [float("nan"), 1]]},
+            {"id": "b", "path": [[0, 0], [5, 0]], "content": "xqzv flurble wibble"},
+            {"id": "c", "path": [[0, 0], [5, 0]], "content": "missing.bvh"},
+            {"id": "d", "path": [[0, 0], [5, 0]], "parts": ["R_Elbow", "Tail"], "speeed": 1.0},
+        ],
+    }  # fmt: skip
+    with pytest.raises(ScenarioError) as err:
+        parse_scenario(doc, str(tmp_path / "bad.yaml"), tmp_path)
+    text = str(err.value)
+    lines = text.splitlines()
+    assert all(line.startswith(str(tmp_path / "bad.yaml")) for line in lines)
+    assert any("colour" in line and "unknown field" in line for line in lines)
+    assert any("pedestrians[0].path[1][0]" in line and "finite" in line for line in lines)
+    assert any("pedestrians[1].content" in line and "no motion matches" in line for line in lines)
+    assert any("pedestrians[2].content" in line and "does not exist" in line for line in lines)
+    assert any("pedestrians[3].parts" in line and "Tail" in line for line in lines)
+    assert any("pedestrians[3].speeed" in line for line in lines)
+
+
+def test_run_refuses_a_bad_scenario_before_simulating(tmp_path, capsys):
+    from pacer_plus_core.cli import main
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("duration: 5\npedestrians:\n  - {id: a, path: [[0, 0]], mode: flying}\n")
+    assert main(["run", str(bad), "--out", str(tmp_path / "out"), "--policy", "none", "--no-progress"]) == 2
+    assert "pedestrians[0].mode" in capsys.readouterr().err
+    assert not (tmp_path / "out" / "bag").exists()
+    assert math.isfinite(cv.CONTROL_HZ)

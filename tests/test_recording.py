@@ -91,6 +91,17 @@ def test_templates_are_byte_exact():
             assert tpl.serialize(v, t) == expected
 
 
+def test_state_array_template_matches_rosbags():
+    from pacer_plus_core.recording.bag import _states_builder
+
+    rng = np.random.default_rng(4)
+    pids, flags = ("x", "yy"), ((0, False, True, 3), (1, True, False, 0))
+    build = _states_builder(pids, flags, "map")
+    tpl = CdrTemplate(build, 32, "pacer_plus/msg/PedestrianStateArray")
+    v = rng.normal(size=32)
+    assert tpl.serialize(v, 3.25) == _TS.serialize_cdr(build(v, 3, 250_000_000), "pacer_plus/msg/PedestrianStateArray")
+
+
 def _states(n, t):
     return [SimpleNamespace(pid=str(i), pos=np.full((24, 3), t + i), rot=rot.quat_identity((24,)),
                             hinge=np.full(69, t), hinge_vel=np.zeros(69)) for i in range(n)]  # fmt: skip

@@ -22,10 +22,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                      help="residual actions: zero (track the reference) or uniform random")  # fmt: skip
     env.add_argument("--json", action="store_true", help="print JSON")
     env.set_defaults(run=_env)
-    rt = bsub.add_parser("runtime", help="realtime factor of physics pedestrians (planner + policy + MuJoCo + bag)")
-    rt.add_argument("--pedestrians", default="1,10,50,100", help="comma-separated counts (default 1,10,50,100)")
+    rt = bsub.add_parser("runtime", help="realtime factor of the runtime (policy + MuJoCo + bag), per stage")
+    rt.add_argument("--pedestrians", default="10,50,100",
+                    help="comma-separated physics pedestrian counts (default 10,50,100)")  # fmt: skip
+    rt.add_argument("--kinematic", default="1000", help="comma-separated kinematic counts (default 1000)")
+    rt.add_argument("--threads", type=int, default=2, help="physics threads (default 2)")
+    rt.add_argument("--no-record", dest="record", action="store_false", help="do not write a bag")
     rt.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per count (default 5)")
-    rt.add_argument("--policy", type=Path, help="policy file (default: the newest in training/runs, else random)")
+    rt.add_argument("--policy", type=Path,
+                    help="policy file (default: the shipped one, else the newest in training/runs)")
     rt.add_argument("--json", action="store_true", help="print JSON")
     rt.set_defaults(run=_runtime)
 
@@ -67,30 +72,30 @@ def _env(args: argparse.Namespace) -> int:
 
 
 def _default_policy():
-    import numpy as np
-
     from pacer_plus_core.policy import Policy
+    from pacer_plus_core.runtime.session import DEFAULT_POLICY
 
+    if DEFAULT_POLICY.is_file():
+        return Policy(DEFAULT_POLICY), str(DEFAULT_POLICY)
     files = sorted(Path("training/runs").glob("*/policy.safetensors"), key=lambda f: f.stat().st_mtime)
     if files:
         return Policy(files[-1]), str(files[-1])
-    return (lambda obs: np.zeros((len(obs), 69))), "zero residual (no policy file found)"
+    raise ValueError("no policy file: pass --policy")
 
 
 def _runtime(args: argparse.Namespace) -> int:
     import numpy as np
 
     from pacer_plus_core import conventions as cv
-    from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
-    from pacer_plus_core.env.references import pool_from_plans
-    from pacer_plus_core.planner import plan
     from pacer_plus_core.recording import BagRecorder
+    from pacer_plus_core.runtime import Simulation
     from pacer_plus_core.terrain import make_terrain
     from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory
 
     counts = [int(c) for c in args.pedestrians.split(",") if c.strip()]
-    if not counts or min(counts) < 1:
-        raise ValueError("--pedestrians must list positive counts")
+    kin_counts = [int(c) for c in args.kinematic.split(",") if c.strip()]
+    if min(counts + kin_counts, default=0) < 1 or not counts + kin_counts:
+        raise ValueError("--pedestrians / --kinematic must list positive counts")
     if args.policy:
         from pacer_plus_core.policy import Policy
 
@@ -98,52 +103,44 @@ def _runtime(args: argparse.Namespace) -> int:
     else:
         policy, name = _default_policy()
     terrain = make_terrain("curb", seed=0)
-    rng = np.random.default_rng(0)
     results = []
-    for n in counts:
+    for mode, n in [("physics", c) for c in counts] + [("kinematic", c) for c in kin_counts]:
+        rng = np.random.default_rng(0)
+        sim = Simulation(terrain, policy=policy if mode == "physics" else None, threads=args.threads)
         t0 = time.perf_counter()
-        plans = [plan(sample_trajectory(rng, SamplerConfig(duration=args.seconds + 2.0),
-                                        start=tuple(terrain.sample_walkable(rng, 1)[0])),
-                      height_fn=terrain, duration=args.seconds + 2.0) for _ in range(n)]  # fmt: skip
+        for i in range(n):
+            traj = sample_trajectory(rng, SamplerConfig(duration=args.seconds + 2.0),
+                                     start=tuple(terrain.sample_walkable(rng, 1)[0]))  # fmt: skip
+            sim.add(str(i), traj, mode=mode)
         t_plan = time.perf_counter() - t0
-        env = PedestrianEnv(EnvConfig(num_envs=n), pool=pool_from_plans(plans), terrain=terrain)
-        obs = env.reset(frames=env.pool.starts[:-1])
-        for k in env.timing:
-            env.timing[k] = 0.0
         tmp = Path(tempfile.mkdtemp(prefix="pacer_bench_"))
-        rec = BagRecorder(tmp / "bag")
-        steps = round(args.seconds * cv.CONTROL_HZ)
-        t_inf = t_io = 0.0
-        falls = 0
+        rec = BagRecorder(tmp / "bag") if args.record else None
+        t_io = 0.0
         start = time.perf_counter()
-        for k in range(steps):
+        for _ in range(round(args.seconds * cv.CONTROL_HZ)):
+            sim.step()
+            states = sim.states()
             a = time.perf_counter()
-            act = policy(obs)
-            b = time.perf_counter()
-            r = env.step(act)
-            c = time.perf_counter()
-            falls += int(np.sum(r.terminated))
-            states = {str(i): (env._xpos[i, 1:], env._xquat[i, 1:], env._qpos[i, 7:], env._qvel[i, 6:])
-                      for i in range(n)}  # fmt: skip
-            rec.write_frame(k / cv.CONTROL_HZ, states)
-            t_io += time.perf_counter() - c
-            t_inf += b - a
-            obs = r.obs
+            if rec is not None:
+                rec.write_frame(sim.time, states)
+            t_io += time.perf_counter() - a
         wall = time.perf_counter() - start
-        rec.close()
+        if rec is not None:
+            rec.close()
         shutil.rmtree(tmp, ignore_errors=True)
+        falls = sum(s.falls for s in sim.states())
+        stages = {k: round(v, 3) for k, v in sim.timing.items() if k != "planner"}
+        sim.close()
         results.append({
-            "pedestrians": n, "realtime_factor": round(args.seconds / (wall + t_plan), 3),
-            "realtime_factor_without_planning": round(args.seconds / wall, 3), "falls": falls,
-            "seconds": {"planner": round(t_plan, 3), "physics": round(env.timing["physics"], 3),
-                        "observations": round(env.timing["observations"] + env.timing["rewards"], 3),
-                        "resets": round(env.timing["resets"], 3), "inference": round(t_inf, 3),
-                        "io": round(t_io, 3)},
+            "mode": mode, "pedestrians": n, "realtime_factor": round(args.seconds / wall, 3),
+            "realtime_factor_with_planning": round(args.seconds / (wall + t_plan), 3), "falls": int(falls),
+            "seconds": {"planner": round(t_plan, 3), **stages, "recording": round(t_io, 3), "wall": round(wall, 3)},
         })  # fmt: skip
-    report = {"results": results, "sim_seconds": args.seconds, "policy": name}
+    report = {"results": results, "sim_seconds": args.seconds, "policy": name, "threads": args.threads,
+              "recording": bool(args.record)}  # fmt: skip
     if args.json:
         print(json.dumps(report, indent=2))
     else:
         for r in results:
-            print(f"{r['pedestrians']:4d} pedestrians: realtime x{r['realtime_factor']}  {r['seconds']}")
+            print(f"{r['pedestrians']:5d} {r['mode']:9s} pedestrians: realtime x{r['realtime_factor']}  {r['seconds']}")
     return 0

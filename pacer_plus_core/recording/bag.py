@@ -177,6 +177,33 @@ def _markers_builder(pids: tuple[str, ...], frame_id: str, indices: tuple[int, .
     return build
 
 
+def _states_builder(pids: tuple[str, ...], flags: tuple, frame_id: str):
+    """``PedestrianStateArray`` builder.
+
+    Per pedestrian 16 numbers: pelvis position, w-first rotation, linear and angular velocity,
+    trajectory and tracking error, assist force.
+    """
+
+    def build(values, sec, nsec):
+        v = values.reshape(len(pids), 16)
+        v3, st = T["geometry_msgs/msg/Vector3"], T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec)
+        items = []
+        for i, pid in enumerate(pids):
+            x = v[i]
+            mode, fallen, recovering, falls = flags[i]
+            pose = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=x[0], y=x[1], z=x[2]),
+                                               orientation=T["geometry_msgs/msg/Quaternion"](x=x[4], y=x[5], z=x[6],
+                                                                                             w=x[3]))  # fmt: skip
+            twist = T["geometry_msgs/msg/Twist"](linear=v3(x=x[7], y=x[8], z=x[9]),
+                                                 angular=v3(x=x[10], y=x[11], z=x[12]))  # fmt: skip
+            items.append(T["pacer_plus/msg/PedestrianState"](
+                id=pid, mode=mode, pose=pose, twist=twist, fallen=fallen, recovering=recovering, falls=falls,
+                trajectory_error=x[13], tracking_error=x[14], assist_force=x[15]))  # fmt: skip
+        return T[STATE_ARRAY](header=T["std_msgs/msg/Header"](stamp=st, frame_id=frame_id), pedestrians=items)
+
+    return build
+
+
 def _joint_state_build(values, sec, nsec):
     q, dq = values[: cv.NUM_DOF], values[cv.NUM_DOF :]
     return T["sensor_msgs/msg/JointState"](
@@ -285,26 +312,23 @@ class BagRecorder:
             self.write_raw(f"/pedestrians/{s.pid}/joint_states", js.msgtype, t,
                            js.serialize(np.concatenate([s.hinge, s.hinge_vel]), t))  # fmt: skip
         if hasattr(states[0], "fallen"):
-            self.write("/pedestrians/states", STATE_ARRAY, t, self._state_array(t, states))
+            self._write_states(t, states)
         if t - self._last_flush >= self.flush_s:
             self.flush()
             self._last_flush = t
 
-    def _state_array(self, t: float, states: Sequence):
-        items = []
-        for s in states:
-            p, q = s.pos[0], s.rot[0]
-            pose = T["geometry_msgs/msg/Pose"](
-                position=T["geometry_msgs/msg/Point"](x=float(p[0]), y=float(p[1]), z=float(p[2])),
-                orientation=T["geometry_msgs/msg/Quaternion"](x=float(q[1]), y=float(q[2]), z=float(q[3]),
-                                                              w=float(q[0])))  # fmt: skip
-            v3 = T["geometry_msgs/msg/Vector3"]
-            twist = T["geometry_msgs/msg/Twist"](linear=v3(*map(float, s.vel)), angular=v3(*map(float, s.angvel)))
-            items.append(T["pacer_plus/msg/PedestrianState"](
-                id=s.pid, mode=0 if str(s.mode) == "physics" else 1, pose=pose, twist=twist, fallen=bool(s.fallen),
-                recovering=bool(s.recovering), falls=int(s.falls), trajectory_error=float(s.traj_error),
-                tracking_error=float(s.tracking_error), assist_force=float(s.assist_force)))  # fmt: skip
-        return T[STATE_ARRAY](header=_header(t, self.frame_id), pedestrians=items)
+    def _write_states(self, t: float, states: Sequence) -> None:
+        pids = tuple(s.pid for s in states)
+        flags = tuple((0 if str(s.mode) == "physics" else 1, bool(s.fallen), bool(s.recovering), int(s.falls))
+                      for s in states)  # fmt: skip
+        # the discrete fields are part of the template's key: they change rarely (a fall, a mode switch)
+        tpl = self._template(("states", pids, flags), _states_builder(pids, flags, self.frame_id), 16 * len(pids),
+                             STATE_ARRAY)  # fmt: skip
+        values = np.concatenate([np.stack([s.pos[0] for s in states]), np.stack([s.rot[0] for s in states]),
+                                 np.stack([s.vel for s in states]), np.stack([s.angvel for s in states]),
+                                 np.array([[s.traj_error, s.tracking_error, s.assist_force] for s in states])],
+                                axis=1)  # fmt: skip
+        self.write_raw("/pedestrians/states", STATE_ARRAY, t, tpl.serialize(values, t))
 
     def flush(self) -> None:
         """Close the pending MCAP chunk and push it to disk."""

@@ -274,7 +274,7 @@ class Simulation:
 
     def _frame(self, p: _Pedestrian, tick: int | None = None) -> int:
         k = (self.tick if tick is None else tick) - p.plan_start_tick
-        return int(np.clip(k, 0, len(p.pool.hinge) - 2))
+        return min(max(k, 0), len(p.pool.hinge) - 2)
 
     # -- activation, modes, recovery ----------------------------------------------------------------
     def _physics(self, p: _Pedestrian) -> bool:
@@ -354,9 +354,9 @@ class Simulation:
                 keep = 0.5 + 0.5 * np.cos(np.pi * w)  # 1 → 0, smooth at both ends
                 pos = pos + keep * d_pos
                 ident = np.tile([1.0, 0.0, 0.0, 0.0], (cv.NUM_BODIES, 1))
-                quat = rot.quat_mul(rot.quat_slerp(ident, d_rot, np.full((cv.NUM_BODIES, 1), keep)), quat)
+                quat = rot.quat_mul(rot.quat_slerp(ident, d_rot, np.full(cv.NUM_BODIES, keep)), quat)
                 hinge = hinge + keep * d_hinge
-        p.pos, p.rot, p.hinge = pos.copy(), quat.copy(), hinge.copy()
+        p.pos, p.rot, p.hinge = pos, quat, hinge  # views of the plan (read-only use) unless blended
         p.assist_force = 0.0
 
     def _step_physics(self, peds: list[_Pedestrian]) -> None:
@@ -438,22 +438,27 @@ class Simulation:
 
     # -- reading out --------------------------------------------------------------------------------
     def states(self) -> list[PedestrianState]:
-        """Every active pedestrian's state now."""
+        """Every active pedestrian's state now (computed in one batch)."""
+        peds = [p for p in self.pedestrians.values() if p.active]
+        if not peds:
+            return []
+        frames = [self._frame(p) for p in peds]
+        pos, rot_now = np.stack([p.pos for p in peds]), np.stack([p.rot[0] for p in peds])
+        prev_root, prev_rot = np.stack([p.prev_pos[0] for p in peds]), np.stack([p.prev_rot[0] for p in peds])
+        ref_pos = np.stack([p.pool.body.pos[f] for p, f in zip(peds, frames, strict=True)])
+        traj_now = np.stack([p.pool.traj_now[f] for p, f in zip(peds, frames, strict=True)])
+        vel = (pos[:, 0] - prev_root) / cv.CONTROL_DT
+        angvel = rot.angular_velocity(prev_rot, rot_now, cv.CONTROL_DT)
+        traj_err = np.linalg.norm(pos[:, 0, :2] - traj_now, axis=-1)
+        track_err = np.linalg.norm(pos - ref_pos, axis=-1).mean(axis=1)
         out = []
-        for p in self.pedestrians.values():
-            if not p.active:
-                continue
-            f = self._frame(p)
-            ref_pos = p.pool.body.pos[f]
-            traj_now = p.pool.traj_now[f]
-            vel = (p.pos[0] - p.prev_pos[0]) / cv.CONTROL_DT
-            angvel = rot.angular_velocity(p.prev_rot[0], p.rot[0], cv.CONTROL_DT)
-            mode = Mode.PHYSICS if self._physics(p) else Mode.KINEMATIC
+        for i, p in enumerate(peds):
+            physics = self._physics(p)
             warnings = tuple(p.warnings) + ((NO_POLICY,) if p.mode is Mode.PHYSICS and self.policy is None else ())
             out.append(PedestrianState(
-                p.pid, mode, p.pos, p.rot, p.hinge, p.hinge_vel, vel, angvel, p.fallen_at is not None,
-                p.recovered_at is not None, p.falls, float(np.linalg.norm(p.pos[0, :2] - traj_now)),
-                float(np.linalg.norm(p.pos - ref_pos, axis=-1).mean()), p.assist_force, warnings))  # fmt: skip
+                p.pid, Mode.PHYSICS if physics else Mode.KINEMATIC, p.pos, p.rot, p.hinge, p.hinge_vel, vel[i],
+                angvel[i], p.fallen_at is not None, p.recovered_at is not None, p.falls, float(traj_err[i]),
+                float(track_err[i]), p.assist_force, warnings))  # fmt: skip
         return out
 
     def close(self) -> None:

@@ -119,3 +119,15 @@ def test_export_policy_is_small_fp16(tiny, tmp_path):
     tensors = load_file(str(path))
     assert not any(k.startswith("critic") for k in tensors)
     assert tensors["actor.0.weight"].dtype == torch.float16 and "norm.mean" in tensors
+
+
+@pytest.mark.slow
+def test_policy_learns_the_easy_task():
+    """~100k samples (~2 min alone on 2 cores): survival and imitation return rise clearly."""
+    from pacer_plus_core.training.learning_check import learning_check
+
+    result = learning_check(iterations=100, overrides=["env.assist=0.4"], eval_every=100)
+    first, last = result["curve"][0], result["curve"][-1]
+    print(result)
+    assert last["survival_steps"] > 1.4 * first["survival_steps"]  # measured 46.8 -> 78.1
+    assert last["imitation_return"] > 1.2 * first["imitation_return"]  # measured 10.0 -> 12.6

@@ -23,6 +23,8 @@ def main() -> None:
     tensors = load_file(str(run / "checkpoint.safetensors"))
     meta = json.loads((run / "checkpoint.json").read_text())
     model = {k[len("model/") :]: v for k, v in tensors.items() if k.startswith("model/")}
+    if "assist" in meta["progress"]:  # the curriculum's assist at this checkpoint is what the policy runs with
+        meta["config"]["env"]["assist"] = meta["progress"]["assist"]
     save_policy(model, meta["config"], meta["progress"]["samples"], dest / "policy.safetensors", meta["git_revision"])
     shutil.copy(run / "training_record.json", dest / "training_record.json")
     size = (dest / "policy.safetensors").stat().st_size / 1e6

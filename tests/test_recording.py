@@ -89,6 +89,7 @@ def test_templates_are_byte_exact():
             sec = int(np.floor(t))
             expected = _TS.serialize_cdr(build(v, sec, round((t - sec) * 1e9) % 10**9), msgtype)
             assert tpl.serialize(v, t) == expected
+            assert tpl.serialize_many(np.stack([v, v]), t) == [expected, expected]
 
 
 def test_state_array_template_matches_rosbags():

@@ -101,12 +101,7 @@ class CdrTemplate:
         sentinels = rng.uniform(1.0, 2.0, size) * 1e-200  # byte patterns that occur nowhere else
         raw = np.frombuffer(_TS.serialize_cdr(build(sentinels, self._SEC, self._NSEC), msgtype), dtype=np.uint8)
         data = raw.tobytes()
-        offsets = np.empty(size, dtype=np.int64)
-        for i, v in enumerate(sentinels):
-            pos = data.find(np.float64(v).tobytes())
-            if pos < 0:
-                raise RuntimeError(f"{msgtype}: value {i} is not a float64 field of the message")
-            offsets[i] = pos
+        offsets = self._locate(raw, sentinels, msgtype)
         stamp_bytes = np.array([self._SEC, self._NSEC], dtype="<u4").tobytes()
         stamps, start = [], 0
         while (pos := data.find(stamp_bytes, start)) >= 0:
@@ -115,6 +110,23 @@ class CdrTemplate:
         self.template = raw.copy()
         self._val_idx = (offsets[:, None] + np.arange(8)).ravel()
         self._stamp_idx = (np.asarray(stamps, dtype=np.int64)[:, None] + np.arange(8)).ravel()
+
+    @staticmethod
+    def _locate(raw: np.ndarray, sentinels: np.ndarray, msgtype: str) -> np.ndarray:
+        """Byte offset of every sentinel, in one pass per alignment (float64 fields are 8-aligned)."""
+        order = np.argsort(sentinels)
+        ordered = sentinels[order]
+        offsets = np.full(len(sentinels), -1, dtype=np.int64)
+        for shift in range(8):
+            n = (len(raw) - shift) // 8
+            vals = raw[shift : shift + 8 * n].view("<f8")
+            pos = np.searchsorted(ordered, vals).clip(0, len(ordered) - 1)
+            hit = np.flatnonzero(ordered[pos] == vals)
+            offsets[order[pos[hit]]] = shift + 8 * hit
+            if (offsets >= 0).all():
+                return offsets
+        missing = int(np.flatnonzero(offsets < 0)[0])
+        raise RuntimeError(f"{msgtype}: value {missing} is not a float64 field of the message")
 
     def serialize(self, values: np.ndarray, t: float) -> bytes:
         """The CDR bytes of ``build(values, stamp(t))``."""
@@ -125,6 +137,18 @@ class CdrTemplate:
             st = np.tile(np.array([s.sec, s.nanosec], dtype="<u4").view(np.uint8), len(self._stamp_idx) // 8)
             buf[self._stamp_idx] = st
         return buf.tobytes()
+
+
+    def serialize_many(self, values: np.ndarray, t: float) -> list[bytes]:
+        """``serialize`` for each row of ``values (N, size)`` at one stamp, in one numpy pass."""
+        s = stamp(t)
+        n = len(values)
+        buf = np.tile(self.template, (n, 1))
+        buf[:, self._val_idx] = np.ascontiguousarray(values, dtype="<f8").reshape(n, -1).view(np.uint8)
+        if len(self._stamp_idx):
+            st = np.tile(np.array([s.sec, s.nanosec], dtype="<u4").view(np.uint8), len(self._stamp_idx) // 8)
+            buf[:, self._stamp_idx] = st
+        return [row.tobytes() for row in buf]
 
 
 def _tf_builder(pids: tuple[str, ...], frame_id: str):
@@ -308,9 +332,9 @@ class BagRecorder:
                             "visualization_msgs/msg/MarkerArray")  # fmt: skip
         self.write_raw("/pedestrians/markers", mk.msgtype, t, mk.serialize(pos, t))
         js = self._template(("joint_states",), _joint_state_build, 2 * cv.NUM_DOF, "sensor_msgs/msg/JointState")
-        for s in states:
-            self.write_raw(f"/pedestrians/{s.pid}/joint_states", js.msgtype, t,
-                           js.serialize(np.concatenate([s.hinge, s.hinge_vel]), t))  # fmt: skip
+        q = np.concatenate([np.stack([s.hinge for s in states]), np.stack([s.hinge_vel for s in states])], axis=1)
+        for pid, data in zip(pids, js.serialize_many(q, t), strict=True):
+            self.write_raw(f"/pedestrians/{pid}/joint_states", js.msgtype, t, data)
         if hasattr(states[0], "fallen"):
             self._write_states(t, states)
         if t - self._last_flush >= self.flush_s:

@@ -379,24 +379,38 @@ class Simulation:
         t1 = _time.perf_counter()
         actions = np.clip(self.policy(obs), -1.0, 1.0)
         t2 = _time.perf_counter()
+        f1 = [f + 1 for f in frames]
+        fc = f1 if cfg.feedforward else frames
+        hinge = np.stack([p.pool.hinge[f] for p, f in zip(peds, fc, strict=True)])
+        hinge_vel = np.stack([p.pool.hinge_vel[f] for p, f in zip(peds, fc, strict=True)])
+        models = [self._model(p.body) for p in peds]
+        lo, hi = np.stack([m[1] for m in models]), np.stack([m[2] for m in models])
+        ratio = np.stack([m[3] for m in models])
+        ctrl = control.pd_targets(actions, hinge, hinge_vel, ratio, cfg.action_scale, cfg.residual_actions,
+                                  cfg.feedforward, lo, hi)  # fmt: skip
         assist = self.policy.assist
-        for i, (p, f) in enumerate(zip(peds, frames, strict=True)):
-            _, lo, hi, ratio = self._model(p.body)
-            f1 = f + 1 if cfg.feedforward else f
+        helped = np.array([p.fallen_at is None for p in peds]) if assist > 0.0 else np.zeros(len(peds), dtype=bool)
+        if helped.any():
+            datas = [p.data for p in peds]
+            qvel = np.stack([d.qvel[:6] for d in datas])
+            quat = np.stack([d.xquat[1] for d in datas])
+            refs1 = [p.pool.body for p in peds]
+            force, torque = control.assist_wrench(
+                assist, cfg, np.stack([d.xpos[1] for d in datas]), qvel[:, :3], quat,
+                rot.quat_apply(quat, qvel[:, 3:6]), np.stack([b.pos[f, 0] for b, f in zip(refs1, f1, strict=True)]),
+                np.stack([b.vel[f, 0] for b, f in zip(refs1, f1, strict=True)]),
+                np.stack([b.rot[f, 0] for b, f in zip(refs1, f1, strict=True)]),
+                np.stack([b.angvel[f, 0] for b, f in zip(refs1, f1, strict=True)]))  # fmt: skip
+            force[~helped] = 0.0
+            torque[~helped] = 0.0
+        else:
+            force = torque = np.zeros((len(peds), 3))
+        force_norm = np.linalg.norm(force, axis=1)
+        for i, p in enumerate(peds):
             d = p.data
-            d.ctrl[:] = control.pd_targets(actions[i], p.pool.hinge[f1], p.pool.hinge_vel[f1], ratio, cfg.action_scale,
-                                           cfg.residual_actions, cfg.feedforward, lo, hi)  # fmt: skip
-            if assist > 0.0 and p.fallen_at is None:
-                b = p.pool.body
-                force, torque = control.assist_wrench(
-                    assist, cfg, d.xpos[1][None], d.qvel[None, :3], d.xquat[1][None],
-                    rot.quat_apply(d.xquat[1], d.qvel[3:6])[None], b.pos[f + 1, 0][None], b.vel[f + 1, 0][None],
-                    b.rot[f + 1, 0][None], b.angvel[f + 1, 0][None])  # fmt: skip
-                d.xfrc_applied[1, :3], d.xfrc_applied[1, 3:] = force[0], torque[0]
-                p.assist_force = float(np.linalg.norm(force[0]))
-            else:
-                d.xfrc_applied[1] = 0.0
-                p.assist_force = 0.0
+            d.ctrl[:] = ctrl[i]
+            d.xfrc_applied[1, :3], d.xfrc_applied[1, 3:] = force[i], torque[i]
+            p.assist_force = float(force_norm[i])
         t3 = _time.perf_counter()
         self._run_physics(peds)
         t4 = _time.perf_counter()
@@ -406,13 +420,15 @@ class Simulation:
             p.prev_pos, p.prev_rot = p.pos, p.rot
             p.pos, p.rot = d.xpos[1:].copy(), d.xquat[1:].copy()
             p.hinge, p.hinge_vel = d.qpos[7:].copy(), d.qvel[6:].copy()
+        pos = np.stack([p.pos for p in peds])
+        height = pos[..., 2] - self.terrain.height_at(pos[..., :2])
+        tc = self.termination
+        down = np.any(height[:, list(FALL_BODIES)] < tc.fall_height, axis=1) | (height[:, 0] < tc.min_pelvis_height)
+        for i, p in enumerate(peds):
             if p.recovered_at is not None and now - p.recovered_at >= 1.0:
                 p.recovered_at = None
             if p.fallen_at is None:
-                ground = self.terrain.height_at(p.pos[:, :2])
-                height = p.pos[:, 2] - ground
-                tc = self.termination
-                if np.any(height[list(FALL_BODIES)] < tc.fall_height) or height[0] < tc.min_pelvis_height:
+                if down[i]:
                     p.fallen_at, p.falls = now, p.falls + 1
                     log.info("pedestrian %s fell at t=%.2f s", p.pid, now)
             elif now - p.fallen_at >= self.recover_after:

@@ -134,7 +134,8 @@ def _runtime(args: argparse.Namespace) -> int:
         results.append({
             "mode": mode, "pedestrians": n, "realtime_factor": round(args.seconds / wall, 3),
             "realtime_factor_with_planning": round(args.seconds / (wall + t_plan), 3), "falls": int(falls),
-            "seconds": {"planner": round(t_plan, 3), **stages, "recording": round(t_io, 3), "wall": round(wall, 3)},
+            "seconds": {"planner": round(t_plan, 3), **stages, "recording": round(t_io, 3), "io": round(t_io, 3),
+                        "wall": round(wall, 3)},
         })  # fmt: skip
     report = {"results": results, "sim_seconds": args.seconds, "policy": name, "threads": args.threads,
               "recording": bool(args.record)}  # fmt: skip

@@ -23,7 +23,7 @@ endif()
 ament_python_install_package(pacer_plus_core)
 ament_python_install_package(pacer_plus_ros)
 
-file(GLOB _node_scripts CONFIGURE_DEPENDS scripts/*)
+set(_node_scripts scripts/pedestrian_node)
 if(_node_scripts)
   install(PROGRAMS ${_node_scripts} DESTINATION lib/${PROJECT_NAME})
 endif()

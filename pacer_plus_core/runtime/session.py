@@ -99,12 +99,12 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
                     rec.add_pedestrian(s.pid, sim.time, urdfs[body], traj.points,
                                        terrain.height_at(traj.points))  # fmt: skip
             rec.write_frame(sim.time, states)
+            done = k + 1  # this frame is in the bag
             t_record += time.perf_counter() - a
             if video is not None and k % every == 0:
                 video_frames.append([(sim.model_of(s.pid), _qpos(s)) for s in states])
                 tgt = next((s.pos[0] for s in states if s.pid == target), None)
                 follow.append(tgt)
-            done = k + 1
     except KeyboardInterrupt:
         interrupted = True
         log.warning("interrupted at t=%.2f s; closing the bag", sim.time)

@@ -21,6 +21,7 @@ flushed (rosbags would otherwise buffer up to 1 MiB), so a killed process loses 
 from __future__ import annotations
 
 import functools
+import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -31,8 +32,10 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from pacer_plus_core import conventions as cv
 
-MSG_DIRS = (Path(__file__).resolve().parents[2] / "msg_defs" / "msg",)
-"""Where the project's ``.msg`` files are found (the source tree; a ROS install has them too)."""
+_PREFIXES = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(":") if p]
+MSG_DIRS = (Path(__file__).resolve().parents[2] / "msg_defs" / "msg",
+            *(Path(p) / "share" / "pacer_plus" / "msg" for p in _PREFIXES))  # fmt: skip
+"""Where the project's ``.msg`` files are found: the source tree, else a ROS install's share/pacer_plus/msg."""
 
 
 @functools.cache
@@ -43,6 +46,8 @@ def typestore():
     for folder in MSG_DIRS:
         for f in sorted(folder.glob("*.msg")):
             types.update(get_types_from_msg(f.read_text(), f"pacer_plus/msg/{f.stem}"))
+        if types:
+            break
     if "pacer_plus/msg/PedestrianStateArray" not in types:
         raise FileNotFoundError(f"pacer_plus message definitions not found in {', '.join(map(str, MSG_DIRS))}")
     store.register(types)

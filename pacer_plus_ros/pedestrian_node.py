@@ -52,6 +52,8 @@ PARAMETERS = {
     "default_speed": (1.3, "walking speed for paths without stamps (m/s)"),
     "default_mode": ("physics", "mode of new pedestrians: physics or kinematic"),
     "topic_prefix": ("/pedestrians", "prefix of every pedestrian topic and service"),
+    "publish_body_tf": (True, "TF for every body; false: only <frame_id> -> ped_<id>/Pelvis (robot_state_publisher "
+                               "adds the rest from joint_states)"),
     "publish_clock": (False, "publish /clock from the simulation time"),
     "record": (False, "also record everything to a rosbag2/MCAP bag"),
     "bag_path": ("pacer_plus_bag", "bag directory when record is true (must not exist)"),
@@ -69,6 +71,7 @@ class PedestrianNode(Node):
             self.declare_parameter(name, default, ParameterDescriptor(description=text))
         p = {name: self.get_parameter(name).value for name in PARAMETERS}
         self.frame_id = p["frame_id"]
+        self._body_tf = bool(p["publish_body_tf"])
         self.prefix = "/" + p["topic_prefix"].strip("/")
         from pacer_plus_core.runtime.session import resolve_policy
 
@@ -118,6 +121,8 @@ class PedestrianNode(Node):
                 self.timer = self.create_timer(1.0 / float(prm.value), self._tick)
             elif prm.name == "default_mode" and prm.value not in ("physics", "kinematic"):
                 return SetParametersResult(successful=False, reason="default_mode must be physics or kinematic")
+            elif prm.name == "publish_body_tf":
+                self._body_tf = bool(prm.value)
             elif prm.name in ("frame_id", "topic_prefix", "terrain", "terrain_seed", "record", "bag_path", "policy"):
                 return SetParametersResult(successful=False, reason=f"{prm.name} is fixed at start-up")
         return SetParametersResult(successful=True)
@@ -257,7 +262,7 @@ class PedestrianNode(Node):
             if pubs is not None:
                 pubs[0].publish(JointState(header=Header(stamp=stamp), name=list(cv.JOINT_NAMES),
                                            position=s.hinge.tolist(), velocity=s.hinge_vel.tolist()))  # fmt: skip
-            for b, name in enumerate(cv.BODY_NAMES):
+            for b, name in enumerate(cv.BODY_NAMES if self._body_tf else cv.BODY_NAMES[:1]):
                 p, q = s.pos[b], s.rot[b]
                 transforms.append(TransformStamped(
                     header=header, child_frame_id=f"ped_{s.pid}/{name}",

@@ -1,0 +1,229 @@
+"""The pedestrian node with real rclpy, inside a loopback-only network namespace.
+
+Run through ``scripts/ros-ci-test`` (``make test`` does), which builds the interfaces with colcon and
+starts this module under ``scripts/netns-run``. Skipped where rclpy or the built interfaces are
+missing; fails loudly if any network interface but ``lo`` is visible.
+"""
+
+import os
+import socket
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+IFACES = sorted(name for _, name in socket.if_nameindex())
+if IFACES != ["lo"]:  # never start DDS where packets could leave the machine
+    raise RuntimeError(f"ROS tests must run in a loopback-only network namespace; interfaces: {IFACES}")
+assert os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == "LOCALHOST"
+
+rclpy = pytest.importorskip("rclpy")
+pytest.importorskip("pacer_plus.msg")
+pytest.importorskip("tf2_msgs.msg")
+
+from builtin_interfaces.msg import Duration  # noqa: E402
+from geometry_msgs.msg import PoseStamped  # noqa: E402
+from nav_msgs.msg import Path as PathMsg  # noqa: E402
+from pacer_plus import msg as pmsg  # noqa: E402
+from pacer_plus import srv as psrv  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Header  # noqa: E402
+from tf2_msgs.msg import TFMessage  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
+from visualization_msgs.msg import MarkerArray  # noqa: E402
+
+from pacer_plus_core import conventions as cv  # noqa: E402
+from pacer_plus_ros.pedestrian_node import PedestrianNode  # noqa: E402
+
+POLICY = Path(__file__).resolve().parents[2] / "training" / "runs" / "cpu_v1" / "policy.safetensors"
+
+
+class Harness:
+    """The node under test, a probe node and one executor, in their own rclpy context."""
+
+    def __init__(self, **params) -> None:
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx)
+        overrides = [Parameter(k, value=v) for k, v in {"policy": "none", **params}.items()]
+        self.node = PedestrianNode(context=self.ctx, parameter_overrides=overrides)
+        self.warnings: list[str] = []
+        warn = self.node._warn
+        self.node._warn = lambda text: (self.warnings.append(text), warn(text))
+        self.probe = rclpy.create_node("probe", context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+        self.ex.add_node(self.probe)
+        self.got: dict[str, list] = {}
+
+    def listen(self, msg_type, topic: str, depth: int = 50) -> list:
+        box = self.got.setdefault(topic, [])
+        self.probe.create_subscription(msg_type, topic, box.append, depth)
+        return box
+
+    def spin_until(self, pred, timeout: float) -> bool:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            self.ex.spin_once(timeout_sec=0.02)
+            if pred():
+                return True
+        return bool(pred())
+
+    def close(self) -> None:
+        self.ex.shutdown()
+        self.node.destroy_node()
+        self.probe.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+@pytest.fixture
+def harness(request):
+    h = Harness(**getattr(request, "param", {}))
+    yield h
+    h.close()
+
+
+def _path(points, frame="map"):
+    msg = PathMsg(header=Header(frame_id=frame))
+    for x, y in points:
+        ps = PoseStamped(header=Header(frame_id=frame))
+        ps.pose.position.x, ps.pose.position.y = float(x), float(y)
+        ps.pose.orientation.w = 1.0
+        msg.poses.append(ps)
+    return msg
+
+
+def _wave(names=("R_Shoulder_y", "R_Elbow_y"), n=2):
+    msg = JointTrajectory(joint_names=list(names))
+    for k in range(10):
+        msg.points.append(JointTrajectoryPoint(positions=[0.5 * np.sin(k)] * n,
+                                               time_from_start=Duration(sec=0, nanosec=k * 100_000_000)))  # fmt: skip
+    return msg
+
+
+def test_path_and_motion_for_a_new_pedestrian(harness):
+    h = harness
+    js = h.listen(JointState, "/pedestrians/alice/joint_states")
+    tf = h.listen(TFMessage, "/tf")
+    markers = h.listen(MarkerArray, "/pedestrians/markers")
+    path_pub = h.probe.create_publisher(PathMsg, "/pedestrians/alice/path", 10)
+    motion_pub = h.probe.create_publisher(JointTrajectory, "/pedestrians/alice/motion", 10)
+    t0 = time.monotonic()
+    assert h.spin_until(lambda: "alice" in h.node._subs, 2.0)  # the node discovered the new topic
+    path_pub.publish(_path([(0, 0), (5, 0)]))
+    assert h.spin_until(lambda: "alice" in h.node.sim.pedestrians, 2.0)
+    motion_pub.publish(_wave())
+    assert h.spin_until(lambda: js and any(t.child_frame_id == "ped_alice/Pelvis" for m in tf for t in m.transforms)
+                        and markers, 2.0)  # fmt: skip
+    print(f"first JointState, TF and markers {time.monotonic() - t0:.2f} s after the path was advertised")
+    assert time.monotonic() - t0 < 2.0 + 2.0  # discovery + output, each within 2 s
+    assert list(js[-1].name) == list(cv.JOINT_NAMES) and len(js[-1].position) == 69
+    assert h.spin_until(lambda: h.node.sim.pedestrians["alice"].parts == ("R_Shoulder", "R_Elbow"), 1.0)
+    assert not h.warnings
+
+
+def test_command_and_services_spawn_and_remove(harness):
+    h = harness
+    states = h.listen(pmsg.PedestrianStateArray, "/pedestrians/states")
+    cmd_pub = h.probe.create_publisher(pmsg.PedestrianCommand, "/pedestrians/command", 10)
+    cmd = pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id="bob", path=_path([(0, 2), (4, 2)]),
+                                 content="wave_right", parts="right_arm", mode="kinematic")  # fmt: skip
+    h.spin_until(lambda: cmd_pub.get_subscription_count() > 0, 2.0)
+    cmd_pub.publish(cmd)
+    assert h.spin_until(lambda: states and [p.id for p in states[-1].pedestrians] == ["bob"], 2.0)
+    assert states[-1].pedestrians[0].mode == pmsg.PedestrianState.MODE_KINEMATIC
+    cmd_pub.publish(pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.REMOVE, id="bob"))
+    n = len(states)
+    assert h.spin_until(lambda: len(states) > n + 2 and not states[-1].pedestrians, 2.0)
+
+    spawn = h.probe.create_client(psrv.SpawnPedestrian, "/pedestrians/spawn")
+    remove = h.probe.create_client(psrv.RemovePedestrian, "/pedestrians/remove")
+    assert spawn.wait_for_service(timeout_sec=2.0) and remove.wait_for_service(timeout_sec=2.0)
+    fut = spawn.call_async(psrv.SpawnPedestrian.Request(command=pmsg.PedestrianCommand(
+        id="carl", path=_path([(1, 1), (1, 6)]), height=1.9, mass=90.0, sex="male")))  # fmt: skip
+    assert h.spin_until(fut.done, 5.0) and fut.result().success, fut.result()
+    assert h.node.sim.pedestrians["carl"].body.height == 1.9
+    fut = remove.call_async(psrv.RemovePedestrian.Request(id="carl"))
+    assert h.spin_until(fut.done, 2.0) and fut.result().success and "carl" not in h.node.sim.pedestrians
+    fut = remove.call_async(psrv.RemovePedestrian.Request(id="nobody"))
+    assert h.spin_until(fut.done, 2.0) and not fut.result().success
+
+
+@pytest.mark.parametrize("harness", [{"frame_id": "world", "topic_prefix": "/peds", "default_speed": 0.6}],
+                         indirect=True)  # fmt: skip
+def test_parameters_take_effect(harness):
+    h = harness
+    tf = h.listen(TFMessage, "/tf")
+    js = h.listen(JointState, "/peds/dora/joint_states")
+    pub = h.probe.create_publisher(PathMsg, "/peds/dora/path", 10)
+    assert h.spin_until(lambda: "dora" in h.node._subs, 2.0)
+    pub.publish(_path([(0, 0), (6, 0)], frame="world"))
+    assert h.spin_until(lambda: js and tf, 2.0)
+    assert all(t.header.frame_id == "world" for t in tf[-1].transforms)
+    assert h.node.sim.pedestrians["dora"].trajectory.duration == pytest.approx(10.0)  # 6 m at 0.6 m/s
+    ok = h.node.set_parameters([Parameter("rate", value=20.0)])[0]
+    bad = h.node.set_parameters([Parameter("default_mode", value="flying")])[0]
+    fixed = h.node.set_parameters([Parameter("frame_id", value="odom")])[0]
+    assert ok.successful and not bad.successful and not fixed.successful
+
+
+def test_malformed_messages_are_rejected_and_the_node_keeps_running(harness):
+    h = harness
+    pub = h.probe.create_publisher(PathMsg, "/pedestrians/eve/path", 10)
+    motion = h.probe.create_publisher(JointTrajectory, "/pedestrians/eve/motion", 10)
+    assert h.spin_until(lambda: "eve" in h.node._subs, 2.0)
+    pub.publish(_path([]))  # empty
+    pub.publish(_path([(0, 0), (float("nan"), 1)]))  # NaN
+    pub.publish(_path([(0, 0), (1, 0)], frame="odom"))  # unknown frame
+    assert h.spin_until(lambda: len(h.warnings) >= 3, 2.0), h.warnings
+    assert "eve" not in h.node.sim.pedestrians
+    pub.publish(_path([(0, 0), (3, 0)]))
+    assert h.spin_until(lambda: "eve" in h.node.sim.pedestrians, 2.0)
+    motion.publish(_wave(names=("R_Elbow_y", "Tail_x")))  # unknown joint
+    motion.publish(_wave(n=3))  # 3 positions for 2 joints
+    assert h.spin_until(lambda: len(h.warnings) >= 5, 2.0), h.warnings
+    text = "\n".join(h.warnings)
+    for needle in ("empty", "NaN", "unknown frame", "unknown joint", "3 positions for 2"):
+        assert needle in text
+    ticks = h.node.sim.tick
+    assert h.spin_until(lambda: h.node.sim.tick > ticks + 10, 2.0)  # still stepping
+
+
+@pytest.mark.skipif(not POLICY.is_file(), reason="no policy file")
+@pytest.mark.parametrize("harness", [{"policy": str(POLICY), "default_mode": "physics"}], indirect=True)
+def test_rate_with_20_physics_pedestrians(harness):
+    h = harness
+    js = h.listen(JointState, "/pedestrians/p0/joint_states", depth=200)
+    cmd_pub = h.probe.create_publisher(pmsg.PedestrianCommand, "/pedestrians/command", 50)
+    h.spin_until(lambda: cmd_pub.get_subscription_count() > 0, 2.0)
+    for i in range(20):
+        cmd_pub.publish(pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id=f"p{i}",
+                                               path=_path([(0, i), (30, i)])))  # fmt: skip
+    assert h.spin_until(lambda: len(h.node.sim.pedestrians) == 20 and js, 10.0)
+    n0, t0 = len(js), time.monotonic()
+    h.spin_until(lambda: False, 3.0)
+    rate = (len(js) - n0) / (time.monotonic() - t0)
+    tick_ms = 1000 * float(np.mean(h.node.tick_times[-60:]))
+    print(f"20 physics pedestrians: {rate:.1f} Hz JointState, {tick_ms:.1f} ms per tick")
+    assert all(s.mode.value == "physics" for s in h.node.sim.states())
+    assert rate >= 27.0, (rate, tick_ms)
+
+
+def test_type_hashes_match_rosbags(harness):
+    from pacer_plus_core.recording.bag import typestore
+
+    h = harness
+    pub = h.probe.create_publisher(PathMsg, "/pedestrians/fay/path", 10)
+    assert h.spin_until(lambda: "fay" in h.node._subs, 2.0)
+    pub.publish(_path([(0, 0), (2, 0)]))
+    assert h.spin_until(lambda: "fay" in h.node._ped_pubs, 2.0)
+    store = typestore()
+    for topic, msgtype in [("/pedestrians/fay/joint_states", "sensor_msgs/msg/JointState"),
+                           ("/tf", "tf2_msgs/msg/TFMessage"),
+                           ("/pedestrians/states", "pacer_plus/msg/PedestrianStateArray"),
+                           ("/pedestrians/markers", "visualization_msgs/msg/MarkerArray")]:  # fmt: skip
+        infos = h.node.get_publishers_info_by_topic(topic)
+        assert infos, topic
+        assert str(infos[0].topic_type_hash) == store.hash_rihs01(msgtype), topic

@@ -16,14 +16,17 @@ $(VENV)/.installed-dev: $(VENV)/.installed
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $@
 
-# The main job: a street of pedestrians recorded to an MCAP bag plus a GIF. Kinematic only until a
-# trained policy ships (the command says so loudly).
+# The main job: a street of pedestrians recorded to an MCAP bag plus a GIF. Kinematic until a trained
+# policy ships (the command says so loudly).
 demo: $(VENV)/.installed
 	$(VENV)/bin/pacer-plus demo --out $(DEMO_OUT)
 
+# Core suite in .venv, then the ROS package built with colcon from PyPI's ros-jazzy wheels and its rclpy
+# tests inside a loopback-only network namespace (scripts/ros-ci-test; needs root for unshare -n).
 test: $(VENV)/.installed-dev
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest
+	scripts/ros-ci-test
 
 lint: $(VENV)/.installed-dev
 	$(VENV)/bin/ruff check .
@@ -33,4 +36,4 @@ bench: $(VENV)/.installed
 	$(PY) benchmarks/bench_humanoid.py
 
 clean:
-	rm -rf $(VENV) out build install log *.egg-info
+	rm -rf $(VENV) out build install log build-ros *.egg-info

@@ -20,7 +20,7 @@ import time
 import rclpy
 import rclpy.executors
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, Pose, Quaternion, Transform, TransformStamped, Twist, Vector3
+from geometry_msgs.msg import Quaternion, Transform, TransformStamped
 from nav_msgs.msg import Path
 from pacer_plus import msg as pmsg
 from pacer_plus import srv as psrv
@@ -29,12 +29,11 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import ColorRGBA, Header, String
+from std_msgs.msg import Header, String
 from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
-from pacer_plus_core import conventions as cv
 from pacer_plus_core.humanoid import build_humanoid
 from pacer_plus_core.humanoid.body import BodyParams, Sex
 from pacer_plus_core.runtime import Simulation
@@ -89,16 +88,18 @@ class PedestrianNode(Node):
 
             self.recorder = BagRecorder(p["bag_path"], frame_id=self.frame_id)
             self.recorder.add_static(0.0)
+        from pacer_plus_core.recording.bag import FrameEncoder
+
+        self.encoder = FrameEncoder(self.frame_id, self.prefix, bool(p["publish_body_tf"]))
         self._urdf: dict[BodyParams, str] = {}
         self._ped_pubs: dict[str, tuple] = {}
         self._subs: dict[str, list] = {}
-        self._marker_ids: dict[str, int] = {}
         self.tf_pub = self.create_publisher(TFMessage, "/tf", 100)
         self.tf_static_pub = self.create_publisher(TFMessage, "/tf_static", LATCHED)
         self.marker_pub = self.create_publisher(MarkerArray, f"{self.prefix}/markers", 10)
         self.state_pub = self.create_publisher(pmsg.PedestrianStateArray, f"{self.prefix}/states", 10)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if p["publish_clock"] else None
-        self.create_subscription(pmsg.PedestrianCommand, f"{self.prefix}/command", self._on_command, 10)
+        self.create_subscription(pmsg.PedestrianCommand, f"{self.prefix}/command", self._on_command, 100)
         self.create_service(psrv.SpawnPedestrian, f"{self.prefix}/spawn", self._on_spawn)
         self.create_service(psrv.RemovePedestrian, f"{self.prefix}/remove", self._on_remove)
         self._publish_static()
@@ -230,14 +231,11 @@ class PedestrianNode(Node):
             return f"no pedestrian {pid!r}"
         self.sim.remove(pid)
         # the topics stay until shutdown; a DELETE marker clears the body in viewers
-        marker = Marker(header=Header(frame_id=self.frame_id), ns="pedestrians", id=self._marker_id(pid),
+        marker = Marker(header=Header(frame_id=self.frame_id), ns="pedestrians", id=self.encoder.marker_id(pid),
                         action=Marker.DELETE)  # fmt: skip
         self.marker_pub.publish(MarkerArray(markers=[marker]))
         self.get_logger().info(f"pedestrian {pid} removed")
         return f"removed {pid}"
-
-    def _marker_id(self, pid: str) -> int:
-        return self._marker_ids.setdefault(pid, len(self._marker_ids))
 
     # -- outputs --------------------------------------------------------------------------------
     def _stamp(self) -> Time:
@@ -251,45 +249,29 @@ class PedestrianNode(Node):
         self.tf_static_pub.publish(TFMessage(transforms=[tr]))
 
     def _tick(self) -> None:
+        """Step the simulation and publish the frame (serialised once by ``FrameEncoder``)."""
         t0 = time.perf_counter()
         self.sim.step()
         states = self.sim.states()
-        stamp = self._stamp()
-        header = Header(stamp=stamp, frame_id=self.frame_id)
-        transforms, markers, items = [], [], []
-        for s in states:
-            pubs = self._ped_pubs.get(s.pid)
-            if pubs is not None:
-                pubs[0].publish(JointState(header=Header(stamp=stamp), name=list(cv.JOINT_NAMES),
-                                           position=s.hinge.tolist(), velocity=s.hinge_vel.tolist()))  # fmt: skip
-            for b, name in enumerate(cv.BODY_NAMES if self._body_tf else cv.BODY_NAMES[:1]):
-                p, q = s.pos[b], s.rot[b]
-                transforms.append(TransformStamped(
-                    header=header, child_frame_id=f"ped_{s.pid}/{name}",
-                    transform=Transform(translation=Vector3(x=float(p[0]), y=float(p[1]), z=float(p[2])),
-                                        rotation=Quaternion(w=float(q[0]), x=float(q[1]), y=float(q[2]),
-                                                            z=float(q[3])))))  # fmt: skip
-            markers.append(Marker(header=header, ns="pedestrians", id=self._marker_id(s.pid), type=Marker.SPHERE_LIST,
-                                  action=Marker.ADD, pose=Pose(orientation=Quaternion(w=1.0)),
-                                  scale=Vector3(x=0.09, y=0.09, z=0.09), color=ColorRGBA(r=0.9, g=0.5, b=0.3, a=1.0),
-                                  points=[Point(x=float(x), y=float(y), z=float(z)) for x, y, z in s.pos],
-                                  text=f"ped_{s.pid}"))  # fmt: skip
-            root, qr = s.pos[0], s.rot[0]
-            items.append(pmsg.PedestrianState(
-                id=s.pid, mode=0 if s.mode.value == "physics" else 1,
-                pose=Pose(position=Point(x=float(root[0]), y=float(root[1]), z=float(root[2])),
-                          orientation=Quaternion(w=float(qr[0]), x=float(qr[1]), y=float(qr[2]), z=float(qr[3]))),
-                twist=Twist(linear=Vector3(x=float(s.vel[0]), y=float(s.vel[1]), z=float(s.vel[2])),
-                            angular=Vector3(x=float(s.angvel[0]), y=float(s.angvel[1]), z=float(s.angvel[2]))),
-                fallen=bool(s.fallen), recovering=bool(s.recovering), falls=int(s.falls),
-                trajectory_error=float(s.traj_error), tracking_error=float(s.tracking_error),
-                assist_force=float(s.assist_force)))  # fmt: skip
-        if transforms:
-            self.tf_pub.publish(TFMessage(transforms=transforms))
-            self.marker_pub.publish(MarkerArray(markers=markers))
-        self.state_pub.publish(pmsg.PedestrianStateArray(header=header, pedestrians=items))
+        self.encoder.body_tf = self._body_tf
+        frame = self.encoder.encode(self.sim.time, states) if states else []
+        for topic, _msgtype, data in frame:
+            if topic == "/tf":
+                self.tf_pub.publish(data)
+            elif topic == self.marker_pub.topic_name:
+                self.marker_pub.publish(data)
+            elif topic == self.state_pub.topic_name:
+                self.state_pub.publish(data)
+            else:
+                pid = topic[len(self.prefix) + 1 : -len("/joint_states")]
+                pubs = self._ped_pubs.get(pid)
+                if pubs is not None:
+                    pubs[0].publish(data)
+        if not states:
+            empty = pmsg.PedestrianStateArray(header=Header(stamp=self._stamp(), frame_id=self.frame_id))
+            self.state_pub.publish(empty)
         if self.clock_pub is not None:
-            self.clock_pub.publish(Clock(clock=stamp))
+            self.clock_pub.publish(Clock(clock=self._stamp()))
         if self.recorder is not None and states:
             self.recorder.write_frame(self.sim.time, states)
         self.tick_times.append(time.perf_counter() - t0)

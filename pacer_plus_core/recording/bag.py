@@ -156,13 +156,13 @@ class CdrTemplate:
         return [row.tobytes() for row in buf]
 
 
-def _tf_builder(pids: tuple[str, ...], frame_id: str):
+def _tf_builder(pids: tuple[str, ...], frame_id: str, bodies: tuple[str, ...] = cv.BODY_NAMES):
     def build(values, sec, nsec):
-        v = values.reshape(len(pids), cv.NUM_BODIES, 7)
+        v = values.reshape(len(pids), len(bodies), 7)
         st = T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec)
         out = []
         for i, pid in enumerate(pids):
-            for b, name in enumerate(cv.BODY_NAMES):
+            for b, name in enumerate(bodies):
                 x = v[i, b]
                 tr = T["geometry_msgs/msg/Transform"](
                     translation=T["geometry_msgs/msg/Vector3"](x=x[0], y=x[1], z=x[2]),
@@ -241,6 +241,77 @@ def _joint_state_build(values, sec, nsec):
         velocity=np.asarray(dq, dtype=np.float64), effort=np.zeros(0))  # fmt: skip
 
 
+class FrameEncoder:
+    """CDR bytes of one frame's messages, shared by the bag writer and the ROS node.
+
+    Args:
+        frame_id: world frame of TF, markers and states.
+        prefix: topic prefix of the pedestrian topics.
+        body_tf: TF for every body (else only ``frame_id → ped_<id>/Pelvis``).
+    """
+
+    MAX_TEMPLATES = 64
+
+    def __init__(self, frame_id: str = "map", prefix: str = "/pedestrians", body_tf: bool = True) -> None:
+        self.frame_id, self.prefix, self.body_tf = frame_id, "/" + prefix.strip("/"), body_tf
+        self._templates: dict[tuple, CdrTemplate] = {}
+        self._index: dict[str, int] = {}
+
+    def _template(self, key: tuple, build: Callable, size: int, msgtype: str) -> CdrTemplate:
+        if key not in self._templates:
+            if len(self._templates) >= self.MAX_TEMPLATES:  # pedestrians come and go: forget old layouts
+                self._templates.clear()
+            self._templates[key] = CdrTemplate(build, size, msgtype)
+        return self._templates[key]
+
+    def marker_id(self, pid: str) -> int:
+        """A stable marker id per pedestrian."""
+        return self._index.setdefault(pid, len(self._index))
+
+    def encode(self, t: float, states: Sequence) -> list[tuple[str, str, bytes]]:
+        """``(topic, msgtype, CDR bytes)`` of ``/tf``, markers, every joint state and the state array.
+
+        ``states``: objects with ``pid``, ``pos (24, 3)``, ``rot (24, 4)``, ``hinge (69,)``,
+        ``hinge_vel (69,)`` (``runtime.PedestrianState``; with its other fields the frame also
+        yields ``<prefix>/states``).
+        """
+        if not states:
+            return []
+        pids = tuple(s.pid for s in states)
+        indices = tuple(self.marker_id(p) for p in pids)
+        pos = np.stack([s.pos for s in states])
+        rot = np.stack([s.rot for s in states])
+        n = len(pids)
+        bodies = cv.BODY_NAMES if self.body_tf else cv.BODY_NAMES[:1]
+        nb = len(bodies)
+        tf = self._template(("tf", pids, nb), _tf_builder(pids, self.frame_id, bodies), n * nb * 7,
+                            "tf2_msgs/msg/TFMessage")  # fmt: skip
+        out = [("/tf", tf.msgtype, tf.serialize(np.concatenate([pos[:, :nb], rot[:, :nb]], axis=-1), t))]
+        mk = self._template(("markers", pids), _markers_builder(pids, self.frame_id, indices), n * cv.NUM_BODIES * 3,
+                            "visualization_msgs/msg/MarkerArray")  # fmt: skip
+        out.append((f"{self.prefix}/markers", mk.msgtype, mk.serialize(pos, t)))
+        js = self._template(("joint_states",), _joint_state_build, 2 * cv.NUM_DOF, "sensor_msgs/msg/JointState")
+        q = np.concatenate([np.stack([s.hinge for s in states]), np.stack([s.hinge_vel for s in states])], axis=1)
+        out += [(f"{self.prefix}/{pid}/joint_states", js.msgtype, data)
+                for pid, data in zip(pids, js.serialize_many(q, t), strict=True)]  # fmt: skip
+        if hasattr(states[0], "fallen"):
+            out.append((f"{self.prefix}/states", STATE_ARRAY, self._states(t, states)))
+        return out
+
+    def _states(self, t: float, states: Sequence) -> bytes:
+        pids = tuple(s.pid for s in states)
+        flags = tuple((0 if str(s.mode) == "physics" else 1, bool(s.fallen), bool(s.recovering), int(s.falls))
+                      for s in states)  # fmt: skip
+        # the discrete fields are part of the template's key: they change rarely (a fall, a mode switch)
+        tpl = self._template(("states", pids, flags), _states_builder(pids, flags, self.frame_id), 16 * len(pids),
+                             STATE_ARRAY)  # fmt: skip
+        values = np.concatenate([np.stack([s.pos[0] for s in states]), np.stack([s.rot[0] for s in states]),
+                                 np.stack([s.vel for s in states]), np.stack([s.angvel for s in states]),
+                                 np.array([[s.traj_error, s.tracking_error, s.assist_force] for s in states])],
+                                axis=1)  # fmt: skip
+        return tpl.serialize(values, t)
+
+
 class BagRecorder:
     """Write pedestrian frames into ``path`` (a rosbag2 directory; must not exist).
 
@@ -258,8 +329,7 @@ class BagRecorder:
         self.writer.open()
         self._conns: dict[str, object] = {}
         self.counts: dict[str, int] = {}
-        self._templates: dict[tuple, CdrTemplate] = {}
-        self._index: dict[str, int] = {}
+        self.encoder = FrameEncoder(frame_id)
         self._last_flush = 0.0
         self._closed = False
 
@@ -280,11 +350,6 @@ class BagRecorder:
         """Serialise and write one message (any Jazzy or ``pacer_plus`` type)."""
         self.write_raw(topic, msgtype, t, _TS.serialize_cdr(msg, msgtype))
 
-    def _template(self, key: tuple, build: Callable, size: int, msgtype: str) -> CdrTemplate:
-        if key not in self._templates:
-            self._templates[key] = CdrTemplate(build, size, msgtype)
-        return self._templates[key]
-
     # -- pedestrians ------------------------------------------------------------------------------
     def add_static(self, t: float = 0.0) -> None:
         """``/tf_static``: the terrain frame (identity under ``frame_id``)."""
@@ -298,7 +363,7 @@ class BagRecorder:
     def add_pedestrian(self, pid: str, t: float, urdf: str, path_xy: np.ndarray,
                        path_z: np.ndarray | None = None) -> None:  # fmt: skip
         """Latched per-pedestrian topics: robot description and trajectory."""
-        self._index.setdefault(pid, len(self._index))
+        self.encoder.marker_id(pid)
         string = T["std_msgs/msg/String"](data=urdf)
         self.write(f"/pedestrians/{pid}/robot_description", "std_msgs/msg/String", t, string)
         header = _header(t, self.frame_id)
@@ -313,51 +378,17 @@ class BagRecorder:
         self.write(f"/pedestrians/{pid}/path", "nav_msgs/msg/Path", t, msg)
 
     def write_frame(self, t: float, states: Sequence) -> None:
-        """One frame of every pedestrian.
+        """One frame of every pedestrian (``FrameEncoder.encode``'s messages), stamped ``t``.
 
         Args:
             t: simulation time (s): the stamp and the bag time of every message.
-            states: objects with ``pid``, ``pos (24, 3)``, ``rot (24, 4)``, ``hinge (69,)`` and
-                ``hinge_vel (69,)`` (``runtime.PedestrianState``; with its other fields the frame
-                also goes to ``/pedestrians/states``).
+            states: see ``FrameEncoder.encode``.
         """
-        if not states:
-            return
-        pids = tuple(s.pid for s in states)
-        for pid in pids:
-            self._index.setdefault(pid, len(self._index))
-        pos = np.stack([s.pos for s in states])
-        rot = np.stack([s.rot for s in states])
-        n = len(pids)
-        tf = self._template(("tf", pids), _tf_builder(pids, self.frame_id), n * cv.NUM_BODIES * 7,
-                            "tf2_msgs/msg/TFMessage")  # fmt: skip
-        self.write_raw("/tf", tf.msgtype, t, tf.serialize(np.concatenate([pos, rot], axis=-1), t))
-        indices = tuple(self._index[p] for p in pids)
-        mk = self._template(("markers", pids), _markers_builder(pids, self.frame_id, indices), n * cv.NUM_BODIES * 3,
-                            "visualization_msgs/msg/MarkerArray")  # fmt: skip
-        self.write_raw("/pedestrians/markers", mk.msgtype, t, mk.serialize(pos, t))
-        js = self._template(("joint_states",), _joint_state_build, 2 * cv.NUM_DOF, "sensor_msgs/msg/JointState")
-        q = np.concatenate([np.stack([s.hinge for s in states]), np.stack([s.hinge_vel for s in states])], axis=1)
-        for pid, data in zip(pids, js.serialize_many(q, t), strict=True):
-            self.write_raw(f"/pedestrians/{pid}/joint_states", js.msgtype, t, data)
-        if hasattr(states[0], "fallen"):
-            self._write_states(t, states)
+        for topic, msgtype, data in self.encoder.encode(t, states):
+            self.write_raw(topic, msgtype, t, data)
         if t - self._last_flush >= self.flush_s:
             self.flush()
             self._last_flush = t
-
-    def _write_states(self, t: float, states: Sequence) -> None:
-        pids = tuple(s.pid for s in states)
-        flags = tuple((0 if str(s.mode) == "physics" else 1, bool(s.fallen), bool(s.recovering), int(s.falls))
-                      for s in states)  # fmt: skip
-        # the discrete fields are part of the template's key: they change rarely (a fall, a mode switch)
-        tpl = self._template(("states", pids, flags), _states_builder(pids, flags, self.frame_id), 16 * len(pids),
-                             STATE_ARRAY)  # fmt: skip
-        values = np.concatenate([np.stack([s.pos[0] for s in states]), np.stack([s.rot[0] for s in states]),
-                                 np.stack([s.vel for s in states]), np.stack([s.angvel for s in states]),
-                                 np.array([[s.traj_error, s.tracking_error, s.assist_force] for s in states])],
-                                axis=1)  # fmt: skip
-        self.write_raw("/pedestrians/states", STATE_ARRAY, t, tpl.serialize(values, t))
 
     def flush(self) -> None:
         """Close the pending MCAP chunk and push it to disk."""

@@ -201,7 +201,8 @@ def test_rate_with_20_physics_pedestrians(harness):
     for i in range(20):
         cmd_pub.publish(pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id=f"p{i}",
                                                path=_path([(0, i), (30, i)])))  # fmt: skip
-    assert h.spin_until(lambda: len(h.node.sim.pedestrians) == 20 and js, 10.0)
+    ok = h.spin_until(lambda: len(h.node.sim.pedestrians) == 20 and js, 10.0)
+    assert ok, (len(h.node.sim.pedestrians), len(js), h.node.tick_times[-5:])
     n0, t0 = len(js), time.monotonic()
     h.spin_until(lambda: False, 3.0)
     rate = (len(js) - n0) / (time.monotonic() - t0)

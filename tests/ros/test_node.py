@@ -228,3 +228,20 @@ def test_type_hashes_match_rosbags(harness):
         infos = h.node.get_publishers_info_by_topic(topic)
         assert infos, topic
         assert str(infos[0].topic_type_hash) == store.hash_rihs01(msgtype), topic
+
+
+def test_recording_and_clean_shutdown_close_the_bag(tmp_path):
+    from rosbags.highlevel import AnyReader
+
+    bag = tmp_path / "bag"
+    h = Harness(record=True, bag_path=str(bag))
+    try:
+        pub = h.probe.create_publisher(PathMsg, "/pedestrians/gus/path", 10)
+        assert h.spin_until(lambda: "gus" in h.node._subs, 2.0)
+        pub.publish(_path([(0, 0), (3, 0)]))
+        assert h.spin_until(lambda: h.node.recorder.counts.get("/pedestrians/gus/joint_states", 0) >= 20, 3.0)
+    finally:
+        h.close()  # destroy_node closes the bag
+    with AnyReader([bag]) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts["/pedestrians/gus/joint_states"] >= 20 and counts["/pedestrians/gus/robot_description"] == 1

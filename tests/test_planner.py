@@ -34,6 +34,20 @@ def test_random_trajectories_are_followed_without_pops(db):
     assert np.mean(errs) <= 0.10
 
 
+def test_skating_on_the_benchmark_trajectories(db):
+    """The issue's check: 20 seeded 20 s paths, planned skating <= 1.5x the source clips' (1.46 measured)."""
+    planned = source = 0.0
+    errs = []
+    for seed in range(20):
+        r = plan(sample_trajectory(np.random.default_rng(seed), SamplerConfig(duration=20.0)), database=db)
+        e = evaluate_plan(r, db)
+        planned += e["foot_skating"]
+        source += e["source_foot_skating"]
+        errs.append(e["root_error_mean_m"])
+    assert planned / source <= 1.5
+    assert np.mean(errs) <= 0.10
+
+
 def test_sampler_is_seeded():
     a = sample_trajectory(np.random.default_rng(3))
     b = sample_trajectory(np.random.default_rng(3))

@@ -28,10 +28,15 @@ class FootLockConfig:
     Attributes:
         release_frames: frames over which a released foot eases back to the animated path.
         max_drift: re-pin a planted foot when the animation has moved this far from the pin (m).
+
+    Chosen with ``benchmarks/bench_planner.py`` (skating ratio to the source clips on seeds 0–19 /
+    100–119): 6 frames / 0.12 m 1.55 / 1.59; 12 / 0.12 1.49; 6 / 0.25 1.53; **12 / 0.25 1.46 / 1.47**;
+    16 / 0.25 1.48 / 1.48; 20 / 0.2 1.72 / 1.66. Root error and the largest joint acceleration
+    (986 → 988 rad/s²) were unchanged.
     """
 
-    release_frames: int = 6
-    max_drift: float = 0.12
+    release_frames: int = 12
+    max_drift: float = 0.25
 
 
 def lock_targets(

@@ -1,0 +1,434 @@
+"""Co-simulation with SUMO through libsumo: SUMO owns traffic, pacer_plus owns the bodies near the focus.
+
+Clock: one SUMO step of 0.1 s = exactly 3 control frames at 30 Hz, counted with an integer tick.
+Per SUMO step: push every pacer_plus-owned person with ``person.moveToXY`` (pelvis position, heading,
+``keepRoute`` from ``keep_route``), ``simulationStep()``, mirror departed/arrived agents, read every
+agent through subscriptions, then promote SUMO pedestrians near the focus to physics pedestrians
+(their route ahead becomes the trajectory) and hand back those that leave the radius or reach the
+end of that trajectory: a routable walk to their destination is appended *before* control is
+released (otherwise SUMO fails with "Disconnected walk"). Between SUMO steps the SUMO agents are
+interpolated across the 3 frames. libsumo is one simulation per process, driven from this thread
+only (it holds the GIL while stepping). Facts from ``shared/reference/sumo-coupling.md``.
+
+Ids: SUMO person ``ped12`` is runtime pedestrian ``sumo_ped12`` while pacer_plus owns it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.runtime import Simulation
+from pacer_plus_core.sumo.town import STEP_LENGTH, sumo_binary
+from pacer_plus_core.terrain import Terrain, TerrainKind
+from pacer_plus_core.trajectory import Trajectory
+
+log = logging.getLogger("pacer_plus.sumo")
+FRAMES_PER_STEP = round(STEP_LENGTH * cv.CONTROL_HZ)
+PREFIX = "sumo_"
+
+
+class SumoError(RuntimeError):
+    """SUMO failed (bad input files, SUMO exiting mid-run)."""
+
+
+@dataclass(frozen=True)
+class BridgeConfig:
+    """Co-simulation settings.
+
+    Attributes:
+        sumocfg: the SUMO configuration (network + routes).
+        physics_radius: SUMO pedestrians within this distance of the focus become physics pedestrians (m).
+        max_physics: at most this many at a time.
+        lookahead: metres of the route ahead that become a physics pedestrian's trajectory.
+        focus: world xy of the focus (default: the junction nearest the network's centre).
+        seed: SUMO's random seed.
+    """
+
+    sumocfg: Path
+    physics_radius: float = 30.0
+    max_physics: int = 10
+    lookahead: float = 40.0
+    focus: tuple[float, float] | None = None
+    seed: int = 0
+
+
+@dataclass
+class Agent:
+    """A SUMO agent as last read (and the read before, for interpolation)."""
+
+    kind: str  # "vehicle" or "person"
+    pos: np.ndarray
+    angle: float
+    prev_pos: np.ndarray
+    prev_angle: float
+    length: float = 0.215
+
+
+@dataclass
+class Stats:
+    """What the co-simulation reports."""
+
+    sumo_steps: int = 0
+    handovers_in: int = 0
+    handovers_out: int = 0
+    clean_handovers_out: int = 0
+    collisions: int = 0
+    errors: list[str] = field(default_factory=list)
+    max_agents: int = 0
+    max_physics: int = 0
+    position_errors: list[float] = field(default_factory=list)
+
+
+def flat_terrain_for(net) -> Terrain:
+    """A flat terrain covering the network's bounding box (plus 10 m), 0.5 m cells."""
+    (x0, y0), (x1, y1) = net.getBBoxXY()
+    cell = 0.5
+    nx, ny = int((x1 - x0 + 20) / cell) + 1, int((y1 - y0 + 20) / cell) + 1
+    return Terrain(np.zeros((ny, nx)), cell, (x0 - 10.0, y0 - 10.0), np.ones((ny, nx), dtype=bool), TerrainKind.FLAT)
+
+
+def keep_route(net, x: float, y: float) -> int:
+    """``moveToXY``'s keepRoute for a pacer_plus pedestrian at (x, y) (sumo-coupling.md §7).
+
+    On a crossing 2; on a car lane outside crossings (jaywalking) 6; on a sidewalk next to an
+    unsignalised priority (zebra) crossing 3; elsewhere 2.
+    """
+    lanes = net.getNeighboringLanes(x, y, 3.0, includeJunctions=True)
+    best = None
+    for lane, dist in lanes:
+        if dist <= lane.getWidth() / 2 + 0.1 and (best is None or dist < best[1]):
+            best = (lane, dist)
+    if best is None:
+        return 2
+    lane = best[0]
+    edge = lane.getEdge()
+    func = edge.getFunction()
+    if func == "crossing":
+        return 2
+    if lane.allows("passenger") and not lane.allows("pedestrian"):
+        return 6
+    if func in ("", "walkingarea") and lane.allows("pedestrian"):
+        node = edge.getToNode() if func == "" else None
+        if node is not None and node.getType() == "priority":
+            for c in getattr(node, "getCrossings", lambda: [])():
+                if getattr(c, "getPriority", lambda: False)():
+                    return 3
+    return 2
+
+
+class SumoBridge:
+    """Runs SUMO and the pacer_plus ``Simulation`` together (see the module docstring)."""
+
+    def __init__(self, cfg: BridgeConfig, policy=None, recorder=None) -> None:
+        import libsumo
+        import sumolib
+
+        self.cfg = cfg
+        self.ls = libsumo
+        self.recorder = recorder
+        cfg_path = Path(cfg.sumocfg)
+        if not cfg_path.is_file():
+            raise SumoError(f"{cfg_path}: no such SUMO configuration")
+        net_file = _net_file(cfg_path)
+        try:
+            self.net = sumolib.net.readNet(str(net_file), withInternal=True, withPedestrianConnections=True)
+        except Exception as exc:  # sumolib raises plain exceptions (xml.sax errors, KeyError, ...)
+            raise SumoError(f"{net_file}: not a readable SUMO network ({type(exc).__name__}: {exc})") from None
+        self.offset = np.array(self.net.getLocationOffset(), dtype=np.float64)
+        (x0, y0), (x1, y1) = self.net.getBBoxXY()
+        centre = np.array(((x0 + x1) / 2, (y0 + y1) / 2))
+        if cfg.focus is not None:
+            self.focus = np.array(cfg.focus, dtype=np.float64)
+        else:  # the junction nearest the network's centre: where pedestrians and cars meet
+            nodes = np.array([n.getCoord()[:2] for n in self.net.getNodes()]) - self.offset
+            self.focus = nodes[np.argmin(np.linalg.norm(nodes - centre, axis=1))]
+        self.sim = Simulation(flat_terrain_for(self.net), policy=policy)
+        self.agents: dict[str, Agent] = {}
+        self.owned: dict[str, str] = {}  # SUMO person id -> runtime pedestrian id
+        self.ends: dict[str, float] = {}  # SUMO person id -> trajectory end time
+        self.stats = Stats()
+        self.tick = 0
+        try:
+            libsumo.start([sumo_binary(), "-c", str(cfg_path), "--step-length", str(STEP_LENGTH), "--seed",
+                           str(cfg.seed), "--no-step-log", "true", "--no-warnings", "true"])  # fmt: skip
+        except Exception as exc:  # libsumo raises TraCIException / FatalTraCIError
+            raise SumoError(f"SUMO failed to start with {cfg_path}: {exc}") from None
+        self.running = True
+
+    # -- the loop -------------------------------------------------------------------------------
+    def step(self) -> None:
+        """One 30 Hz frame (a SUMO step every third frame)."""
+        if self.tick % FRAMES_PER_STEP == 0:
+            self._sumo_step()
+        self.sim.step()
+        self.tick += 1
+
+    def _sumo_step(self) -> None:
+        ls = self.ls
+        states = {s.pid: s for s in self.sim.states()}
+        pushed = {}
+        try:
+            for sid, rid in self.owned.items():
+                s = states.get(rid)
+                if s is None:
+                    continue
+                x, y = s.pos[0, :2] + self.offset
+                yaw = float(rot.heading_angle(s.rot[0]))
+                angle = (90.0 - math.degrees(yaw)) % 360.0
+                ls.person.moveToXY(sid, "", float(x), float(y), angle, keep_route(self.net, x, y))
+                pushed[sid] = np.array([x, y])
+            ls.simulationStep()
+        except Exception as exc:
+            self._fail(f"SUMO step failed at t={self.sim.time:.1f} s: {exc}")
+            return
+        self.stats.sumo_steps += 1
+        self.stats.collisions += len(ls.simulation.getCollisions())
+        for vid in ls.simulation.getDepartedIDList():
+            ls.vehicle.subscribe(vid, [0x42, 0x43])  # POSITION, ANGLE
+            self.agents[vid] = Agent("vehicle", np.zeros(2), 0.0, np.zeros(2), 0.0, ls.vehicle.getLength(vid))
+        for pid in ls.simulation.getDepartedPersonIDList():
+            ls.person.subscribe(pid, [0x42, 0x43])
+            self.agents[pid] = Agent("person", np.zeros(2), 0.0, np.zeros(2), 0.0)
+        for gone in list(ls.simulation.getArrivedIDList()) + list(ls.simulation.getArrivedPersonIDList()):
+            self.agents.pop(gone, None)
+            if gone in self.owned:
+                self.sim.remove(self.owned.pop(gone))
+        for domain in (ls.vehicle, ls.person):
+            for aid, res in domain.getAllSubscriptionResults().items():
+                a = self.agents.get(aid)
+                if a is None or 0x42 not in res:
+                    continue
+                first = not a.pos.any()
+                a.prev_pos, a.prev_angle = (a.pos, a.angle) if not first else (np.array(res[0x42][:2]), res[0x43])
+                a.pos, a.angle = np.array(res[0x42][:2], dtype=np.float64), float(res[0x43])
+        for sid, xy in pushed.items():  # where SUMO put each body versus where it is
+            a = self.agents.get(sid)
+            if a is not None:
+                self.stats.position_errors.append(float(np.linalg.norm(a.pos - xy)))
+        self.stats.max_agents = max(self.stats.max_agents, len(self.agents))
+        self._ownership()
+
+    def _ownership(self) -> None:
+        ls = self.ls
+        r = self.cfg.physics_radius
+        for sid, rid in list(self.owned.items()):
+            a = self.agents.get(sid)
+            far = a is None or np.linalg.norm(a.pos - self.offset - self.focus) > 1.2 * r
+            if far or self.sim.time >= self.ends[sid]:
+                self._hand_back(sid, rid)
+        for sid, a in self.agents.items():
+            if len(self.owned) >= self.cfg.max_physics:
+                break
+            if a.kind != "person" or sid in self.owned or np.linalg.norm(a.pos - self.offset - self.focus) > r:
+                continue
+            road = ls.person.getRoadID(sid)
+            if not road or road.startswith(":"):
+                continue  # take over on sidewalks only, not mid-junction
+            traj = self._route_ahead(sid, a)
+            if traj is None:
+                continue
+            rid = PREFIX + sid
+            self.sim.add(rid, traj, mode="physics")
+            self.owned[sid] = rid
+            self.ends[sid] = self.sim.time + float(traj.times[-1])
+            self.stats.handovers_in += 1
+        self.stats.max_physics = max(self.stats.max_physics, len(self.owned))
+
+    def _route_ahead(self, sid: str, a: Agent) -> Trajectory | None:
+        """The next ``lookahead`` metres of a SUMO person's walk, on its sidewalk lanes, local frame."""
+        ls = self.ls
+        edges = list(ls.person.getEdges(sid))
+        road = ls.person.getRoadID(sid)
+        if road not in edges:
+            return None
+        pts = [a.pos.copy()]
+        for eid in edges[edges.index(road):]:
+            edge = self.net.getEdge(eid)
+            lane = next((ln for ln in edge.getLanes() if ln.allows("pedestrian")), None)
+            if lane is None:
+                continue
+            shape = np.array(lane.getShape(), dtype=np.float64)
+            if np.linalg.norm(shape[-1] - pts[-1]) < np.linalg.norm(shape[0] - pts[-1]):
+                shape = shape[::-1]  # walking against the edge direction
+            if eid == road:  # start from the projection of the person on its lane
+                seg = np.argmin(np.linalg.norm(shape - pts[0], axis=1))
+                shape = shape[seg:]
+            pts.extend(shape)
+            length = np.sum(np.linalg.norm(np.diff(np.array(pts), axis=0), axis=1))
+            if length >= self.cfg.lookahead:
+                break
+        pts = np.array(pts) - self.offset
+        keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 0.05])
+        pts = pts[keep]
+        if len(pts) < 2:
+            return None
+        speed = float(np.clip(ls.person.getMaxSpeed(sid), 0.5, 1.8))
+        return Trajectory.from_waypoints(pts, speed=speed, start_time=0.0)
+
+    def _hand_back(self, sid: str, rid: str) -> None:
+        """Give a pedestrian back to SUMO with a routable walk to its destination, then release it."""
+        ls = self.ls
+        self.sim.remove(rid)
+        self.owned.pop(sid, None)
+        self.ends.pop(sid, None)
+        self.stats.handovers_out += 1
+        try:
+            cur = ls.person.getRoadID(sid)
+            if cur.startswith(":"):
+                cur = ls.person.getNextEdge(sid) or cur
+            edges = list(ls.person.getEdges(sid))
+            goal = edges[-1] if edges else cur
+            if cur.startswith(":") or not goal:
+                raise SumoError(f"no edge to route {sid} from")
+            route = ls.simulation.findIntermodalRoute(cur, goal)
+            walk = [e for stage in route for e in stage.edges] or [cur]
+            ls.person.appendWalkingStage(sid, walk, 0.5 * self.net.getEdge(walk[-1]).getLength())
+            ls.person.removeStage(sid, 0)
+            self.stats.clean_handovers_out += 1
+        except Exception as exc:  # a person SUMO cannot route: take it out rather than break SUMO
+            log.warning("hand-back of %s failed (%s): removed from SUMO", sid, exc)
+            self.stats.errors.append(f"hand-back of {sid}: {exc}")
+            with contextlib.suppress(Exception):
+                ls.person.remove(sid)
+
+    def _fail(self, text: str) -> None:
+        log.error(text)
+        self.stats.errors.append(text)
+        self.running = False
+
+    # -- reading out ----------------------------------------------------------------------------
+    def agents_at(self) -> dict[str, tuple[str, np.ndarray, float, float]]:
+        """SUMO-owned agents now, interpolated across the 3 frames: ``{id: (kind, centre xy, yaw, length)}``.
+
+        Vehicles: SUMO gives the front-bumper centre; the centre is half a length behind it.
+        """
+        alpha = (self.tick % FRAMES_PER_STEP) / FRAMES_PER_STEP
+        out = {}
+        for aid, a in self.agents.items():
+            if aid in self.owned:
+                continue
+            xy = (1 - alpha) * a.prev_pos + alpha * a.pos - self.offset
+            d = (a.angle - a.prev_angle + 180.0) % 360.0 - 180.0
+            yaw = math.radians(90.0 - (a.prev_angle + alpha * d))
+            if a.kind == "vehicle":
+                xy = xy - 0.5 * a.length * np.array([math.cos(yaw), math.sin(yaw)])
+            out[aid] = (a.kind, xy, yaw, a.length)
+        return out
+
+    def close(self) -> None:
+        """Close SUMO (safe to call twice) and the simulation."""
+        if self.running or getattr(self, "ls", None) is not None:
+            with contextlib.suppress(Exception):
+                self.ls.close()
+            self.running = False
+        self.sim.close()
+
+
+def _net_file(cfg: Path) -> Path:
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(cfg).getroot()
+    except ET.ParseError as exc:
+        raise SumoError(f"{cfg}: not valid XML ({exc})") from None
+    node = root.find("./input/net-file")
+    if node is None or not node.get("value"):
+        raise SumoError(f"{cfg}: no <input><net-file value=.../> entry")
+    path = (cfg.parent / node.get("value")).resolve()
+    if not path.is_file():
+        raise SumoError(f"{cfg}: network file {path} does not exist")
+    return path
+
+
+def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progress: bool = False) -> dict:
+    """Run the co-simulation for ``duration`` s, recording to ``out/bag``; returns the summary.
+
+    The bag has the pedestrians (as ``pacer-plus run``) plus ``/sumo/markers`` (cars as boxes, SUMO
+    pedestrians as cylinders) at 30 Hz. Any SUMO failure ends the run with the bag closed.
+    """
+    import shutil
+
+    from tqdm import tqdm
+
+    from pacer_plus_core.recording import BagRecorder
+    from pacer_plus_core.recording.bag import T
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    bag_path = out / "bag"
+    if bag_path.exists():
+        shutil.rmtree(bag_path)
+    rec = BagRecorder(bag_path)
+    rec.add_static(0.0)
+    bridge = None
+    t0 = time.perf_counter()
+    frames = round(duration * cv.CONTROL_HZ)
+    done = 0
+    interrupted = False
+    try:
+        bridge = SumoBridge(cfg, policy=policy, recorder=rec)
+        for k in tqdm(range(frames), desc="co-simulate", unit="frame", disable=not progress):
+            bridge.step()
+            if not bridge.running:
+                break
+            t = bridge.sim.time
+            rec.write_frame(t, bridge.sim.states())
+            rec.write("/sumo/markers", "visualization_msgs/msg/MarkerArray", t, _agent_markers(T, bridge, t))
+            done = k + 1
+    except KeyboardInterrupt:
+        interrupted = True
+    except SumoError as exc:
+        rec.close()
+        raise SumoError(f"{exc} (bag {bag_path} closed)") from None
+    finally:
+        rec.close()
+        if bridge is not None:
+            bridge.close()
+    wall = time.perf_counter() - t0
+    st = bridge.stats
+    errs = st.position_errors
+    return {"sumo_agents": st.max_agents, "physics_pedestrians": st.max_physics, "handovers": st.handovers_out,
+            "handovers_in": st.handovers_in, "clean_handovers": st.clean_handovers_out, "contacts": 0,
+            "sumo_collisions": st.collisions, "errors": len(st.errors), "error_messages": st.errors,
+            "sim_seconds": round(done / cv.CONTROL_HZ, 2), "wall_seconds": round(wall, 2),
+            "realtime_factor": round(done / cv.CONTROL_HZ / max(wall, 1e-9), 3),
+            "position_error_max_m": round(max(errs), 4) if errs else None, "bag": str(bag_path),
+            "interrupted": interrupted}  # fmt: skip
+
+
+def _agent_markers(types, bridge: SumoBridge, t: float):
+    from pacer_plus_core.recording.bag import stamp
+
+    T = types  # noqa: N806 - the typestore's type table, as in recording.bag
+    st = stamp(t)
+    markers = []
+    for i, (aid, (kind, xy, yaw, length)) in enumerate(sorted(bridge.agents_at().items())):
+        car = kind == "vehicle"
+        q = rot.quat_from_heading(np.array(yaw))
+        markers.append(T["visualization_msgs/msg/Marker"](
+            header=T["std_msgs/msg/Header"](stamp=st, frame_id="map"), ns="sumo_vehicles" if car else "sumo_persons",
+            id=i, type=1 if car else 3, action=0,
+            pose=T["geometry_msgs/msg/Pose"](
+                position=T["geometry_msgs/msg/Point"](x=float(xy[0]), y=float(xy[1]), z=0.75 if car else 0.85),
+                orientation=T["geometry_msgs/msg/Quaternion"](x=float(q[1]), y=float(q[2]), z=float(q[3]),
+                                                              w=float(q[0]))),
+            scale=T["geometry_msgs/msg/Vector3"](x=length if car else 0.5, y=1.8 if car else 0.5,
+                                                 z=1.5 if car else 1.7),
+            color=T["std_msgs/msg/ColorRGBA"](r=0.2, g=0.4, b=0.9, a=1.0) if car else
+            T["std_msgs/msg/ColorRGBA"](r=0.6, g=0.6, b=0.6, a=1.0),
+            lifetime=T["builtin_interfaces/msg/Duration"](sec=0, nanosec=200_000_000), frame_locked=False,
+            points=[], colors=[], texture_resource="", texture=T["sensor_msgs/msg/CompressedImage"](
+                header=T["std_msgs/msg/Header"](stamp=st, frame_id=""), format="", data=np.zeros(0, np.uint8)),
+            uv_coordinates=[], text=aid, mesh_resource="",
+            mesh_file=T["visualization_msgs/msg/MeshFile"](filename="", data=np.zeros(0, np.uint8)),
+            mesh_use_embedded_materials=False))  # fmt: skip
+    return T["visualization_msgs/msg/MarkerArray"](markers=markers)

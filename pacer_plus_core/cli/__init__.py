@@ -5,9 +5,19 @@ from __future__ import annotations
 import argparse
 import sys
 
-from pacer_plus_core.cli import bag_cmd, bench_cmd, demo_cmd, eval_cmd, humanoid_cmd, motion_cmd, plan_cmd, train_cmd
+from pacer_plus_core.cli import (
+    bag_cmd,
+    bench_cmd,
+    demo_cmd,
+    eval_cmd,
+    humanoid_cmd,
+    motion_cmd,
+    plan_cmd,
+    sumo_cmd,
+    train_cmd,
+)
 
-_COMMANDS = (demo_cmd, humanoid_cmd, motion_cmd, plan_cmd, train_cmd, eval_cmd, bench_cmd, bag_cmd)
+_COMMANDS = (demo_cmd, humanoid_cmd, motion_cmd, plan_cmd, train_cmd, eval_cmd, bench_cmd, bag_cmd, sumo_cmd)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -97,32 +97,28 @@ def flat_terrain_for(net) -> Terrain:
 
 
 def keep_route(net, x: float, y: float) -> int:
-    """``moveToXY``'s keepRoute for a pacer_plus pedestrian at (x, y) (sumo-coupling.md §7).
+    """``moveToXY``'s keepRoute for a pacer_plus pedestrian at (x, y).
 
-    On a crossing 2; on a car lane outside crossings (jaywalking) 6; on a sidewalk next to an
-    unsignalised priority (zebra) crossing 3; elsewhere 2.
+    On a car lane outside crossings (jaywalking) 6, so that cars see the person on their lane;
+    everywhere else 3 (the person stays on its route's edges; crossings map to the crossing, so cars
+    stop for it). sumo-coupling.md §7 proposes 2 for crossings and sidewalks; with SUMO 1.28, 2 (and
+    0) crashed ``simulationStep`` with a segmentation fault in the seed-42 4x4 town (a pedestrian
+    held at the end of its sidewalk next to a junction), while 1 and 3 ran on
+    (``tests/test_sumo.py::test_seed_42_town_survives``). 3 is also the reference's choice next to
+    unsignalised zebra crossings (2 deadlocks cars there).
     """
-    lanes = net.getNeighboringLanes(x, y, 3.0, includeJunctions=True)
     best = None
-    for lane, dist in lanes:
+    for lane, dist in net.getNeighboringLanes(x, y, 3.0, includeJunctions=True):
         if dist <= lane.getWidth() / 2 + 0.1 and (best is None or dist < best[1]):
             best = (lane, dist)
     if best is None:
-        return 2
+        return 3
     lane = best[0]
-    edge = lane.getEdge()
-    func = edge.getFunction()
-    if func == "crossing":
-        return 2
+    if lane.getEdge().getFunction() == "crossing":
+        return 3
     if lane.allows("passenger") and not lane.allows("pedestrian"):
         return 6
-    if func in ("", "walkingarea") and lane.allows("pedestrian"):
-        node = edge.getToNode() if func == "" else None
-        if node is not None and node.getType() == "priority":
-            for c in getattr(node, "getCrossings", lambda: [])():
-                if getattr(c, "getPriority", lambda: False)():
-                    return 3
-    return 2
+    return 3
 
 
 class SumoBridge:
@@ -269,6 +265,11 @@ class SumoBridge:
         pts = np.array(pts) - self.offset
         keep = np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 0.05])
         pts = pts[keep]
+        cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+        if cum[-1] > self.cfg.lookahead:  # cut the polyline at the lookahead distance
+            k = int(np.searchsorted(cum, self.cfg.lookahead))
+            w = (self.cfg.lookahead - cum[k - 1]) / (cum[k] - cum[k - 1])
+            pts = np.vstack([pts[:k], (1 - w) * pts[k - 1] + w * pts[k]])
         if len(pts) < 2:
             return None
         speed = float(np.clip(ls.person.getMaxSpeed(sid), 0.5, 1.8))
@@ -349,7 +350,8 @@ def _net_file(cfg: Path) -> Path:
     return path
 
 
-def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progress: bool = False) -> dict:
+def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progress: bool = False,
+              video: Path | None = None) -> dict:  # fmt: skip
     """Run the co-simulation for ``duration`` s, recording to ``out/bag``; returns the summary.
 
     The bag has the pedestrians (as ``pacer-plus run``) plus ``/sumo/markers`` (cars as boxes, SUMO
@@ -374,6 +376,7 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
     frames = round(duration * cv.CONTROL_HZ)
     done = 0
     interrupted = False
+    video_frames: list = []
     try:
         bridge = SumoBridge(cfg, policy=policy, recorder=rec)
         for k in tqdm(range(frames), desc="co-simulate", unit="frame", disable=not progress):
@@ -384,6 +387,10 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
             rec.write_frame(t, bridge.sim.states())
             rec.write("/sumo/markers", "visualization_msgs/msg/MarkerArray", t, _agent_markers(T, bridge, t))
             done = k + 1
+            if video is not None and k % 3 == 0:
+                states = bridge.sim.states()
+                video_frames.append([(bridge.sim.model_of(s.pid), np.concatenate([s.pos[0], s.rot[0], s.hinge]))
+                                     for s in states])  # fmt: skip
     except KeyboardInterrupt:
         interrupted = True
     except SumoError as exc:
@@ -394,6 +401,14 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
         if bridge is not None:
             bridge.close()
     wall = time.perf_counter() - t0
+    if video is not None and any(video_frames):
+        from pacer_plus_core.env.scene import scene_model
+        from pacer_plus_core.humanoid.body import BodyParams, design_body
+        from pacer_plus_core.rendering import render_pedestrian_video
+
+        scene = scene_model(design_body(BodyParams()), bridge.sim.terrain)
+        cam = {"lookat": [*bridge.focus, 0.8], "distance": 2.2 * cfg.physics_radius + 10, "elevation": -35.0}
+        render_pedestrian_video(video_frames, scene, video, fps=10, camera=cam, progress=progress)
     st = bridge.stats
     errs = st.position_errors
     return {"sumo_agents": st.max_agents, "physics_pedestrians": st.max_physics, "handovers": st.handovers_out,
@@ -402,6 +417,7 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
             "sim_seconds": round(done / cv.CONTROL_HZ, 2), "wall_seconds": round(wall, 2),
             "realtime_factor": round(done / cv.CONTROL_HZ / max(wall, 1e-9), 3),
             "position_error_max_m": round(max(errs), 4) if errs else None, "bag": str(bag_path),
+            "video": str(video) if video is not None and any(video_frames) else None,
             "interrupted": interrupted}  # fmt: skip
 
 

@@ -60,6 +60,20 @@ def make_town(out: str | Path, grid: int = 4, block: float = 100.0, cars: int = 
           "--sidewalks.guess", "--crossings.guess", "--default.sidewalk-width", "2.5", "--tls.guess",
           "--tls.guess.threshold", "40", "--no-turnarounds", "true", "--offset.disable-normalization", "true",
           "--output-file", str(net)], "netgenerate")  # fmt: skip
+    return write_scenario(net, out, cars, pedestrians, seed)
+
+
+def write_scenario(net: str | Path, out: str | Path, cars: int = 50, pedestrians: int = 50, seed: int = 42) -> Path:
+    """Random car and pedestrian trips on an existing network, and the ``town.sumocfg`` that runs them.
+
+    Raises:
+        RuntimeError: when a SUMO tool fails (its message is included), e.g. for a broken network.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    net = Path(net).resolve()
+    if not net.is_file():
+        raise FileNotFoundError(f"{net}: no such SUMO network")
     trips = str(sumo_home() / "tools" / "randomTrips.py")
     period = 0.2
     if cars:
@@ -76,7 +90,7 @@ def make_town(out: str | Path, grid: int = 4, block: float = 100.0, cars: int = 
     cfg = out / "town.sumocfg"
     cfg.write_text(f"""<configuration>
   <input>
-    <net-file value="town.net.xml"/>
+    <net-file value="{net}"/>
     {f'<route-files value="{routes}"/>' if routes else ''}
   </input>
   <time><step-length value="{STEP_LENGTH}"/></time>

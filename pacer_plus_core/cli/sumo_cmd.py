@@ -1,0 +1,70 @@
+"""``pacer-plus sumo``: co-simulate with SUMO (libsumo): traffic from SUMO, pedestrian bodies from pacer_plus."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``sumo`` subcommand."""
+    p = sub.add_parser("sumo", help="co-simulate with SUMO traffic (libsumo)")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--net", type=Path, help="an existing SUMO network (.net.xml); random trips are generated on it")
+    src.add_argument("--town", choices=["grid"], default="grid", help="generate a town (default: a 4x4 grid)")
+    p.add_argument("--duration", type=float, default=60.0, help="simulated seconds (default 60)")
+    p.add_argument("--physics-radius", type=float, default=30.0,
+                   help="SUMO pedestrians this close to the focus become physics pedestrians (m)")  # fmt: skip
+    p.add_argument("--max-physics", type=int, default=10, help="at most this many physics pedestrians (default 10)")
+    p.add_argument("--cars", type=int, default=50, help="cars departing in the first seconds (default 50)")
+    p.add_argument("--pedestrians", type=int, default=50, help="SUMO pedestrians (default 50)")
+    p.add_argument("--focus", help="x,y of the focus (default: the junction nearest the network's centre)")
+    p.add_argument("--policy", default="default", help="policy file, 'default' or 'none' (kinematic bodies)")
+    p.add_argument("--seed", type=int, default=42, help="trip and SUMO seed (default 42)")
+    p.add_argument("--out", type=Path, default=Path("out/sumo"), help="output directory (default out/sumo)")
+    p.add_argument("--video", type=Path, help="render the pacer_plus pedestrians to a video (.mp4 or .gif)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print the JSON summary")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Generate or take the scenario, co-simulate, summarise."""
+    from pacer_plus_core.runtime.session import resolve_policy
+    from pacer_plus_core.sumo.bridge import BridgeConfig, SumoError, run_cosim
+    from pacer_plus_core.sumo.town import make_town, write_scenario
+
+    logging.basicConfig(level=logging.WARNING, format="%(name)s: %(levelname)s: %(message)s")
+    if not (0 < args.duration <= 3600) or args.physics_radius < 0 or args.max_physics < 0:
+        raise ValueError("--duration must be within 0-3600 s, --physics-radius and --max-physics >= 0")
+    focus = None
+    if args.focus:
+        try:
+            focus = tuple(float(v) for v in args.focus.split(","))
+            assert len(focus) == 2
+        except (ValueError, AssertionError):
+            raise ValueError(f"--focus must be x,y, got {args.focus!r}") from None
+    scenario = args.out / "scenario"
+    try:
+        if args.net is not None:
+            cfg = write_scenario(args.net, scenario, args.cars, args.pedestrians, args.seed)
+        else:
+            cfg = make_town(scenario, cars=args.cars, pedestrians=args.pedestrians, seed=args.seed)
+        policy = resolve_policy(args.policy)
+        if policy is None:
+            print("pacer-plus sumo: no policy loaded: pacer_plus pedestrians are KINEMATIC", file=sys.stderr)
+        summary = run_cosim(BridgeConfig(cfg, args.physics_radius, args.max_physics, focus=focus, seed=args.seed),
+                            args.duration, args.out, policy=policy, progress=not args.no_progress,
+                            video=args.video)  # fmt: skip
+    except (SumoError, RuntimeError) as exc:
+        raise ValueError(str(exc)) from None
+    print(json.dumps(summary, indent=2) if args.json else
+          f"{summary['sumo_agents']} SUMO agents, {summary['physics_pedestrians']} physics pedestrians at most, "
+          f"{summary['handovers']} handovers, {summary['errors']} errors, x{summary['realtime_factor']} realtime; "
+          f"bag {summary['bag']}")  # fmt: skip
+    for e in summary["error_messages"]:
+        print(f"error: {e}", file=sys.stderr)
+    return 1 if summary["errors"] else (130 if summary["interrupted"] else 0)

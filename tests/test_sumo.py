@@ -1,0 +1,117 @@
+"""SUMO co-simulation: each run in its own process (libsumo: one simulation per process), killed by PID
+(SIGKILL) if it hangs past a hard timeout."""
+
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+pytest.importorskip("libsumo")
+POLICY = Path(__file__).resolve().parents[1] / "training" / "runs" / "cpu_v1" / "policy.safetensors"
+
+
+def _run(args, timeout=300):
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()  # SUMO ignores SIGTERM when hung; libsumo runs inside this process
+        proc.communicate()
+        raise AssertionError(f"hung past {timeout} s; killed pid {proc.pid}") from None
+    return proc.returncode, out, err
+
+
+def _script(body: str, tmp_path: Path):
+    return _run([sys.executable, "-c", textwrap.dedent(body)], timeout=300)
+
+
+@pytest.fixture(scope="module")
+def town(tmp_path_factory):
+    from pacer_plus_core.sumo.town import make_town
+
+    return make_town(tmp_path_factory.mktemp("town"), seed=42)
+
+
+def test_seed_42_town_survives(town, tmp_path):
+    """The CLI on the 4x4 town with 50 cars and 50 pedestrians: taken-over pedestrians, no SUMO error, the
+    positions SUMO holds equal the bodies' pelvis positions, a readable bag with vehicles and bodies.
+
+    Bodies are kinematic here (no policy walks yet): they stay on their sidewalk lanes, where SUMO keeps
+    the written position exactly; a physics body that leaves its route's lanes is snapped back onto
+    them by keepRoute 3 (see ``keep_route``)."""
+    rc, out, err = _run([sys.executable, "-m", "pacer_plus_core.cli", "sumo", "--duration", "20", "--physics-radius",
+                         "90", "--policy", "none", "--out", str(tmp_path), "--json", "--no-progress"])  # fmt: skip
+    assert rc == 0, err[-2000:]
+    s = json.loads(out)
+    for key in ("sumo_agents", "physics_pedestrians", "handovers", "contacts", "errors", "realtime_factor"):
+        assert key in s
+    assert s["errors"] == 0 and s["sumo_agents"] == 100 and s["physics_pedestrians"] >= 1
+    assert s["position_error_max_m"] <= 0.05
+    with AnyReader([Path(s["bag"])]) as reader:
+        topics = {c.topic: c.msgcount for c in reader.connections}
+    assert topics["/sumo/markers"] == 20 * 30 and any(t.endswith("/joint_states") for t in topics)
+
+
+def test_hand_back_is_clean(town, tmp_path):
+    rc, out, err = _script(f"""
+        import json
+        from pathlib import Path
+        from pacer_plus_core.sumo.bridge import BridgeConfig, SumoBridge
+        b = SumoBridge(BridgeConfig(Path({str(town)!r}), physics_radius=90.0, lookahead=6.0, seed=42))
+        for _ in range(25 * 30):
+            b.step()
+        st = b.stats
+        print(json.dumps({{"in": st.handovers_in, "out": st.handovers_out, "clean": st.clean_handovers_out,
+                          "errors": st.errors}}))
+        b.close()
+    """, tmp_path)  # fmt: skip
+    assert rc == 0, err[-2000:]
+    s = json.loads(out.strip().splitlines()[-1])
+    assert s["out"] >= 1 and s["clean"] == s["out"] and not s["errors"], s
+
+
+def test_bad_network_fails_clearly_with_a_closed_bag(tmp_path):
+    bad = tmp_path / "bad.net.xml"
+    bad.write_text("<net><edge id='x'")
+    cfg = tmp_path / "bad.sumocfg"
+    cfg.write_text(f'<configuration><input><net-file value="{bad}"/></input></configuration>')
+    rc, out, err = _script(f"""
+        from pathlib import Path
+        from pacer_plus_core.sumo.bridge import BridgeConfig, SumoError, run_cosim
+        try:
+            run_cosim(BridgeConfig(Path({str(cfg)!r})), 5.0, Path({str(tmp_path / 'out')!r}))
+        except SumoError as exc:
+            print("ERROR:", exc)
+    """, tmp_path)  # fmt: skip
+    assert rc == 0 and "ERROR:" in out and "not a readable SUMO network" in out, (out, err[-1500:])
+    with AnyReader([tmp_path / "out" / "bag"]) as reader:
+        assert reader.message_count >= 1  # /tf_static
+    rc, _, err = _run([sys.executable, "-m", "pacer_plus_core.cli", "sumo", "--net", str(bad), "--out",
+                       str(tmp_path / "cli"), "--no-progress"])  # fmt: skip
+    assert rc == 2 and "error:" in err
+
+
+def test_sumo_exiting_mid_run_ends_cleanly(town, tmp_path):
+    rc, out, err = _script(f"""
+        import json
+        from pathlib import Path
+        import pacer_plus_core.sumo.bridge as B
+        step = B.SumoBridge.step
+        def dying(self):
+            if self.tick == 90:
+                self.ls.close()  # SUMO goes away under the bridge
+            step(self)
+        B.SumoBridge.step = dying
+        s = B.run_cosim(B.BridgeConfig(Path({str(town)!r}), seed=42), 10.0, Path({str(tmp_path)!r}))
+        print(json.dumps(s))
+    """, tmp_path)  # fmt: skip
+    assert rc == 0, err[-2000:]
+    s = json.loads(out.strip().splitlines()[-1])
+    assert s["errors"] >= 1 and "SUMO step failed" in s["error_messages"][0] and s["sim_seconds"] < 10
+    with AnyReader([tmp_path / "bag"]) as reader:
+        topics = {c.topic: c.msgcount for c in reader.connections}
+    assert topics["/sumo/markers"] >= 80

@@ -115,3 +115,43 @@ def test_sumo_exiting_mid_run_ends_cleanly(town, tmp_path):
     with AnyReader([tmp_path / "bag"]) as reader:
         topics = {c.topic: c.msgcount for c in reader.connections}
     assert topics["/sumo/markers"] >= 80
+
+
+def test_cars_stop_for_a_pacer_plus_pedestrian_on_a_crossing(tmp_path):
+    """A car drives west to east through junction B1 on green; a pedestrian stands on the exit crossing.
+
+    The pedestrian's body is in the runtime (kinematic: no policy walks yet); SUMO only sees where the
+    bridge puts it. The car must stop before the crossing and never reach it."""
+    rc, out, err = _script(f"""
+        import json
+        from pathlib import Path
+        import numpy as np
+        from pacer_plus_core.sumo.bridge import BridgeConfig, SumoBridge
+        from pacer_plus_core.sumo.town import make_town
+        from pacer_plus_core.trajectory import Trajectory
+        cfg = make_town(Path({str(tmp_path)!r}), cars=0, pedestrians=0)
+        b = SumoBridge(BridgeConfig(cfg, physics_radius=0.0))
+        b.add_pedestrian("hero", Trajectory.from_waypoints([[155.2, 148.4]]), ["B1C1"], mode="kinematic")
+        b.ls.route.add("r0", ["A1B1", "B1C1", "C1D1"])
+        b.ls.vehicle.add("car0", "r0", depart="now", departSpeed="max", departPos="20")
+        n_links = len(b.ls.trafficlight.getRedYellowGreenState("B1"))
+        xs, vs = [], []
+        for k in range(20 * 30):
+            if k % 3 == 0:
+                b.ls.trafficlight.setRedYellowGreenState("B1", "G" * n_links)
+            b.step()
+            if "car0" in b.ls.vehicle.getIDList():
+                xs.append(b.ls.vehicle.getPosition("car0")[0]); vs.append(b.ls.vehicle.getSpeed("car0"))
+        hero = {{s.pid: s for s in b.sim.states()}}["sumo_hero"]
+        print(json.dumps({{"max_front_x": max(xs), "min_speed": min(vs[30:]), "max_speed": max(vs),
+                          "collisions": b.stats.collisions, "hero_xy": hero.pos[0, :2].tolist(),
+                          "sumo_xy": list(b.ls.person.getPosition("hero")), "errors": b.stats.errors}}))
+        b.close()
+    """, tmp_path)  # fmt: skip
+    assert rc == 0, err[-2000:]
+    s = json.loads(out.strip().splitlines()[-1])
+    print(s)
+    assert s["max_speed"] > 5.0  # it was driving
+    assert s["min_speed"] < 0.1 and s["max_front_x"] < 155.2 - 1.0, s  # stopped before the crossing
+    assert s["collisions"] == 0 and not s["errors"]
+    assert abs(s["sumo_xy"][0] - s["hero_xy"][0]) < 0.05 and abs(s["sumo_xy"][1] - s["hero_xy"][1]) < 0.05

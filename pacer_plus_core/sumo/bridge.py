@@ -151,6 +151,7 @@ class SumoBridge:
         self.agents: dict[str, Agent] = {}
         self.owned: dict[str, str] = {}  # SUMO person id -> runtime pedestrian id
         self.ends: dict[str, float] = {}  # SUMO person id -> trajectory end time
+        self.pinned: set[str] = set()  # owned from the start (add_pedestrian): not subject to the radius
         self.stats = Stats()
         self.tick = 0
         try:
@@ -217,6 +218,8 @@ class SumoBridge:
         ls = self.ls
         r = self.cfg.physics_radius
         for sid, rid in list(self.owned.items()):
+            if sid in self.pinned:
+                continue
             a = self.agents.get(sid)
             far = a is None or np.linalg.norm(a.pos - self.offset - self.focus) > 1.2 * r
             if far or self.sim.time >= self.ends[sid]:
@@ -274,6 +277,22 @@ class SumoBridge:
             return None
         speed = float(np.clip(ls.person.getMaxSpeed(sid), 0.5, 1.8))
         return Trajectory.from_waypoints(pts, speed=speed, start_time=0.0)
+
+    def add_pedestrian(self, sid: str, trajectory: Trajectory, plan_edges: list[str], **kwargs) -> str:
+        """Add a pedestrian that pacer_plus owns from the start (a SUMO person ``sid`` mirrors it).
+
+        ``plan_edges``: the SUMO walk it is given (its first edge is where it is added); keepRoute
+        keeps it on these edges. ``kwargs`` go to ``Simulation.add`` (body, content, mode, ...).
+        Returns the runtime id. The SUMO person exists after the next SUMO step.
+        """
+        self.ls.person.add(sid, plan_edges[0], 0.0, depart=-3)
+        self.ls.person.appendWalkingStage(sid, plan_edges, 0.5 * self.net.getEdge(plan_edges[-1]).getLength())
+        rid = PREFIX + sid
+        self.sim.add(rid, trajectory, **kwargs)
+        self.owned[sid] = rid
+        self.ends[sid] = math.inf
+        self.pinned.add(sid)
+        return rid
 
     def _hand_back(self, sid: str, rid: str) -> None:
         """Give a pedestrian back to SUMO with a routable walk to its destination, then release it."""

@@ -117,11 +117,13 @@ def test_sumo_exiting_mid_run_ends_cleanly(town, tmp_path):
     assert topics["/sumo/markers"] >= 80
 
 
-def test_cars_stop_for_a_pacer_plus_pedestrian_on_a_crossing(tmp_path):
-    """A car drives west to east through junction B1 on green; a pedestrian stands on the exit crossing.
+@pytest.mark.parametrize("where, x", [("crossing", 155.2), ("jaywalking", 200.0)])
+def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
+    """A car drives west to east through junction B1 on green; a pedestrian stands on the exit crossing
+    (keepRoute 3) or on the car lane mid-block (keepRoute 6).
 
     The pedestrian's body is in the runtime (kinematic: no policy walks yet); SUMO only sees where the
-    bridge puts it. The car must stop before the crossing and never reach it."""
+    bridge puts it. The car must stop before it and never reach it."""
     rc, out, err = _script(f"""
         import json
         from pathlib import Path
@@ -131,7 +133,7 @@ def test_cars_stop_for_a_pacer_plus_pedestrian_on_a_crossing(tmp_path):
         from pacer_plus_core.trajectory import Trajectory
         cfg = make_town(Path({str(tmp_path)!r}), cars=0, pedestrians=0)
         b = SumoBridge(BridgeConfig(cfg, physics_radius=0.0))
-        b.add_pedestrian("hero", Trajectory.from_waypoints([[155.2, 148.4]]), ["B1C1"], mode="kinematic")
+        b.add_pedestrian("hero", Trajectory.from_waypoints([[{x}, 148.4]]), ["B1C1"], mode="kinematic")
         b.ls.route.add("r0", ["A1B1", "B1C1", "C1D1"])
         b.ls.vehicle.add("car0", "r0", depart="now", departSpeed="max", departPos="20")
         n_links = len(b.ls.trafficlight.getRedYellowGreenState("B1"))
@@ -152,6 +154,6 @@ def test_cars_stop_for_a_pacer_plus_pedestrian_on_a_crossing(tmp_path):
     s = json.loads(out.strip().splitlines()[-1])
     print(s)
     assert s["max_speed"] > 5.0  # it was driving
-    assert s["min_speed"] < 0.1 and s["max_front_x"] < 155.2 - 1.0, s  # stopped before the crossing
+    assert s["min_speed"] < 0.1 and s["max_front_x"] < x - 1.0, s  # stopped before the pedestrian
     assert s["collisions"] == 0 and not s["errors"]
     assert abs(s["sumo_xy"][0] - s["hero_xy"][0]) < 0.05 and abs(s["sumo_xy"][1] - s["hero_xy"][1]) < 0.05

@@ -51,6 +51,8 @@ class BridgeConfig:
         lookahead: metres of the route ahead that become a physics pedestrian's trajectory.
         focus: world xy of the focus (default: the junction nearest the network's centre).
         seed: SUMO's random seed.
+        scene: ``network`` (sidewalks raised by a curb, roads and crossings at road level, from the
+            network's lanes: ``sumo.scene``) or ``flat``.
     """
 
     sumocfg: Path
@@ -59,6 +61,7 @@ class BridgeConfig:
     lookahead: float = 40.0
     focus: tuple[float, float] | None = None
     seed: int = 0
+    scene: str = "network"
 
 
 @dataclass
@@ -147,7 +150,13 @@ class SumoBridge:
         else:  # the junction nearest the network's centre: where pedestrians and cars meet
             nodes = np.array([n.getCoord()[:2] for n in self.net.getNodes()]) - self.offset
             self.focus = nodes[np.argmin(np.linalg.norm(nodes - centre, axis=1))]
-        self.sim = Simulation(flat_terrain_for(self.net), policy=policy)
+        if cfg.scene == "network":
+            from pacer_plus_core.sumo.scene import terrain_from_network
+
+            terrain = terrain_from_network(self.net)
+        else:
+            terrain = flat_terrain_for(self.net)
+        self.sim = Simulation(terrain, policy=policy)
         self.agents: dict[str, Agent] = {}
         self.owned: dict[str, str] = {}  # SUMO person id -> runtime pedestrian id
         self.ends: dict[str, float] = {}  # SUMO person id -> trajectory end time

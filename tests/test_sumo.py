@@ -157,3 +157,24 @@ def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
     assert s["min_speed"] < 0.1 and s["max_front_x"] < x - 1.0, s  # stopped before the pedestrian
     assert s["collisions"] == 0 and not s["errors"]
     assert abs(s["sumo_xy"][0] - s["hero_xy"][0]) < 0.05 and abs(s["sumo_xy"][1] - s["hero_xy"][1]) < 0.05
+
+
+def test_a_car_box_hits_a_body():
+    """Vehicles are kinematic boxes in the physics pedestrians' worlds: driving one into a standing body
+    is a contact, counted, and the body reacts (it is pushed)."""
+    import numpy as np
+
+    from pacer_plus_core.runtime import Simulation
+    from pacer_plus_core.trajectory import Trajectory
+
+    sim = Simulation("flat", policy=str(POLICY), vehicle_slots=2)
+    sim.add("p", Trajectory.from_waypoints([[0.0, 0.0]]), mode="physics")
+    start = None
+    for k in range(60):
+        sim.set_vehicles([[-6.0 + 0.3 * k, 0.0, 0.0]])  # 9 m/s towards the pedestrian
+        sim.step()
+        s = sim.states()[0]
+        start = s.pos[0, 0] if start is None else start
+    assert sim.vehicle_contacts >= 1  # onsets (a body can bounce off and be hit again)
+    assert s.pos[0, 0] - start > 0.5  # pushed along the car's direction
+    sim.close()

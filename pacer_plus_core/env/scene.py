@@ -14,8 +14,19 @@ from pacer_plus_core.terrain import Terrain, hfield_arrays
 TERRAIN_GEOM = "terrain"
 
 
-def scene_model(spec: BodySpec, terrain: Terrain) -> mujoco.MjModel:
-    """Compile the body with the terrain as a height field (the body's own floor is left out)."""
+VEHICLE_SIZE = (4.5, 1.8, 1.4)
+"""Length, width, height of the vehicle boxes (m): one passenger-car size for every slot."""
+VEHICLE_CLEARANCE = 0.15
+PARKED = (0.0, 0.0, -50.0)
+
+
+def scene_model(spec: BodySpec, terrain: Terrain, vehicles: int = 0) -> mujoco.MjModel:
+    """Compile the body with the terrain as a height field (the body's own floor is left out).
+
+    Args:
+        vehicles: mocap box bodies ``vehicle_0`` ... appended after the humanoid (kinematic cars the
+            caller places; contacts with the body are simulated), parked far below the ground.
+    """
     root = ET.fromstring(to_mjcf(spec, floor=False))
     data, top = hfield_arrays(terrain)
     nrow, ncol = data.shape
@@ -37,6 +48,11 @@ def scene_model(spec: BodySpec, terrain: Terrain) -> mujoco.MjModel:
     world.insert(0, ET.Element("geom", {"name": TERRAIN_GEOM, "type": "hfield", "hfield": "ground",
                                         "pos": f"{cx:.6g} {cy:.6g} 0", "material": "ground",
                                         "friction": " ".join(f"{f:g}" for f in FRICTION)}))  # fmt: skip
+    half = " ".join(f"{v / 2:.6g}" for v in VEHICLE_SIZE)
+    for k in range(vehicles):
+        body = ET.SubElement(world, "body", {"name": f"vehicle_{k}", "mocap": "true",
+                                             "pos": " ".join(f"{v:g}" for v in PARKED)})  # fmt: skip
+        ET.SubElement(body, "geom", {"name": f"vehicle_{k}", "type": "box", "size": half, "rgba": "0.2 0.35 0.8 1"})
     model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
     model.hfield_data[:] = data.reshape(-1)
     return model

@@ -118,6 +118,7 @@ class _Pedestrian:
     falls: int = 0
     blend: tuple[np.ndarray, np.ndarray, np.ndarray, int] | None = None  # offsets (pos, rot, hinge), start tick
     assist_force: float = 0.0
+    vehicle_contact: bool = False
     warnings: list[str] = field(default_factory=list)
 
 
@@ -131,10 +132,12 @@ class Simulation:
         recover_after: seconds a fallen pedestrian lies before it is re-initialised on its path.
         seed: seed of everything random in the runtime (kept for reproducible extensions; the
             physics and the deterministic policy are not random).
+        vehicle_slots: kinematic car boxes in each physics pedestrian's world; ``set_vehicles``
+            places the nearest ones around each pedestrian, and contacts are counted.
     """
 
     def __init__(self, terrain: Terrain | str = "flat", policy=None, threads: int = 2, recover_after: float = 1.0,
-                 seed: int = 0) -> None:  # fmt: skip
+                 seed: int = 0, vehicle_slots: int = 0) -> None:  # fmt: skip
         from pacer_plus_core.policy import Policy
 
         self.terrain = make_terrain(terrain, seed=seed) if isinstance(terrain, str) else terrain
@@ -142,6 +145,10 @@ class Simulation:
         self.env_cfg = EnvConfig(**self.policy.env_overrides()) if self.policy is not None else EnvConfig()
         self.termination = TerminationConfig()
         self.recover_after = recover_after
+        self.vehicle_slots = vehicle_slots
+        self._vehicles = np.zeros((0, 4))  # x, y, yaw, ground z of the box bottom
+        self.vehicle_contacts = 0
+        """Contact onsets between a car box and a physics pedestrian so far."""
         self.seed = seed
         self.tick = 0
         self.pedestrians: dict[str, _Pedestrian] = {}
@@ -225,7 +232,7 @@ class Simulation:
 
     def _model(self, body: BodyParams):
         if body not in self._models:
-            model = scene_model(design_body(body), self.terrain)
+            model = scene_model(design_body(body), self.terrain, vehicles=self.vehicle_slots)
             lo, hi = model.actuator_ctrlrange[:, 0].copy(), model.actuator_ctrlrange[:, 1].copy()
             self._models[body] = (model, lo, hi, control.kd_over_kp(model))
         return self._models[body]
@@ -299,7 +306,7 @@ class Simulation:
         d.ctrl[:] = qpos[0, 7:]
         mujoco.mj_forward(model, d)
         p.data = d
-        p.pos, p.rot = d.xpos[1:].copy(), d.xquat[1:].copy()
+        p.pos, p.rot = d.xpos[1 : 1 + cv.NUM_BODIES].copy(), d.xquat[1 : 1 + cv.NUM_BODIES].copy()
 
     def _start_blend(self, p: _Pedestrian, shown: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
         """Blend from the ``shown`` (pos, rot, hinge) into the reference over ``BLEND_S``."""
@@ -412,13 +419,17 @@ class Simulation:
             d.xfrc_applied[1, :3], d.xfrc_applied[1, 3:] = force[i], torque[i]
             p.assist_force = float(force_norm[i])
         t3 = _time.perf_counter()
+        if self.vehicle_slots:
+            self._place_vehicles(peds)
         self._run_physics(peds)
+        if self.vehicle_slots:
+            self._count_contacts(peds)
         t4 = _time.perf_counter()
         now = self.time
         for p in peds:
             d = p.data
             p.prev_pos, p.prev_rot = p.pos, p.rot
-            p.pos, p.rot = d.xpos[1:].copy(), d.xquat[1:].copy()
+            p.pos, p.rot = d.xpos[1 : 1 + cv.NUM_BODIES].copy(), d.xquat[1 : 1 + cv.NUM_BODIES].copy()
             p.hinge, p.hinge_vel = d.qpos[7:].copy(), d.qvel[6:].copy()
         pos = np.stack([p.pos for p in peds])
         height = pos[..., 2] - self.terrain.height_at(pos[..., :2])
@@ -440,6 +451,41 @@ class Simulation:
         self.timing["observations"] += (t1 - t0) + (t3 - t2) + (_time.perf_counter() - t4)
         self.timing["inference"] += t2 - t1
         self.timing["physics"] += t4 - t3
+
+    def set_vehicles(self, boxes: np.ndarray) -> None:
+        """Cars near the physics pedestrians: ``(V, 3)`` centre x, y and yaw (rad) in the world frame."""
+        boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 3)
+        ground = self.terrain.height_at(boxes[:, :2]) if len(boxes) else np.zeros(0)
+        self._vehicles = np.column_stack([boxes, ground])
+
+    def _place_vehicles(self, peds: list[_Pedestrian]) -> None:
+        from pacer_plus_core.env.scene import PARKED, VEHICLE_CLEARANCE, VEHICLE_SIZE
+
+        v = self._vehicles
+        for p in peds:
+            d = p.data
+            d.mocap_pos[:] = PARKED
+            if not len(v):
+                continue
+            dist = np.linalg.norm(v[:, :2] - p.pos[0, :2], axis=1)
+            near = np.argsort(dist)[: self.vehicle_slots]
+            near = near[dist[near] < 25.0]
+            z = v[near, 3] + VEHICLE_CLEARANCE + VEHICLE_SIZE[2] / 2
+            d.mocap_pos[: len(near)] = np.column_stack([v[near, :2], z])
+            d.mocap_quat[: len(near)] = rot.quat_from_heading(v[near, 2])
+
+    def _count_contacts(self, peds: list[_Pedestrian]) -> None:
+        for p in peds:
+            model = self._models[p.body][0]
+            d = p.data
+            geoms = d.contact.geom[: d.ncon]
+            bodies = model.geom_bodyid[geoms] if len(geoms) else np.zeros((0, 2), dtype=int)
+            car = bodies > cv.NUM_BODIES
+            hit = bool(np.any(car.any(axis=1) & ~car.all(axis=1) & (bodies > 0).all(axis=1)))
+            if hit and not p.vehicle_contact:
+                self.vehicle_contacts += 1
+                log.info("pedestrian %s hit by a vehicle at t=%.2f s", p.pid, self.time)
+            p.vehicle_contact = hit
 
     def _run_physics(self, peds: list[_Pedestrian]) -> None:
         def run(chunk):

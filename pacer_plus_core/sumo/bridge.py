@@ -51,6 +51,8 @@ class BridgeConfig:
         lookahead: metres of the route ahead that become a physics pedestrian's trajectory.
         focus: world xy of the focus (default: the junction nearest the network's centre).
         seed: SUMO's random seed.
+        vehicle_slots: the nearest cars put as kinematic boxes into each physics pedestrian's world
+            (contacts are simulated and counted).
         scene: ``network`` (sidewalks raised by a curb, roads and crossings at road level, from the
             network's lanes: ``sumo.scene``) or ``flat``.
     """
@@ -62,6 +64,7 @@ class BridgeConfig:
     focus: tuple[float, float] | None = None
     seed: int = 0
     scene: str = "network"
+    vehicle_slots: int = 4
 
 
 @dataclass
@@ -156,7 +159,7 @@ class SumoBridge:
             terrain = terrain_from_network(self.net)
         else:
             terrain = flat_terrain_for(self.net)
-        self.sim = Simulation(terrain, policy=policy)
+        self.sim = Simulation(terrain, policy=policy, vehicle_slots=cfg.vehicle_slots)
         self.agents: dict[str, Agent] = {}
         self.owned: dict[str, str] = {}  # SUMO person id -> runtime pedestrian id
         self.ends: dict[str, float] = {}  # SUMO person id -> trajectory end time
@@ -175,6 +178,9 @@ class SumoBridge:
         """One 30 Hz frame (a SUMO step every third frame)."""
         if self.tick % FRAMES_PER_STEP == 0:
             self._sumo_step()
+        if self.cfg.vehicle_slots and self.owned:
+            cars = [(xy[0], xy[1], yaw) for kind, xy, yaw, _ in self.agents_at().values() if kind == "vehicle"]
+            self.sim.set_vehicles(np.array(cars).reshape(-1, 3))
         self.sim.step()
         self.tick += 1
 
@@ -440,7 +446,8 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
     st = bridge.stats
     errs = st.position_errors
     return {"sumo_agents": st.max_agents, "physics_pedestrians": st.max_physics, "handovers": st.handovers_out,
-            "handovers_in": st.handovers_in, "clean_handovers": st.clean_handovers_out, "contacts": 0,
+            "handovers_in": st.handovers_in, "clean_handovers": st.clean_handovers_out,
+            "contacts": bridge.sim.vehicle_contacts,
             "sumo_collisions": st.collisions, "errors": len(st.errors), "error_messages": st.errors,
             "sim_seconds": round(done / cv.CONTROL_HZ, 2), "wall_seconds": round(wall, 2),
             "realtime_factor": round(done / cv.CONTROL_HZ / max(wall, 1e-9), 3),

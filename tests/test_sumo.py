@@ -169,12 +169,11 @@ def test_a_car_box_hits_a_body():
 
     sim = Simulation("flat", policy=str(POLICY), vehicle_slots=2)
     sim.add("p", Trajectory.from_waypoints([[0.0, 0.0]]), mode="physics")
-    start = None
-    for k in range(60):
+    xs = []
+    for k in range(30):
         sim.set_vehicles([[-6.0 + 0.3 * k, 0.0, 0.0]])  # 9 m/s towards the pedestrian
         sim.step()
-        s = sim.states()[0]
-        start = s.pos[0, 0] if start is None else start
+        xs.append(sim.states()[0].pos[0, 0])
     assert sim.vehicle_contacts >= 1  # onsets (a body can bounce off and be hit again)
-    assert s.pos[0, 0] - start > 0.5  # pushed along the car's direction
+    assert max(xs) - xs[0] > 0.5, np.round(xs, 2)  # pushed along the car's direction (before any recovery)
     sim.close()

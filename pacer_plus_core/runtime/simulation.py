@@ -485,6 +485,8 @@ class Simulation:
             if hit and not p.vehicle_contact:
                 self.vehicle_contacts += 1
                 log.info("pedestrian %s hit by a vehicle at t=%.2f s", p.pid, self.time)
+                if p.fallen_at is None:  # no assist, no balance: the body takes the hit (recovered later)
+                    p.fallen_at = self.time
             p.vehicle_contact = hit
 
     def _run_physics(self, peds: list[_Pedestrian]) -> None:

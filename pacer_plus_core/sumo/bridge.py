@@ -34,6 +34,8 @@ from pacer_plus_core.trajectory import Trajectory
 log = logging.getLogger("pacer_plus.sumo")
 FRAMES_PER_STEP = round(STEP_LENGTH * cv.CONTROL_HZ)
 PREFIX = "sumo_"
+MIN_WALK_S = 3.0
+"""SUMO pedestrians are taken over only after walking this long in SUMO (see ``_ownership``)."""
 
 
 class SumoError(RuntimeError):
@@ -163,6 +165,7 @@ class SumoBridge:
         self.agents: dict[str, Agent] = {}
         self.owned: dict[str, str] = {}  # SUMO person id -> runtime pedestrian id
         self.ends: dict[str, float] = {}  # SUMO person id -> trajectory end time
+        self.departed: dict[str, float] = {}  # SUMO person id -> simulation time it departed
         self.pinned: set[str] = set()  # owned from the start (add_pedestrian): not subject to the radius
         self.stats = Stats()
         self.tick = 0
@@ -210,6 +213,7 @@ class SumoBridge:
         for pid in ls.simulation.getDepartedPersonIDList():
             ls.person.subscribe(pid, [0x42, 0x43])
             self.agents[pid] = Agent("person", np.zeros(2), 0.0, np.zeros(2), 0.0)
+            self.departed[pid] = self.sim.time
         for gone in list(ls.simulation.getArrivedIDList()) + list(ls.simulation.getArrivedPersonIDList()):
             self.agents.pop(gone, None)
             if gone in self.owned:
@@ -244,6 +248,8 @@ class SumoBridge:
                 break
             if a.kind != "person" or sid in self.owned or np.linalg.norm(a.pos - self.offset - self.focus) > r:
                 continue
+            if self.sim.time - self.departed.get(sid, self.sim.time) < MIN_WALK_S:
+                continue  # moving a person SUMO has just inserted crashed SUMO 1.28 (segfault)
             road = ls.person.getRoadID(sid)
             if not road or road.startswith(":"):
                 continue  # take over on sidewalks only, not mid-junction

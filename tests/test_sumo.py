@@ -56,6 +56,17 @@ def test_seed_42_town_survives(town, tmp_path):
     assert topics["/sumo/markers"] == 20 * 30 and any(t.endswith("/joint_states") for t in topics)
 
 
+def test_level_of_detail_rings(town, tmp_path):
+    """Physics near the focus, full-body kinematic in a wider ring, switched in place as people move."""
+    rc, out, err = _run([sys.executable, "-m", "pacer_plus_core.cli", "sumo", "--duration", "30", "--physics-radius",
+                         "60", "--kinematic-radius", "120", "--max-physics", "3", "--policy", str(POLICY), "--out",
+                         str(tmp_path), "--json", "--no-progress"])  # fmt: skip
+    assert rc == 0, err[-2000:]
+    s = json.loads(out)
+    assert s["errors"] == 0 and 1 <= s["physics_pedestrians"] <= 3 and s["kinematic_pedestrians"] >= 3, s
+    assert s["mode_switches"] >= 1, s
+
+
 def test_hand_back_is_clean(town, tmp_path):
     rc, out, err = _script(f"""
         import json

@@ -19,6 +19,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--physics-radius", type=float, default=30.0,
                    help="SUMO pedestrians this close to the focus become physics pedestrians (m)")  # fmt: skip
     p.add_argument("--max-physics", type=int, default=10, help="at most this many physics pedestrians (default 10)")
+    p.add_argument("--kinematic-radius", type=float, default=60.0,
+                   help="SUMO pedestrians this close become full-body kinematic pedestrians (m; 0: none)")  # fmt: skip
     p.add_argument("--cars", type=int, default=50, help="cars departing in the first seconds (default 50)")
     p.add_argument("--pedestrians", type=int, default=50, help="SUMO pedestrians (default 50)")
     p.add_argument("--focus", help="x,y of the focus (default: the junction nearest the network's centre)")
@@ -56,13 +58,15 @@ def run(args: argparse.Namespace) -> int:
         policy = resolve_policy(args.policy)
         if policy is None:
             print("pacer-plus sumo: no policy loaded: pacer_plus pedestrians are KINEMATIC", file=sys.stderr)
-        summary = run_cosim(BridgeConfig(cfg, args.physics_radius, args.max_physics, focus=focus, seed=args.seed),
-                            args.duration, args.out, policy=policy, progress=not args.no_progress,
+        bcfg = BridgeConfig(cfg, args.physics_radius, args.max_physics, kinematic_radius=args.kinematic_radius,
+                            focus=focus, seed=args.seed)  # fmt: skip
+        summary = run_cosim(bcfg, args.duration, args.out, policy=policy, progress=not args.no_progress,
                             video=args.video)  # fmt: skip
     except (SumoError, RuntimeError) as exc:
         raise ValueError(str(exc)) from None
     print(json.dumps(summary, indent=2) if args.json else
-          f"{summary['sumo_agents']} SUMO agents, {summary['physics_pedestrians']} physics pedestrians at most, "
+          f"{summary['sumo_agents']} SUMO agents, {summary['physics_pedestrians']} physics and "
+          f"{summary['kinematic_pedestrians']} kinematic pedestrians at most, "
           f"{summary['handovers']} handovers, {summary['errors']} errors, x{summary['realtime_factor']} realtime; "
           f"bag {summary['bag']}")  # fmt: skip
     for e in summary["error_messages"]:

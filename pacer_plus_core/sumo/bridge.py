@@ -26,7 +26,7 @@ import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
-from pacer_plus_core.runtime import Simulation
+from pacer_plus_core.runtime import Mode, Simulation
 from pacer_plus_core.sumo.town import STEP_LENGTH, sumo_binary
 from pacer_plus_core.terrain import Terrain, TerrainKind
 from pacer_plus_core.trajectory import Trajectory
@@ -50,6 +50,8 @@ class BridgeConfig:
         sumocfg: the SUMO configuration (network + routes).
         physics_radius: SUMO pedestrians within this distance of the focus become physics pedestrians (m).
         max_physics: at most this many at a time.
+        kinematic_radius: SUMO pedestrians within this distance (beyond ``physics_radius``, or over
+            ``max_physics``) become full-body kinematic pedestrians driven by pacer_plus (0: none).
         lookahead: metres of the route ahead that become a physics pedestrian's trajectory.
         focus: world xy of the focus (default: the junction nearest the network's centre).
         seed: SUMO's random seed.
@@ -62,6 +64,7 @@ class BridgeConfig:
     sumocfg: Path
     physics_radius: float = 30.0
     max_physics: int = 10
+    kinematic_radius: float = 0.0
     lookahead: float = 40.0
     focus: tuple[float, float] | None = None
     seed: int = 0
@@ -93,6 +96,8 @@ class Stats:
     errors: list[str] = field(default_factory=list)
     max_agents: int = 0
     max_physics: int = 0
+    max_kinematic: int = 0
+    mode_switches: int = 0
     position_errors: list[float] = field(default_factory=list)
 
 
@@ -234,19 +239,44 @@ class SumoBridge:
         self._ownership()
 
     def _ownership(self) -> None:
+        """Level of detail around the focus.
+
+        Within ``physics_radius`` (at most ``max_physics``): physics pedestrians; within
+        ``kinematic_radius``: full-body kinematic pedestrians (planner playback), also driven by
+        pacer_plus; beyond 1.2 × ``kinematic_radius``: handed back to SUMO (simple markers). Crossing
+        the inner radius switches the mode in place (the runtime's seamless switch). At the end of
+        its planned stretch a pedestrian gets the next stretch of its SUMO route.
+        """
         ls = self.ls
-        r = self.cfg.physics_radius
+        r_phys = self.cfg.physics_radius
+        r_kin = max(self.cfg.kinematic_radius, r_phys)
+        dist = {sid: float(np.linalg.norm(a.pos - self.offset - self.focus)) for sid, a in self.agents.items()}
+        physics = {sid for sid, rid in self.owned.items() if self.sim.mode_of(rid) is Mode.PHYSICS}
         for sid, rid in list(self.owned.items()):
             if sid in self.pinned:
                 continue
-            a = self.agents.get(sid)
-            far = a is None or np.linalg.norm(a.pos - self.offset - self.focus) > 1.2 * r
-            if far or self.sim.time >= self.ends[sid]:
+            if sid not in dist or dist[sid] > 1.2 * r_kin:
                 self._hand_back(sid, rid)
+                physics.discard(sid)
+                continue
+            if self.sim.time >= self.ends[sid]:
+                traj = self._route_ahead(sid, self.agents[sid])
+                if traj is None:
+                    self._hand_back(sid, rid)
+                    physics.discard(sid)
+                    continue
+                self.sim.update(rid, trajectory=traj)
+                self.ends[sid] = self.sim.time + float(traj.times[-1])
+            if sid in physics and dist[sid] > 1.2 * r_phys:
+                self.sim.update(rid, mode=Mode.KINEMATIC)
+                physics.discard(sid)
+                self.stats.mode_switches += 1
+            elif sid not in physics and dist[sid] <= r_phys and len(physics) < self.cfg.max_physics:
+                self.sim.update(rid, mode=Mode.PHYSICS)
+                physics.add(sid)
+                self.stats.mode_switches += 1
         for sid, a in self.agents.items():
-            if len(self.owned) >= self.cfg.max_physics:
-                break
-            if a.kind != "person" or sid in self.owned or np.linalg.norm(a.pos - self.offset - self.focus) > r:
+            if a.kind != "person" or sid in self.owned or dist[sid] > r_kin:
                 continue
             if self.sim.time - self.departed.get(sid, self.sim.time) < MIN_WALK_S:
                 continue  # moving a person SUMO has just inserted crashed SUMO 1.28 (segfault)
@@ -256,12 +286,16 @@ class SumoBridge:
             traj = self._route_ahead(sid, a)
             if traj is None:
                 continue
+            mode = Mode.PHYSICS if dist[sid] <= r_phys and len(physics) < self.cfg.max_physics else Mode.KINEMATIC
             rid = PREFIX + sid
-            self.sim.add(rid, traj, mode="physics")
+            self.sim.add(rid, traj, mode=mode)
+            if mode is Mode.PHYSICS:
+                physics.add(sid)
             self.owned[sid] = rid
             self.ends[sid] = self.sim.time + float(traj.times[-1])
             self.stats.handovers_in += 1
-        self.stats.max_physics = max(self.stats.max_physics, len(self.owned))
+        self.stats.max_physics = max(self.stats.max_physics, len(physics))
+        self.stats.max_kinematic = max(self.stats.max_kinematic, len(self.owned) - len(physics))
 
     def _route_ahead(self, sid: str, a: Agent) -> Trajectory | None:
         """The next ``lookahead`` metres of a SUMO person's walk, on its sidewalk lanes, local frame."""
@@ -451,7 +485,8 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
         render_pedestrian_video(video_frames, scene, video, fps=10, camera=cam, progress=progress)
     st = bridge.stats
     errs = st.position_errors
-    return {"sumo_agents": st.max_agents, "physics_pedestrians": st.max_physics, "handovers": st.handovers_out,
+    return {"sumo_agents": st.max_agents, "physics_pedestrians": st.max_physics,
+            "kinematic_pedestrians": st.max_kinematic, "mode_switches": st.mode_switches, "handovers": st.handovers_out,
             "handovers_in": st.handovers_in, "clean_handovers": st.clean_handovers_out,
             "contacts": bridge.sim.vehicle_contacts,
             "sumo_collisions": st.collisions, "errors": len(st.errors), "error_messages": st.errors,

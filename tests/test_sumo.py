@@ -131,7 +131,7 @@ def test_sumo_exiting_mid_run_ends_cleanly(town, tmp_path):
 @pytest.mark.parametrize("where, x", [("crossing", 155.2), ("jaywalking", 200.0)])
 def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
     """A car drives west to east through junction B1 on green; a pedestrian stands on the exit crossing
-    (keepRoute 3) or on the car lane mid-block (keepRoute 6).
+    (keepRoute 3) or on the car lane mid-block (keepRoute 6), and waves at it once it has stopped.
 
     The pedestrian's body is in the runtime (kinematic: no policy walks yet); SUMO only sees where the
     bridge puts it. The car must stop before it and never reach it."""
@@ -139,11 +139,11 @@ def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
         import json
         from pathlib import Path
         import numpy as np
-        from pacer_plus_core.sumo.bridge import BridgeConfig, SumoBridge
+        from pacer_plus_core.sumo.bridge import BridgeConfig, ContentRule, SumoBridge
         from pacer_plus_core.sumo.town import make_town
         from pacer_plus_core.trajectory import Trajectory
         cfg = make_town(Path({str(tmp_path)!r}), cars=0, pedestrians=0)
-        b = SumoBridge(BridgeConfig(cfg, physics_radius=0.0))
+        b = SumoBridge(BridgeConfig(cfg, physics_radius=0.0, content_rules=(ContentRule("wave_right", "right_arm"),)))
         b.add_pedestrian("hero", Trajectory.from_waypoints([[{x}, 148.4]]), ["B1C1"], mode="kinematic")
         b.ls.route.add("r0", ["A1B1", "B1C1", "C1D1"])
         b.ls.vehicle.add("car0", "r0", depart="now", departSpeed="max", departPos="20")
@@ -158,7 +158,9 @@ def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
         hero = {{s.pid: s for s in b.sim.states()}}["sumo_hero"]
         print(json.dumps({{"max_front_x": max(xs), "min_speed": min(vs[30:]), "max_speed": max(vs),
                           "collisions": b.stats.collisions, "hero_xy": hero.pos[0, :2].tolist(),
-                          "sumo_xy": list(b.ls.person.getPosition("hero")), "errors": b.stats.errors}}))
+                          "sumo_xy": list(b.ls.person.getPosition("hero")), "errors": b.stats.errors,
+                          "waves": b.stats.content_events,
+                          "arm_content": bool(b.sim.pedestrians["sumo_hero"].pool.content_mask[:, 23].any())}}))
         b.close()
     """, tmp_path)  # fmt: skip
     assert rc == 0, err[-2000:]
@@ -167,6 +169,7 @@ def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
     assert s["max_speed"] > 5.0  # it was driving
     assert s["min_speed"] < 0.1 and s["max_front_x"] < x - 1.0, s  # stopped before the pedestrian
     assert s["collisions"] == 0 and not s["errors"]
+    assert s["waves"] == 1 and s["arm_content"]  # the content rule: wave at the car that stopped
     assert abs(s["sumo_xy"][0] - s["hero_xy"][0]) < 0.05 and abs(s["sumo_xy"][1] - s["hero_xy"][1]) < 0.05
 
 

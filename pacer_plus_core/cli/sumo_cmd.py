@@ -21,6 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--max-physics", type=int, default=10, help="at most this many physics pedestrians (default 10)")
     p.add_argument("--kinematic-radius", type=float, default=60.0,
                    help="SUMO pedestrians this close become full-body kinematic pedestrians (m; 0: none)")  # fmt: skip
+    p.add_argument("--wave-at-stopped-cars", action="store_true",
+                   help="content rule: pacer_plus pedestrians wave (right arm) at a car that stops within 12 m")
     p.add_argument("--cars", type=int, default=50, help="cars departing in the first seconds (default 50)")
     p.add_argument("--pedestrians", type=int, default=50, help="SUMO pedestrians (default 50)")
     p.add_argument("--focus", help="x,y of the focus (default: the junction nearest the network's centre)")
@@ -36,7 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Generate or take the scenario, co-simulate, summarise."""
     from pacer_plus_core.runtime.session import resolve_policy
-    from pacer_plus_core.sumo.bridge import BridgeConfig, SumoError, run_cosim
+    from pacer_plus_core.sumo.bridge import BridgeConfig, ContentRule, SumoError, run_cosim
     from pacer_plus_core.sumo.town import make_town, write_scenario
 
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(levelname)s: %(message)s")
@@ -59,7 +61,8 @@ def run(args: argparse.Namespace) -> int:
         if policy is None:
             print("pacer-plus sumo: no policy loaded: pacer_plus pedestrians are KINEMATIC", file=sys.stderr)
         bcfg = BridgeConfig(cfg, args.physics_radius, args.max_physics, kinematic_radius=args.kinematic_radius,
-                            focus=focus, seed=args.seed)  # fmt: skip
+                            focus=focus, seed=args.seed,
+                            content_rules=(ContentRule(),) if args.wave_at_stopped_cars else ())  # fmt: skip
         summary = run_cosim(bcfg, args.duration, args.out, policy=policy, progress=not args.no_progress,
                             video=args.video)  # fmt: skip
     except (SumoError, RuntimeError) as exc:

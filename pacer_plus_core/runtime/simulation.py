@@ -250,9 +250,12 @@ class Simulation:
                 self._warn(p, f"content {p.content!r} dropped ({exc})")
         part = p.parts or part
         begin = float(traj.times[0]) + 0.5 if content_start is None else content_start
+        duration = None  # the planner's default: the trajectory plus 1 s
+        if clip is not None:  # long enough for the content (a standing pedestrian's path lasts 0 s)
+            duration = max(float(traj.duration) + 1.0, begin - float(traj.times[0]) + clip.duration + 1.0)
         try:
             result = plan(traj, content=clip, part=part, content_start=begin if clip is not None else None,
-                          height_fn=self.terrain)  # fmt: skip
+                          height_fn=self.terrain, duration=duration)  # fmt: skip
         except ValueError as exc:
             if clip is None:
                 raise

@@ -43,6 +43,21 @@ class SumoError(RuntimeError):
 
 
 @dataclass(frozen=True)
+class ContentRule:
+    """Content a pacer_plus pedestrian shows when something happens around it.
+
+    ``when="vehicle_stopped"``: a car within ``distance`` m has stopped (speed < 0.3 m/s) — e.g.
+    wave at the car that stopped for you. The content plays once per ``cooldown`` seconds.
+    """
+
+    content: str = "wave_right"
+    parts: str | None = "right_arm"
+    when: str = "vehicle_stopped"
+    distance: float = 12.0
+    cooldown: float = 15.0
+
+
+@dataclass(frozen=True)
 class BridgeConfig:
     """Co-simulation settings.
 
@@ -55,6 +70,7 @@ class BridgeConfig:
         lookahead: metres of the route ahead that become a physics pedestrian's trajectory.
         focus: world xy of the focus (default: the junction nearest the network's centre).
         seed: SUMO's random seed.
+        content_rules: ``ContentRule`` s applied to every pedestrian pacer_plus drives.
         vehicle_slots: the nearest cars put as kinematic boxes into each physics pedestrian's world
             (contacts are simulated and counted).
         scene: ``network`` (sidewalks raised by a curb, roads and crossings at road level, from the
@@ -70,6 +86,7 @@ class BridgeConfig:
     seed: int = 0
     scene: str = "network"
     vehicle_slots: int = 4
+    content_rules: tuple[ContentRule, ...] = ()
 
 
 @dataclass
@@ -82,6 +99,7 @@ class Agent:
     prev_pos: np.ndarray
     prev_angle: float
     length: float = 0.215
+    speed: float = 0.0
 
 
 @dataclass
@@ -98,6 +116,7 @@ class Stats:
     max_physics: int = 0
     max_kinematic: int = 0
     mode_switches: int = 0
+    content_events: int = 0
     position_errors: list[float] = field(default_factory=list)
 
 
@@ -172,6 +191,7 @@ class SumoBridge:
         self.ends: dict[str, float] = {}  # SUMO person id -> trajectory end time
         self.departed: dict[str, float] = {}  # SUMO person id -> simulation time it departed
         self.pinned: set[str] = set()  # owned from the start (add_pedestrian): not subject to the radius
+        self._rule_times: dict[tuple[str, int], float] = {}
         self.stats = Stats()
         self.tick = 0
         try:
@@ -213,7 +233,7 @@ class SumoBridge:
         self.stats.sumo_steps += 1
         self.stats.collisions += len(ls.simulation.getCollisions())
         for vid in ls.simulation.getDepartedIDList():
-            ls.vehicle.subscribe(vid, [0x42, 0x43])  # POSITION, ANGLE
+            ls.vehicle.subscribe(vid, [0x42, 0x43, 0x40])  # POSITION, ANGLE, SPEED
             self.agents[vid] = Agent("vehicle", np.zeros(2), 0.0, np.zeros(2), 0.0, ls.vehicle.getLength(vid))
         for pid in ls.simulation.getDepartedPersonIDList():
             ls.person.subscribe(pid, [0x42, 0x43])
@@ -231,12 +251,36 @@ class SumoBridge:
                 first = not a.pos.any()
                 a.prev_pos, a.prev_angle = (a.pos, a.angle) if not first else (np.array(res[0x42][:2]), res[0x43])
                 a.pos, a.angle = np.array(res[0x42][:2], dtype=np.float64), float(res[0x43])
+                a.speed = float(res.get(0x40, 0.0))
         for sid, xy in pushed.items():  # where SUMO put each body versus where it is
             a = self.agents.get(sid)
             if a is not None:
                 self.stats.position_errors.append(float(np.linalg.norm(a.pos - xy)))
         self.stats.max_agents = max(self.stats.max_agents, len(self.agents))
         self._ownership()
+        if self.cfg.content_rules and self.owned:
+            self._apply_rules()
+
+    def _apply_rules(self) -> None:
+        stopped = np.array([a.pos - self.offset for a in self.agents.values()
+                            if a.kind == "vehicle" and a.speed < 0.3]).reshape(-1, 2)  # fmt: skip
+        if not len(stopped):
+            return
+        states = {s.pid: s for s in self.sim.states()}
+        for sid, rid in self.owned.items():
+            s = states.get(rid)
+            if s is None:
+                continue
+            for k, rule in enumerate(self.cfg.content_rules):
+                last = self._rule_times.get((sid, k), -math.inf)
+                if self.sim.time - last < rule.cooldown:
+                    continue
+                near = np.min(np.linalg.norm(stopped - s.pos[0, :2], axis=1))
+                if rule.when == "vehicle_stopped" and near < rule.distance:
+                    self.sim.update(rid, content=rule.content, parts=rule.parts)
+                    self._rule_times[(sid, k)] = self.sim.time
+                    self.stats.content_events += 1
+                    log.info("%s: %s (a car stopped nearby)", rid, rule.content)
 
     def _ownership(self) -> None:
         """Level of detail around the focus.
@@ -486,7 +530,8 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
     st = bridge.stats
     errs = st.position_errors
     return {"sumo_agents": st.max_agents, "physics_pedestrians": st.max_physics,
-            "kinematic_pedestrians": st.max_kinematic, "mode_switches": st.mode_switches, "handovers": st.handovers_out,
+            "kinematic_pedestrians": st.max_kinematic, "mode_switches": st.mode_switches,
+            "content_events": st.content_events, "handovers": st.handovers_out,
             "handovers_in": st.handovers_in, "clean_handovers": st.clean_handovers_out,
             "contacts": bridge.sim.vehicle_contacts,
             "sumo_collisions": st.collisions, "errors": len(st.errors), "error_messages": st.errors,

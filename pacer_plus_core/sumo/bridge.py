@@ -495,6 +495,7 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
     done = 0
     interrupted = False
     video_frames: list = []
+    follow: list = []  # the camera follows the pacer_plus pedestrian nearest the focus
     try:
         bridge = SumoBridge(cfg, policy=policy, recorder=rec)
         for k in tqdm(range(frames), desc="co-simulate", unit="frame", disable=not progress):
@@ -509,6 +510,8 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
                 states = bridge.sim.states()
                 video_frames.append([(bridge.sim.model_of(s.pid), np.concatenate([s.pos[0], s.rot[0], s.hinge]))
                                      for s in states])  # fmt: skip
+                near = min(states, key=lambda s: np.linalg.norm(s.pos[0, :2] - bridge.focus), default=None)
+                follow.append(None if near is None else near.pos[0])
     except KeyboardInterrupt:
         interrupted = True
     except SumoError as exc:
@@ -525,8 +528,8 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
         from pacer_plus_core.rendering import render_pedestrian_video
 
         scene = scene_model(design_body(BodyParams()), bridge.sim.terrain)
-        cam = {"lookat": [*bridge.focus, 0.8], "distance": 2.2 * cfg.physics_radius + 10, "elevation": -35.0}
-        render_pedestrian_video(video_frames, scene, video, fps=10, camera=cam, progress=progress)
+        cam = {"lookat": [*bridge.focus, 0.8], "distance": 7.0, "elevation": -20.0}
+        render_pedestrian_video(video_frames, scene, video, fps=10, camera=cam, follow=follow, progress=progress)
     st = bridge.stats
     errs = st.position_errors
     return {"sumo_agents": st.max_agents, "physics_pedestrians": st.max_physics,

@@ -68,21 +68,31 @@ def test_level_of_detail_rings(town, tmp_path):
 
 
 def test_hand_back_is_clean(town, tmp_path):
+    """Take pedestrians over, then move the focus away: every one is handed back with a routable walk,
+    and SUMO keeps walking them (no "Disconnected walk", no error)."""
     rc, out, err = _script(f"""
         import json
         from pathlib import Path
+        import numpy as np
         from pacer_plus_core.sumo.bridge import BridgeConfig, SumoBridge
-        b = SumoBridge(BridgeConfig(Path({str(town)!r}), physics_radius=90.0, lookahead=6.0, seed=42))
-        for _ in range(25 * 30):
+        b = SumoBridge(BridgeConfig(Path({str(town)!r}), physics_radius=90.0, seed=42))
+        for _ in range(20 * 30):
+            b.step()
+        taken = b.stats.handovers_in
+        b.focus = np.array([1e4, 1e4])  # everyone is now far from the focus
+        for _ in range(10 * 30):
             b.step()
         st = b.stats
-        print(json.dumps({{"in": st.handovers_in, "out": st.handovers_out, "clean": st.clean_handovers_out,
-                          "errors": st.errors}}))
+        walking = [p for p in ["ped%d" % i for i in range(50)] if p in b.ls.person.getIDList()]
+        print(json.dumps({{"in": taken, "out": st.handovers_out, "clean": st.clean_handovers_out,
+                          "errors": st.errors, "owned": len(b.owned), "running": b.running,
+                          "walking": len(walking)}}))
         b.close()
     """, tmp_path)  # fmt: skip
     assert rc == 0, err[-2000:]
     s = json.loads(out.strip().splitlines()[-1])
-    assert s["out"] >= 1 and s["clean"] == s["out"] and not s["errors"], s
+    assert s["in"] >= 1 and s["out"] == s["in"] and s["clean"] == s["out"], s
+    assert not s["errors"] and s["owned"] == 0 and s["running"] and s["walking"] >= 40, s
 
 
 def test_bad_network_fails_clearly_with_a_closed_bag(tmp_path):

@@ -1,13 +1,15 @@
 """Running a scenario end to end: simulate, record the bag, render the video, summarise.
 
 Used by ``pacer-plus run`` and ``pacer-plus demo``. Ctrl-C (SIGINT) stops the loop after the
-current frame and the bag is closed properly; the summary says ``interrupted``.
+current frame (the signal is held until the frame is written) and the bag is closed properly; the
+summary says ``interrupted``.
 """
 
 from __future__ import annotations
 
 import logging
 import shutil
+import signal
 import time
 from pathlib import Path
 
@@ -84,8 +86,15 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
     rec = BagRecorder(bag_path)
     rec.add_static(0.0)
     done = 0
+    stop = []  # SIGINT ends the run after the current frame, so the bag never holds half a frame
+    try:
+        old_handler = signal.signal(signal.SIGINT, lambda *_: stop.append(True))
+    except ValueError:  # not the main thread: Ctrl-C stays a KeyboardInterrupt
+        old_handler = None
     try:
         for k in tqdm(range(frames), desc="simulate", unit="frame", disable=not progress):
+            if stop:
+                raise KeyboardInterrupt
             sim.step()
             states = sim.states()
             a = time.perf_counter()
@@ -109,6 +118,8 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
         interrupted = True
         log.warning("interrupted at t=%.2f s; closing the bag", sim.time)
     finally:
+        if old_handler is not None:
+            signal.signal(signal.SIGINT, old_handler)
         rec.close()
         sim.close()
     wall = time.perf_counter() - t0

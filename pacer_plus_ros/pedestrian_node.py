@@ -77,11 +77,9 @@ class PedestrianNode(Node):
         policy = resolve_policy(p["policy"])
         if policy is None:
             self.get_logger().warning("no policy loaded: every pedestrian is KINEMATIC (planner playback, no physics)")
-        self.sim = Simulation(p["terrain"], policy=policy, seed=0)
-        if p["terrain_seed"]:
-            from pacer_plus_core.terrain import make_terrain
+        from pacer_plus_core.terrain import make_terrain
 
-            self.sim.terrain = make_terrain(p["terrain"], seed=int(p["terrain_seed"]))
+        self.sim = Simulation(make_terrain(p["terrain"], seed=int(p["terrain_seed"])), policy=policy, seed=0)
         self.recorder = None
         if p["record"]:
             from pacer_plus_core.recording import BagRecorder
@@ -99,6 +97,8 @@ class PedestrianNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, f"{self.prefix}/markers", 10)
         self.state_pub = self.create_publisher(pmsg.PedestrianStateArray, f"{self.prefix}/states", 10)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if p["publish_clock"] else None
+        self._out = {"/tf": self.tf_pub, f"{self.prefix}/markers": self.marker_pub,
+                     f"{self.prefix}/states": self.state_pub}  # FrameEncoder topic -> publisher; + joint states
         self.create_subscription(pmsg.PedestrianCommand, f"{self.prefix}/command", self._on_command, 100)
         self.create_service(psrv.SpawnPedestrian, f"{self.prefix}/spawn", self._on_spawn)
         self.create_service(psrv.RemovePedestrian, f"{self.prefix}/remove", self._on_remove)
@@ -177,10 +177,12 @@ class PedestrianNode(Node):
                      mode=mode or self._param("default_mode"))  # fmt: skip
         self._subscribe(pid)
         if pid not in self._ped_pubs:
+            joints = f"{self.prefix}/{pid}/joint_states"
             self._ped_pubs[pid] = (
-                self.create_publisher(JointState, f"{self.prefix}/{pid}/joint_states", 10),
+                self.create_publisher(JointState, joints, 10),
                 self.create_publisher(String, f"{self.prefix}/{pid}/robot_description", LATCHED),
             )
+            self._out[joints] = self._ped_pubs[pid][0]
         if body not in self._urdf:
             self._urdf[body] = build_humanoid(body.height, body.mass, body.sex).urdf()
         self._ped_pubs[pid][1].publish(String(data=self._urdf[body]))
@@ -256,17 +258,9 @@ class PedestrianNode(Node):
         self.encoder.body_tf = self._body_tf
         frame = self.encoder.encode(self.sim.time, states) if states else []
         for topic, _msgtype, data in frame:
-            if topic == "/tf":
-                self.tf_pub.publish(data)
-            elif topic == self.marker_pub.topic_name:
-                self.marker_pub.publish(data)
-            elif topic == self.state_pub.topic_name:
-                self.state_pub.publish(data)
-            else:
-                pid = topic[len(self.prefix) + 1 : -len("/joint_states")]
-                pubs = self._ped_pubs.get(pid)
-                if pubs is not None:
-                    pubs[0].publish(data)
+            pub = self._out.get(topic)
+            if pub is not None:
+                pub.publish(data)
         if not states:
             empty = pmsg.PedestrianStateArray(header=Header(stamp=self._stamp(), frame_id=self.frame_id))
             self.state_pub.publish(empty)

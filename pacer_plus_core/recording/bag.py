@@ -175,24 +175,35 @@ def _tf_builder(pids: tuple[str, ...], frame_id: str, bodies: tuple[str, ...] = 
     return build
 
 
-def _marker(pid: str, points: list, st, frame_id: str, index: int):
-    m = T["visualization_msgs/msg/Marker"]
-    hue = (index * 0.618034) % 1.0  # a distinct, stable colour per pedestrian
-    r, g, b = (float(0.55 + 0.4 * np.cos(2 * np.pi * (hue + k / 3))) for k in range(3))
-    return m(
-        header=T["std_msgs/msg/Header"](stamp=st, frame_id=frame_id), ns="pedestrians", id=index, type=7,
-        action=0, pose=T["geometry_msgs/msg/Pose"](
-            position=T["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
-            orientation=T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)),
-        scale=T["geometry_msgs/msg/Vector3"](x=0.09, y=0.09, z=0.09),
-        color=T["std_msgs/msg/ColorRGBA"](r=r, g=g, b=b, a=1.0),
+def marker(st, frame_id: str, ns: str, mid: int, mtype: int, position=(0.0, 0.0, 0.0), quat=(1.0, 0.0, 0.0, 0.0),
+           scale=(1.0, 1.0, 1.0), color=(1.0, 1.0, 1.0, 1.0), points: list | None = None, text: str = ""):  # fmt: skip
+    """A ``visualization_msgs/Marker`` (ADD, 0.2 s lifetime) with every other field at its empty value.
+
+    ``quat`` is w-first; ``points`` are ``geometry_msgs/Point`` messages.
+    """
+    w, x, y, z = (float(v) for v in quat)
+    return T["visualization_msgs/msg/Marker"](
+        header=T["std_msgs/msg/Header"](stamp=st, frame_id=frame_id), ns=ns, id=mid, type=mtype, action=0,
+        pose=T["geometry_msgs/msg/Pose"](
+            position=T["geometry_msgs/msg/Point"](x=float(position[0]), y=float(position[1]), z=float(position[2])),
+            orientation=T["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=w)),
+        scale=T["geometry_msgs/msg/Vector3"](x=float(scale[0]), y=float(scale[1]), z=float(scale[2])),
+        color=T["std_msgs/msg/ColorRGBA"](r=float(color[0]), g=float(color[1]), b=float(color[2]), a=float(color[3])),
         lifetime=T["builtin_interfaces/msg/Duration"](sec=0, nanosec=200_000_000), frame_locked=False,
-        points=points, colors=[], texture_resource="", texture=T["sensor_msgs/msg/CompressedImage"](
+        points=points or [], colors=[], texture_resource="", texture=T["sensor_msgs/msg/CompressedImage"](
             header=T["std_msgs/msg/Header"](stamp=st, frame_id=""), format="", data=np.zeros(0, np.uint8)),
-        uv_coordinates=[], text=f"ped_{pid}", mesh_resource="",
+        uv_coordinates=[], text=text, mesh_resource="",
         mesh_file=T["visualization_msgs/msg/MeshFile"](filename="", data=np.zeros(0, np.uint8)),
         mesh_use_embedded_materials=False,
     )  # fmt: skip
+
+
+def _marker(pid: str, points: list, st, frame_id: str, index: int):
+    """A pedestrian's sphere list (one sphere per body) in a distinct, stable colour."""
+    hue = (index * 0.618034) % 1.0
+    rgb = tuple(float(0.55 + 0.4 * np.cos(2 * np.pi * (hue + k / 3))) for k in range(3))
+    return marker(st, frame_id, "pedestrians", index, 7, scale=(0.09, 0.09, 0.09), color=(*rgb, 1.0), points=points,
+                  text=f"ped_{pid}")  # fmt: skip
 
 
 def _markers_builder(pids: tuple[str, ...], frame_id: str, indices: tuple[int, ...]):

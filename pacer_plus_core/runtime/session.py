@@ -13,8 +13,6 @@ import signal
 import time
 from pathlib import Path
 
-import numpy as np
-
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.runtime.scenario import Scenario
 from pacer_plus_core.runtime.simulation import Mode, Simulation
@@ -111,7 +109,7 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
             done = k + 1  # this frame is in the bag
             t_record += time.perf_counter() - a
             if video is not None and k % every == 0:
-                video_frames.append([(sim.model_of(s.pid), _qpos(s)) for s in states])
+                video_frames.append([(sim.model_of(s.pid), s.qpos) for s in states])
                 tgt = next((s.pos[0] for s in states if s.pid == target), None)
                 follow.append(tgt)
     except KeyboardInterrupt:
@@ -151,7 +149,3 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
                           "rendering": round(render_s, 3)},
         "warnings": warnings, "interrupted": interrupted,
     }  # fmt: skip
-
-
-def _qpos(state) -> np.ndarray:
-    return np.concatenate([state.pos[0], state.rot[0], state.hinge])

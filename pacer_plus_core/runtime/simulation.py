@@ -91,6 +91,11 @@ class PedestrianState:
     assist_force: float
     warnings: tuple[str, ...] = ()
 
+    @property
+    def qpos(self) -> np.ndarray:
+        """MuJoCo ``qpos (76,)`` of this pose (free joint at the pelvis, then the hinges): for rendering."""
+        return np.concatenate([self.pos[0], self.rot[0], self.hinge])
+
 
 @dataclass
 class _Pedestrian:

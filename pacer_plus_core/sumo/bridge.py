@@ -508,14 +508,12 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
             done = k + 1
             if video is not None and k % 3 == 0:
                 states = bridge.sim.states()
-                video_frames.append([(bridge.sim.model_of(s.pid), np.concatenate([s.pos[0], s.rot[0], s.hinge]))
-                                     for s in states])  # fmt: skip
+                video_frames.append([(bridge.sim.model_of(s.pid), s.qpos) for s in states])
                 near = min(states, key=lambda s: np.linalg.norm(s.pos[0, :2] - bridge.focus), default=None)
                 follow.append(None if near is None else near.pos[0])
     except KeyboardInterrupt:
         interrupted = True
-    except SumoError as exc:
-        rec.close()
+    except SumoError as exc:  # the finally below closes the bag before the caller sees this
         raise SumoError(f"{exc} (bag {bag_path} closed)") from None
     finally:
         rec.close()
@@ -546,29 +544,17 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
 
 
 def _agent_markers(types, bridge: SumoBridge, t: float):
-    from pacer_plus_core.recording.bag import stamp
+    """SUMO-owned agents as markers: cars as boxes, SUMO pedestrians as cylinders."""
+    from pacer_plus_core.recording.bag import marker, stamp
 
-    T = types  # noqa: N806 - the typestore's type table, as in recording.bag
     st = stamp(t)
     markers = []
     for i, (aid, (kind, xy, yaw, length)) in enumerate(sorted(bridge.agents_at().items())):
-        car = kind == "vehicle"
         q = rot.quat_from_heading(np.array(yaw))
-        markers.append(T["visualization_msgs/msg/Marker"](
-            header=T["std_msgs/msg/Header"](stamp=st, frame_id="map"), ns="sumo_vehicles" if car else "sumo_persons",
-            id=i, type=1 if car else 3, action=0,
-            pose=T["geometry_msgs/msg/Pose"](
-                position=T["geometry_msgs/msg/Point"](x=float(xy[0]), y=float(xy[1]), z=0.75 if car else 0.85),
-                orientation=T["geometry_msgs/msg/Quaternion"](x=float(q[1]), y=float(q[2]), z=float(q[3]),
-                                                              w=float(q[0]))),
-            scale=T["geometry_msgs/msg/Vector3"](x=length if car else 0.5, y=1.8 if car else 0.5,
-                                                 z=1.5 if car else 1.7),
-            color=T["std_msgs/msg/ColorRGBA"](r=0.2, g=0.4, b=0.9, a=1.0) if car else
-            T["std_msgs/msg/ColorRGBA"](r=0.6, g=0.6, b=0.6, a=1.0),
-            lifetime=T["builtin_interfaces/msg/Duration"](sec=0, nanosec=200_000_000), frame_locked=False,
-            points=[], colors=[], texture_resource="", texture=T["sensor_msgs/msg/CompressedImage"](
-                header=T["std_msgs/msg/Header"](stamp=st, frame_id=""), format="", data=np.zeros(0, np.uint8)),
-            uv_coordinates=[], text=aid, mesh_resource="",
-            mesh_file=T["visualization_msgs/msg/MeshFile"](filename="", data=np.zeros(0, np.uint8)),
-            mesh_use_embedded_materials=False))  # fmt: skip
-    return T["visualization_msgs/msg/MarkerArray"](markers=markers)
+        if kind == "vehicle":
+            markers.append(marker(st, "map", "sumo_vehicles", i, 1, (xy[0], xy[1], 0.75), q, (length, 1.8, 1.5),
+                                  (0.2, 0.4, 0.9, 1.0), text=aid))  # fmt: skip
+        else:
+            markers.append(marker(st, "map", "sumo_persons", i, 3, (xy[0], xy[1], 0.85), q, (0.5, 0.5, 1.7),
+                                  (0.6, 0.6, 0.6, 1.0), text=aid))  # fmt: skip
+    return types["visualization_msgs/msg/MarkerArray"](markers=markers)

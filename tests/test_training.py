@@ -131,3 +131,40 @@ def test_policy_learns_the_easy_task():
     print(result)
     assert last["survival_steps"] > 1.4 * first["survival_steps"]  # measured 46.8 -> 78.1
     assert last["imitation_return"] > 1.2 * first["imitation_return"]  # measured 10.0 -> 12.6
+
+
+def test_periodic_eval_and_warm_start(tiny, tmp_path):
+    cfg, pool, terrain = tiny
+    cfg = override(override(override(cfg, "eval_every", 1), "eval_envs", 3), "eval_steps", 12)
+    a = Trainer(cfg, tmp_path / "a", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    starts = a.eval_starts(3, 12)
+    assert len(set(starts)) == 3 and all(0 <= s < pool.starts[-1] - 12 for s in starts)
+    a.progress.assist = 0.5
+    a.train(max_samples=2 * 32, progress_print=lambda s: None)
+    assert len(a.progress.evals) == 2
+    ev = a.progress.evals[-1]
+    assert 0 < ev["unassisted_survival_steps"] <= 12 and 0 < ev["assisted_survival_steps"] <= 12
+    assert np.isfinite(ev["unassisted_jpos"]) and ev["assist"] <= 0.5
+    # the same deterministic evaluation twice gives the same numbers
+    assert a.evaluate(12, starts, 0.0) == a.evaluate(12, starts, 0.0)
+    b = Trainer(cfg, tmp_path / "b", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    b.init_from(tmp_path / "a")
+    for (name, pa), (_, pb) in zip(a.model.state_dict().items(), b.model.state_dict().items(), strict=True):
+        torch.testing.assert_close(pa, pb, rtol=0, atol=0, msg=name)
+    assert b.progress.samples == 0 and b.progress.assist == a.progress.assist
+    assert b.progress.init_from["samples"] == 64
+
+
+def test_resume_keeps_yaml_mask_mix(tmp_path):
+    from pacer_plus_core.cli.train_cmd import _flatten_overrides
+    from pacer_plus_core.training.config import to_dict
+
+    (tmp_path / "c.yaml").write_text("base: cpu\nenv:\n  terrain: flat\n  masks:\n    probs: [[whole, 1.0]]\n")
+    cfg = load_config(str(tmp_path / "c.yaml"))
+    import json
+
+    saved = json.loads(json.dumps(to_dict(cfg)))
+    back = preset("cpu")
+    for k, v in _flatten_overrides(saved):
+        back = override(back, k, v)
+    assert back == cfg and back.env.masks.probs == (("whole", 1.0),)

@@ -16,6 +16,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--config", default="cpu", help="cpu, paper, or a YAML file (default cpu)")
     p.add_argument("--out", type=Path, help="run directory (checkpoints, TensorBoard logs, record)")
     p.add_argument("--resume", type=Path, help="continue the run in this directory")
+    p.add_argument("--init", type=Path, metavar="RUN_DIR",
+                   help="new run warm-started from another run's checkpoint (networks and assist level; "
+                   "fresh optimiser and counters)")
     p.add_argument("--max-samples", type=int, help="stop after this many environment steps in total")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a setting, e.g. --set ppo.lr=1e-4 --set env.num_envs=32")
@@ -28,7 +31,7 @@ def run(args: argparse.Namespace) -> int:
     """Train and print the summary."""
     # OpenMP workers must not spin while MuJoCo's threads step (shared/reference/perf-probe.md)
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-    from pacer_plus_core.training.config import load_config
+    from pacer_plus_core.training.config import apply_overrides, load_config, override
     from pacer_plus_core.training.runner import Trainer
 
     if args.resume is None and args.out is None:
@@ -39,12 +42,17 @@ def run(args: argparse.Namespace) -> int:
         if not meta.is_file():
             raise ValueError(f"{args.resume}: no checkpoint to resume")
         saved = json.loads(meta.read_text())
-        cfg = load_config(saved["config"]["name"], [*_flatten_overrides(saved["config"]), *args.set])
+        cfg = load_config(saved["config"]["name"])
+        for key, value in _flatten_overrides(saved["config"]):
+            cfg = override(cfg, key, value)
+        cfg = apply_overrides(cfg, args.set)
     else:
         cfg = load_config(args.config, args.set)
     trainer = Trainer(cfg, out)
     if args.resume is not None:
         trainer.resume()
+    elif args.init is not None:
+        trainer.init_from(args.init)
     summary = trainer.train(args.max_samples)
     if args.export:
         summary["policy"] = str(trainer.export_policy(args.export))
@@ -55,18 +63,16 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _flatten_overrides(config: dict, prefix: str = "") -> list[str]:
-    """The saved config as ``key=value`` overrides (tuples and nested configs included)."""
-    out = []
+def _flatten_overrides(config: dict, prefix: str = "") -> list[tuple[str, object]]:
+    """The saved config as ``(dotted key, value)`` pairs (JSON values, applied without parsing)."""
+    out: list[tuple[str, object]] = []
     for k, v in config.items():
         if k == "name" and not prefix:
             continue
         if isinstance(v, dict):
             out += _flatten_overrides(v, f"{prefix}{k}.")
-        elif isinstance(v, list | tuple):
-            if v and isinstance(v[0], list | tuple):  # mask sampler probabilities: keep preset's
-                continue
-            out.append(f"{prefix}{k}={','.join(str(x) for x in v)}")
+        elif isinstance(v, list):
+            out.append((f"{prefix}{k}", tuple(tuple(x) if isinstance(x, list) else x for x in v)))
         else:
-            out.append(f"{prefix}{k}={v}")
+            out.append((f"{prefix}{k}", v))
     return out

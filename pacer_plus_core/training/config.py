@@ -86,6 +86,9 @@ class TrainConfig:
         log_every: iterations between progress lines.
         seed: torch seed (the environment has its own in ``env.seed``).
         threads: torch threads.
+        eval_every: iterations between the deterministic survival checks, with the current assist
+            and unassisted (0: never); logged as ``eval/*`` and kept in the record.
+        eval_envs, eval_steps: rollouts per check and their length (control steps).
     """
 
     name: str = "cpu"
@@ -96,6 +99,9 @@ class TrainConfig:
     log_every: int = 5
     seed: int = 0
     threads: int = 2
+    eval_every: int = 100
+    eval_envs: int = 32
+    eval_steps: int = 150
 
 
 def preset(name: str) -> TrainConfig:
@@ -142,8 +148,8 @@ def override(cfg, key: str, value):
     if rest:
         return dataclasses.replace(cfg, **{head: override(current, rest, value)})
     new = _parse_value(current, value) if isinstance(value, str) else value
-    if isinstance(current, tuple) and isinstance(new, list):
-        new = tuple(new)
+    if isinstance(current, tuple) and isinstance(new, list | tuple):
+        new = tuple(tuple(x) if isinstance(x, list) else x for x in new)
     return dataclasses.replace(cfg, **{head: new})
 
 
@@ -167,6 +173,11 @@ def load_config(name_or_path: str, overrides: list[str] | None = None) -> TrainC
             cfg = override(cfg, k, v)
     else:
         cfg = preset(name_or_path)
+    return apply_overrides(cfg, overrides)
+
+
+def apply_overrides(cfg: TrainConfig, overrides: list[str] | None) -> TrainConfig:
+    """``cfg`` with ``key=value`` strings applied in order."""
     for item in overrides or []:
         key, sep, value = item.partition("=")
         if not sep:

@@ -19,7 +19,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.references import pool_from_plans
@@ -35,27 +34,6 @@ EASY = ["env.num_envs=32", "env.terrain=flat", "env.termination.max_joint_error=
 WHOLE_BODY = MaskSampler(probs=(("whole", 1.0),), switch_range=(1e6, 1e6 + 1))
 
 
-def evaluate(trainer: Trainer, steps: int, starts: np.ndarray) -> dict:
-    """Deterministic rollouts from fixed frames in a separate environment (no automatic resets)."""
-    env = PedestrianEnv(trainer.cfg.env, pool=trainer.env.pool, terrain=trainer.env.terrain)
-    env.assist_scale = trainer.env.assist_scale
-    obs = env.reset(frames=starts)
-    alive = np.ones(len(starts), dtype=bool)
-    survived = np.zeros(len(starts))
-    jpos = []
-    for _ in range(steps):
-        with torch.no_grad():
-            act = trainer.model.act(torch.from_numpy(obs.astype(np.float32)), deterministic=True).numpy()
-        r = env.step(act)
-        alive &= ~(r.terminated | r.truncated)
-        survived += alive
-        jpos.append(np.where(alive, r.rewards["jpos"], np.nan))
-        obs = r.obs
-    jpos = np.array(jpos)
-    return {"survival_steps": float(survived.mean()), "jpos": float(np.nanmean(jpos)),
-            "imitation_return": float(np.nansum(jpos, axis=0).mean())}  # fmt: skip
-
-
 def learning_check(iterations: int = 100, overrides: list[str] | tuple[str, ...] = (), eval_every: int = 50,
                    eval_steps: int = 90, log=None) -> dict:  # fmt: skip
     """Train on the easy task and return ``{"overrides", "wall_s", "curve": [...]}``."""
@@ -66,13 +44,13 @@ def learning_check(iterations: int = 100, overrides: list[str] | tuple[str, ...]
     starts = np.linspace(0, len(env.pool.hinge) - eval_steps - 3, cfg.env.num_envs).astype(np.int64)
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer(cfg, Path(tmp), env=env)
-        curve = [{"iteration": 0, "samples": 0, **evaluate(trainer, eval_steps, starts)}]
+        curve = [{"iteration": 0, "samples": 0, **trainer.evaluate(eval_steps, starts)}]
         t0 = time.perf_counter()
         for it in range(1, iterations + 1):
             trainer.iterate()
             if it % eval_every == 0 or it == iterations:
                 curve.append({"iteration": it, "samples": trainer.progress.samples,
-                              **evaluate(trainer, eval_steps, starts)})  # fmt: skip
+                              **trainer.evaluate(eval_steps, starts)})  # fmt: skip
                 if log is not None:
                     log(json.dumps(curve[-1]))
     return {"overrides": EASY + list(overrides), "wall_s": round(time.perf_counter() - t0, 1), "curve": curve}

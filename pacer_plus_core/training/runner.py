@@ -41,6 +41,8 @@ class Progress:
     assist: float = 0.0
     failure_rate: float = 0.0
     history: list[dict] = field(default_factory=list)
+    evals: list[dict] = field(default_factory=list)
+    init_from: dict | None = None
 
 
 def _git_revision() -> str:
@@ -212,6 +214,63 @@ class Trainer:
         stats["policy/std"] = float(self.model.log_std.exp().mean().detach())
         return stats
 
+    def evaluate(self, steps: int, starts: np.ndarray, assist: float | None = None) -> dict[str, float]:
+        """Deterministic rollouts from fixed pool frames in a separate environment (no automatic resets).
+
+        Args:
+            steps: control steps per rollout.
+            starts: pool frame of each rollout (one environment each).
+            assist: virtual-assistant scale (default: the curriculum's current one; 0 = unassisted).
+
+        Returns:
+            ``survival_steps`` (mean steps before the first termination or time-out), ``jpos`` (mean
+            imitation reward while alive) and ``imitation_return`` (``jpos`` summed while alive).
+        """
+        from pacer_plus_core.training.config import override
+
+        cfg = override(self.cfg.env, "num_envs", len(starts))
+        env = PedestrianEnv(cfg, pool=self.env.pool, terrain=self.env.terrain)
+        env.assist_scale = self.progress.assist if assist is None else float(assist)
+        obs = env.reset(frames=starts)
+        alive = np.ones(len(starts), dtype=bool)
+        survived = np.zeros(len(starts))
+        jpos = []
+        for _ in range(steps):
+            with torch.no_grad():
+                act = self.model.act(torch.from_numpy(obs.astype(np.float32)), deterministic=True).numpy()
+            r = env.step(act)
+            alive &= ~(r.terminated | r.truncated)
+            survived += alive
+            jpos.append(np.where(alive, r.rewards["jpos"], np.nan))
+            obs = r.obs
+        jpos = np.array(jpos)
+        return {"survival_steps": float(survived.mean()),
+                "jpos": float(np.nanmean(jpos)) if np.isfinite(jpos).any() else float("nan"),
+                "imitation_return": float(np.nansum(jpos, axis=0).mean())}  # fmt: skip
+
+    def eval_starts(self, count: int, steps: int) -> np.ndarray:
+        """``count`` fixed start frames spread over the pool's plans, each with ``steps`` frames left."""
+        starts, ends = self.env.pool.starts[:-1], self.env.pool.starts[1:]
+        room = ends - starts - steps - 3
+        plans = np.flatnonzero(room > 0)
+        if len(plans) == 0:
+            raise ValueError(f"no plan in the pool is longer than {steps} frames")
+        pick = plans[np.arange(count) % len(plans)]
+        offsets = (np.arange(count) // len(plans) + 0.5) / max(1, int(np.ceil(count / len(plans))))
+        return (starts[pick] + offsets * room[pick]).astype(np.int64)
+
+    def _periodic_eval(self) -> dict[str, float]:
+        """Survival with the current assist and unassisted (``TrainConfig.eval_every`` iterations)."""
+        c = self.cfg
+        starts = self.eval_starts(c.eval_envs, c.eval_steps)
+        out = {}
+        for name, assist in (("assisted", None), ("unassisted", 0.0)):
+            if name == "assisted" and self.progress.assist <= 0.0:
+                continue
+            for k, v in self.evaluate(c.eval_steps, starts, assist).items():
+                out[f"eval/{name}_{k}"] = v
+        return out
+
     def _assist_curriculum(self, failures_per_sample: float) -> None:
         """Lower the virtual assistant while episodes last (Yu et al. 2018), raise it if they collapse.
 
@@ -277,6 +336,18 @@ class Trainer:
             self.replay.size, self.replay.head = meta["replay"]["size"], meta["replay"]["head"]
             self.replay.rng.bit_generator.state = meta["rng"]["replay"]
 
+    def init_from(self, directory: Path) -> dict:
+        """Warm start from another run's checkpoint; returns its metadata.
+
+        Takes the networks (with their normalisers) and the assist level; optimisers and counters
+        start fresh.
+        """
+        meta = checkpoint.load(Path(directory), self._modules())
+        self.progress.assist = float(meta["progress"].get("assist", self.progress.assist))
+        self.env.assist_scale = self.progress.assist
+        self.progress.init_from = {"run": str(directory), "samples": int(meta["progress"]["samples"])}
+        return meta
+
     def export_policy(self, path: Path) -> Path:
         """The shipped policy file (``policy.save_policy``) of the current model."""
         from pacer_plus_core.policy import save_policy
@@ -299,6 +370,13 @@ class Trainer:
         try:
             while self.progress.samples < target and not self._stop:
                 stats = self.iterate()
+                if self.cfg.eval_every and self.progress.iterations % self.cfg.eval_every == 0:
+                    evals = self._periodic_eval()
+                    stats |= evals
+                    self.progress.evals.append({"samples": self.progress.samples, "assist": self.progress.assist,
+                                                **{k.removeprefix("eval/"): round(v, 4) for k, v in evals.items()}})
+                    progress_print(f"eval at {self.progress.samples} samples: "
+                                   + ", ".join(f"{k.removeprefix('eval/')} {v:.3g}" for k, v in evals.items()))
                 for k, v in stats.items():
                     writer.add_scalar(k, v, self.progress.samples)
                 self.progress.history.append({"samples": self.progress.samples,

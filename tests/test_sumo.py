@@ -40,9 +40,7 @@ def test_seed_42_town_survives(town, tmp_path):
     """The CLI on the 4x4 town with 50 cars and 50 pedestrians: taken-over pedestrians, no SUMO error, the
     positions SUMO holds equal the bodies' pelvis positions, a readable bag with vehicles and bodies.
 
-    Bodies are kinematic here (no policy walks yet): they stay on their sidewalk lanes, where SUMO keeps
-    the written position exactly; a physics body that leaves its route's lanes is snapped back onto
-    them by keepRoute 3 (see ``keep_route``)."""
+    Bodies are kinematic here; ``test_level_of_detail_rings`` checks the same bound for physics bodies."""
     rc, out, err = _run([sys.executable, "-m", "pacer_plus_core.cli", "sumo", "--duration", "20", "--physics-radius",
                          "90", "--policy", "none", "--out", str(tmp_path), "--json", "--no-progress"])  # fmt: skip
     assert rc == 0, err[-2000:]
@@ -65,6 +63,20 @@ def test_level_of_detail_rings(town, tmp_path):
     s = json.loads(out)
     assert s["errors"] == 0 and 1 <= s["physics_pedestrians"] <= 3 and s["kinematic_pedestrians"] >= 3, s
     assert s["mode_switches"] >= 1, s
+    assert s["position_error_max_m"] <= 0.05, s  # SUMO holds each physics body's pelvis position
+
+
+def test_route_ahead_starts_at_the_person():
+    """The trajectory of a taken-over person starts where it is, never behind it on its lane."""
+    import numpy as np
+
+    from pacer_plus_core.sumo.bridge import _ahead_of
+
+    lane = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])
+    np.testing.assert_array_equal(_ahead_of(lane, np.array([3.0, 0.5])), lane[1:])
+    np.testing.assert_array_equal(_ahead_of(lane, np.array([10.3, 4.0])), lane[2:])
+    np.testing.assert_array_equal(_ahead_of(lane[::-1], np.array([3.0, 0.5])), lane[:1])
+    assert len(_ahead_of(lane, np.array([10.0, 12.0]))) == 0
 
 
 def test_hand_back_is_clean(town, tmp_path):
@@ -200,4 +212,32 @@ def test_a_car_box_hits_a_body():
         xs.append(sim.states()[0].pos[0, 0])
     assert sim.vehicle_contacts >= 1  # onsets (a body can bounce off and be hit again)
     assert max(xs) - xs[0] > 0.5, np.round(xs, 2)  # pushed along the car's direction (before any recovery)
+    sim.close()
+
+
+def test_vehicle_boxes_take_each_vehicles_size():
+    """A 12 m bus whose centre is 5.5 m away reaches a standing body; a 4.5 m car there does not; each
+    pedestrian world sizes its boxes independently."""
+    import numpy as np
+
+    from pacer_plus_core.runtime import Simulation
+    from pacer_plus_core.trajectory import Trajectory
+
+    sim = Simulation("flat", policy=str(POLICY), vehicle_slots=1)
+    sim.add("bus", Trajectory.from_waypoints([[0.0, 0.0]]), mode="physics")
+    sim.add("car", Trajectory.from_waypoints([[0.0, 30.0]]), mode="physics")
+    sim.step()
+    sim.set_vehicles([[-5.5, 0.0, 0.0, 12.0, 2.5, 3.2], [-5.5, 30.0, 0.0, 4.5, 1.8, 1.4]])
+    hit = {"bus": False, "car": False}
+    for _ in range(6):
+        sim.step()
+        for pid, p in sim.pedestrians.items():
+            hit[pid] |= p.vehicle_contact
+    assert hit == {"bus": True, "car": False} and sim.vehicle_contacts == 1
+    models = {pid: p.model for pid, p in sim.pedestrians.items()}
+    sizes = {k: m.geom_size[m.body_geomadr[m.body_mocapid >= 0][0]] for k, m in models.items()}
+    np.testing.assert_allclose(sizes["bus"], [6.0, 1.25, 1.6])
+    np.testing.assert_allclose(sizes["car"], [2.25, 0.9, 0.7])
+    with pytest.raises(ValueError, match="positive sizes"):
+        sim.set_vehicles([[0.0, 0.0, 0.0, -1.0, 2.0, 2.0]])
     sim.close()

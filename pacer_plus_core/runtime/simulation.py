@@ -20,6 +20,8 @@ reference over ``BLEND_S``. Everything is deterministic for a given seed and inp
 
 from __future__ import annotations
 
+import copy
+
 import enum
 import logging
 from concurrent.futures import ThreadPoolExecutor
@@ -111,6 +113,7 @@ class _Pedestrian:
     offset_tick: int = 0
     plan_start_tick: int = 0
     data: mujoco.MjData | None = None
+    model: mujoco.MjModel | None = None  # its own copy when the world has vehicle slots (their sizes vary)
     pos: np.ndarray = field(default_factory=lambda: np.zeros((cv.NUM_BODIES, 3)))
     rot: np.ndarray = field(default_factory=lambda: np.tile([1.0, 0, 0, 0], (cv.NUM_BODIES, 1)))
     prev_pos: np.ndarray = field(default_factory=lambda: np.zeros((cv.NUM_BODIES, 3)))
@@ -151,7 +154,7 @@ class Simulation:
         self.termination = TerminationConfig()
         self.recover_after = recover_after
         self.vehicle_slots = vehicle_slots
-        self._vehicles = np.zeros((0, 4))  # x, y, yaw, ground z of the box bottom
+        self._vehicles = np.zeros((0, 7))  # x, y, yaw, length, width, height, ground z
         self.vehicle_contacts = 0
         """Contact onsets between a car box and a physics pedestrian so far."""
         self.seed = seed
@@ -306,7 +309,10 @@ class Simulation:
             self._init_physics(p, f)
 
     def _init_physics(self, p: _Pedestrian, f: int) -> None:
-        model, lo, hi, _ = self._model(p.body)
+        shared, lo, hi, _ = self._model(p.body)
+        if p.model is None:  # vehicle boxes are resized per pedestrian world, so those worlds get a copy
+            p.model = copy.copy(shared) if self.vehicle_slots else shared
+        model = p.model
         d = p.data or mujoco.MjData(model)
         mujoco.mj_resetData(model, d)
         qpos, qvel = control.reference_qpos_qvel(p.pool, np.array([f]), lo, hi)
@@ -333,7 +339,7 @@ class Simulation:
             p.pos, p.rot = p.pool.body.pos[f].copy(), p.pool.body.rot[f].copy()
         elif mode is Mode.KINEMATIC:
             self._start_blend(p, (p.pos.copy(), p.rot.copy(), p.hinge.copy()))
-            p.data = None
+            p.data = p.model = None
             p.fallen_at = None
 
     # -- stepping ---------------------------------------------------------------------------------
@@ -461,30 +467,46 @@ class Simulation:
         self.timing["physics"] += t4 - t3
 
     def set_vehicles(self, boxes: np.ndarray) -> None:
-        """Cars near the physics pedestrians: ``(V, 3)`` centre x, y and yaw (rad) in the world frame."""
-        boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 3)
+        """Cars near the physics pedestrians, in the world frame.
+
+        Args:
+            boxes: ``(V, 3)`` centre x, y and yaw (rad), or ``(V, 6)`` with the length, width and
+                height of each (m; ``env.scene.VEHICLE_SIZE`` when not given).
+        """
+        from pacer_plus_core.env.scene import VEHICLE_SIZE
+
+        boxes = np.asarray(boxes, dtype=np.float64)
+        boxes = boxes.reshape(-1, boxes.shape[-1] if boxes.ndim > 1 and boxes.size else 3)
+        if boxes.shape[1] == 3:
+            boxes = np.column_stack([boxes, np.tile(VEHICLE_SIZE, (len(boxes), 1))])
+        if boxes.shape[1] != 6 or not np.all(np.isfinite(boxes)) or np.any(boxes[:, 3:] <= 0):
+            raise ValueError(f"vehicle boxes must be finite (V, 3) or (V, 6) with positive sizes, got {boxes.shape}")
         ground = self.terrain.height_at(boxes[:, :2]) if len(boxes) else np.zeros(0)
         self._vehicles = np.column_stack([boxes, ground])
 
     def _place_vehicles(self, peds: list[_Pedestrian]) -> None:
-        from pacer_plus_core.env.scene import PARKED, VEHICLE_CLEARANCE, VEHICLE_SIZE
+        from pacer_plus_core.env.scene import PARKED, VEHICLE_CLEARANCE
 
         v = self._vehicles
         for p in peds:
-            d = p.data
+            d, m = p.data, p.model
             d.mocap_pos[:] = PARKED
             if not len(v):
                 continue
             dist = np.linalg.norm(v[:, :2] - p.pos[0, :2], axis=1)
             near = np.argsort(dist)[: self.vehicle_slots]
             near = near[dist[near] < 25.0]
-            z = v[near, 3] + VEHICLE_CLEARANCE + VEHICLE_SIZE[2] / 2
-            d.mocap_pos[: len(near)] = np.column_stack([v[near, :2], z])
+            half = v[near, 3:6] / 2
+            d.mocap_pos[: len(near)] = np.column_stack([v[near, :2], v[near, 6] + VEHICLE_CLEARANCE + half[:, 2]])
             d.mocap_quat[: len(near)] = rot.quat_from_heading(v[near, 2])
+            gids = m.body_geomadr[m.body_mocapid >= 0][np.argsort(m.body_mocapid[m.body_mocapid >= 0])][: len(near)]
+            m.geom_size[gids] = half
+            m.geom_aabb[gids, 3:] = half
+            m.geom_rbound[gids] = np.linalg.norm(half, axis=1)
 
     def _count_contacts(self, peds: list[_Pedestrian]) -> None:
         for p in peds:
-            model = self._models[p.body][0]
+            model = p.model
             d = p.data
             geoms = d.contact.geom[: d.ncon]
             bodies = model.geom_bodyid[geoms] if len(geoms) else np.zeros((0, 2), dtype=int)
@@ -500,7 +522,7 @@ class Simulation:
     def _run_physics(self, peds: list[_Pedestrian]) -> None:
         def run(chunk):
             for p in chunk:
-                mujoco.mj_step(self._models[p.body][0], p.data, nstep=cv.PHYSICS_SUBSTEPS)
+                mujoco.mj_step(p.model, p.data, nstep=cv.PHYSICS_SUBSTEPS)
 
         if self._pool is None or len(peds) < 2 * self.threads:
             run(peds)

@@ -36,6 +36,10 @@ FRAMES_PER_STEP = round(STEP_LENGTH * cv.CONTROL_HZ)
 PREFIX = "sumo_"
 MIN_WALK_S = 3.0
 """SUMO pedestrians are taken over only after walking this long in SUMO (see ``_ownership``)."""
+MIN_LANE_POS = 1.5
+"""... and at least this far (m) into (and from the end of) their current edge: keepRoute 3 maps only
+onto the current and later edges of the route, so a body that sways back behind the start of its
+edge would be written back clamped to that start."""
 
 
 class SumoError(RuntimeError):
@@ -98,7 +102,7 @@ class Agent:
     angle: float
     prev_pos: np.ndarray
     prev_angle: float
-    length: float = 0.215
+    size: tuple[float, float, float] = (0.215, 0.5, 1.7)  # length, width, height (m)
     speed: float = 0.0
 
 
@@ -207,8 +211,8 @@ class SumoBridge:
         if self.tick % FRAMES_PER_STEP == 0:
             self._sumo_step()
         if self.cfg.vehicle_slots and self.owned:
-            cars = [(xy[0], xy[1], yaw) for kind, xy, yaw, _ in self.agents_at().values() if kind == "vehicle"]
-            self.sim.set_vehicles(np.array(cars).reshape(-1, 3))
+            cars = [(*xy, yaw, *size) for kind, xy, yaw, size in self.agents_at().values() if kind == "vehicle"]
+            self.sim.set_vehicles(np.array(cars).reshape(-1, 6))
         self.sim.step()
         self.tick += 1
 
@@ -234,7 +238,8 @@ class SumoBridge:
         self.stats.collisions += len(ls.simulation.getCollisions())
         for vid in ls.simulation.getDepartedIDList():
             ls.vehicle.subscribe(vid, [0x42, 0x43, 0x40])  # POSITION, ANGLE, SPEED
-            self.agents[vid] = Agent("vehicle", np.zeros(2), 0.0, np.zeros(2), 0.0, ls.vehicle.getLength(vid))
+            size = (ls.vehicle.getLength(vid), ls.vehicle.getWidth(vid), ls.vehicle.getHeight(vid))
+            self.agents[vid] = Agent("vehicle", np.zeros(2), 0.0, np.zeros(2), 0.0, size)
         for pid in ls.simulation.getDepartedPersonIDList():
             ls.person.subscribe(pid, [0x42, 0x43])
             self.agents[pid] = Agent("person", np.zeros(2), 0.0, np.zeros(2), 0.0)
@@ -327,6 +332,8 @@ class SumoBridge:
             road = ls.person.getRoadID(sid)
             if not road or road.startswith(":"):
                 continue  # take over on sidewalks only, not mid-junction
+            if not MIN_LANE_POS <= ls.person.getLanePosition(sid) <= self.net.getEdge(road).getLength() - MIN_LANE_POS:
+                continue
             traj = self._route_ahead(sid, a)
             if traj is None:
                 continue
@@ -357,9 +364,8 @@ class SumoBridge:
             shape = np.array(lane.getShape(), dtype=np.float64)
             if np.linalg.norm(shape[-1] - pts[-1]) < np.linalg.norm(shape[0] - pts[-1]):
                 shape = shape[::-1]  # walking against the edge direction
-            if eid == road:  # start from the projection of the person on its lane
-                seg = np.argmin(np.linalg.norm(shape - pts[0], axis=1))
-                shape = shape[seg:]
+            if eid == road:  # only the part of its lane ahead of the person
+                shape = _ahead_of(shape, pts[0])
             pts.extend(shape)
             length = np.sum(np.linalg.norm(np.diff(np.array(pts), axis=0), axis=1))
             if length >= self.cfg.lookahead:
@@ -425,8 +431,10 @@ class SumoBridge:
         self.running = False
 
     # -- reading out ----------------------------------------------------------------------------
-    def agents_at(self) -> dict[str, tuple[str, np.ndarray, float, float]]:
-        """SUMO-owned agents now, interpolated across the 3 frames: ``{id: (kind, centre xy, yaw, length)}``.
+    def agents_at(self) -> dict[str, tuple[str, np.ndarray, float, tuple[float, float, float]]]:
+        """SUMO-owned agents now, interpolated across the 3 frames.
+
+        Returns ``{id: (kind, centre xy, yaw, (length, width, height))}``; sizes from the SUMO vType.
 
         Vehicles: SUMO gives the front-bumper centre; the centre is half a length behind it.
         """
@@ -439,8 +447,8 @@ class SumoBridge:
             d = (a.angle - a.prev_angle + 180.0) % 360.0 - 180.0
             yaw = math.radians(90.0 - (a.prev_angle + alpha * d))
             if a.kind == "vehicle":
-                xy = xy - 0.5 * a.length * np.array([math.cos(yaw), math.sin(yaw)])
-            out[aid] = (a.kind, xy, yaw, a.length)
+                xy = xy - 0.5 * a.size[0] * np.array([math.cos(yaw), math.sin(yaw)])
+            out[aid] = (a.kind, xy, yaw, a.size)
         return out
 
     def close(self) -> None:
@@ -450,6 +458,22 @@ class SumoBridge:
                 self.ls.close()
             self.running = False
         self.sim.close()
+
+
+def _ahead_of(shape: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The vertices of polyline ``shape`` beyond the projection of ``p`` onto it (in shape order).
+
+    Starting from the nearest *vertex* instead sent a person 3 m back to the start of its lane at
+    take-over whenever the lane was a single segment.
+    """
+    seg = np.diff(shape, axis=0)
+    seg_len = np.linalg.norm(seg, axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+    t = np.clip(np.einsum("ij,ij->i", p - shape[:-1], seg) / np.maximum(seg_len**2, 1e-12), 0.0, 1.0)
+    d = np.linalg.norm(shape[:-1] + t[:, None] * seg - p, axis=1)
+    k = int(np.argmin(d))
+    along = cum[k] + t[k] * seg_len[k]
+    return shape[cum > along + 0.05]
 
 
 def _net_file(cfg: Path) -> Path:
@@ -549,11 +573,11 @@ def _agent_markers(types, bridge: SumoBridge, t: float):
 
     st = stamp(t)
     markers = []
-    for i, (aid, (kind, xy, yaw, length)) in enumerate(sorted(bridge.agents_at().items())):
+    for i, (aid, (kind, xy, yaw, (length, width, height))) in enumerate(sorted(bridge.agents_at().items())):
         q = rot.quat_from_heading(np.array(yaw))
         if kind == "vehicle":
-            markers.append(marker(st, "map", "sumo_vehicles", i, 1, (xy[0], xy[1], 0.75), q, (length, 1.8, 1.5),
-                                  (0.2, 0.4, 0.9, 1.0), text=aid))  # fmt: skip
+            markers.append(marker(st, "map", "sumo_vehicles", i, 1, (xy[0], xy[1], height / 2), q,
+                                  (length, width, height), (0.2, 0.4, 0.9, 1.0), text=aid))  # fmt: skip
         else:
             markers.append(marker(st, "map", "sumo_persons", i, 3, (xy[0], xy[1], 0.85), q, (0.5, 0.5, 1.7),
                                   (0.6, 0.6, 0.6, 1.0), text=aid))  # fmt: skip

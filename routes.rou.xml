@@ -1,9 +1,9 @@
 <?xml version="1.0" encoding="UTF-8"?>
 
-<!-- generated on 2026-12-14 01:59:46.758195 by Eclipse SUMO randomTrips.py v1.28.0
+<!-- generated on 2026-12-14 02:05:49.885486 by Eclipse SUMO randomTrips.py v1.28.0
 <configuration>
-    <net-file value="/tmp/pytest-of-root/pytest-109/test_level_of_detail_rings0/scenario/town.net.xml"/>
-    <output-trip-file value="/tmp/pytest-of-root/pytest-109/test_level_of_detail_rings0/scenario/ped.rou.xml"/>
+    <net-file value="/tmp/pytest-of-root/pytest-111/town0/town.net.xml"/>
+    <output-trip-file value="/tmp/pytest-of-root/pytest-111/town0/ped.rou.xml"/>
     <persons value="True"/>
     <prefix value="ped"/>
     <seed value="43"/>
@@ -13,12 +13,12 @@
 </configuration>
 -->
 
-<!-- generated on 2026-12-14T01:59:46.737617+00:00 by Eclipse SUMO duarouter 1.28.0
+<!-- generated on 2026-12-14T02:05:49.872658+00:00 by Eclipse SUMO duarouter 1.28.0
 <duarouterConfiguration xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xsi:noNamespaceSchemaLocation="http://sumo.dlr.de/xsd/duarouterConfiguration.xsd">
 
     <input>
-        <net-file value="/tmp/pytest-of-root/pytest-109/test_level_of_detail_rings0/scenario/town.net.xml"/>
-        <route-files value="/tmp/pytest-of-root/pytest-109/test_level_of_detail_rings0/scenario/ped.rou.xml"/>
+        <net-file value="/tmp/pytest-of-root/pytest-111/town0/town.net.xml"/>
+        <route-files value="/tmp/pytest-of-root/pytest-111/town0/ped.rou.xml"/>
     </input>
 
     <output>

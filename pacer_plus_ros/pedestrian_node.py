@@ -10,13 +10,22 @@ Out, at ``rate`` Hz (30): ``<prefix>/<id>/joint_states``, ``/tf`` (``<frame_id> 
   ``<prefix>/markers``, ``<prefix>/states`` (``pacer_plus/PedestrianStateArray``), latched
   ``<prefix>/<id>/robot_description`` (URDF) and ``/tf_static``; ``/clock`` when ``publish_clock``.
 Malformed input is rejected with a logged warning; the node keeps running.
+
+SUMO co-simulation (parameter ``sumo_config``: a ``.sumocfg`` or ``town``): SUMO (libsumo, in this
+process) owns the traffic; SUMO pedestrians near ``sumo_focus`` become pacer_plus pedestrians
+(``sumo_<person>``, published like any other), pedestrians spawned through ROS are mirrored into
+SUMO as persons ``ros_<id>`` so that cars react to them, and the SUMO agents are published as
+``/sumo/markers``. The terrain is built from the network. If SUMO fails, the error is logged once and
+the pedestrians go on without traffic.
 """
 
 from __future__ import annotations
 
 import re
 import time
+from pathlib import Path as Path_
 
+import numpy as np
 import rclpy
 import rclpy.executors
 from builtin_interfaces.msg import Time
@@ -51,13 +60,29 @@ PARAMETERS = {
     "default_speed": (1.3, "walking speed for paths without stamps (m/s)"),
     "default_mode": ("physics", "mode of new pedestrians: physics or kinematic"),
     "topic_prefix": ("/pedestrians", "prefix of every pedestrian topic and service"),
-    "publish_body_tf": (True, "TF for every body; false: only <frame_id> -> ped_<id>/Pelvis (robot_state_publisher "
-                               "adds the rest from joint_states)"),
+    "publish_body_tf": (
+        True,
+        "TF for every body; false: only <frame_id> -> ped_<id>/Pelvis (robot_state_publisher "
+        "adds the rest from joint_states)",
+    ),
     "publish_clock": (False, "publish /clock from the simulation time"),
     "record": (False, "also record everything to a rosbag2/MCAP bag"),
     "bag_path": ("pacer_plus_bag", "bag directory when record is true (must not exist)"),
     "discovery_period": (0.5, "seconds between scans for new <prefix>/<id>/path topics"),
+    "sumo_config": ("", "SUMO co-simulation: a .sumocfg file, 'town' (a generated 4x4 grid town) or '' (off)"),
+    "sumo_focus": (
+        "",
+        "x,y of the level-of-detail focus, e.g. the ego car (default: the junction nearest the "
+        "network's centre); settable at run time",
+    ),
+    "sumo_physics_radius": (30.0, "SUMO pedestrians this close to the focus become physics pedestrians (m)"),
+    "sumo_kinematic_radius": (60.0, "... this close: full-body kinematic pedestrians (m; 0: none)"),
+    "sumo_max_physics": (10, "at most this many physics pedestrians taken over from SUMO"),
+    "sumo_seed": (42, "SUMO's seed (and the generated town's)"),
+    "sumo_wave_at_stopped_cars": (False, "pacer_plus pedestrians wave at a car that stopped within 12 m"),
 }
+FIXED = ("frame_id", "topic_prefix", "terrain", "terrain_seed", "record", "bag_path", "policy")
+"""Parameters read once at start-up (with every ``sumo_*`` one but ``sumo_focus``)."""
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -79,7 +104,12 @@ class PedestrianNode(Node):
             self.get_logger().warning("no policy loaded: every pedestrian is KINEMATIC (planner playback, no physics)")
         from pacer_plus_core.terrain import make_terrain
 
-        self.sim = Simulation(make_terrain(p["terrain"], seed=int(p["terrain_seed"])), policy=policy, seed=0)
+        self.bridge = None
+        if p["sumo_config"]:
+            self.bridge = self._start_sumo(p, policy)
+            self.sim = self.bridge.sim
+        else:
+            self.sim = Simulation(make_terrain(p["terrain"], seed=int(p["terrain_seed"])), policy=policy, seed=0)
         self.recorder = None
         if p["record"]:
             from pacer_plus_core.recording import BagRecorder
@@ -97,8 +127,12 @@ class PedestrianNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, f"{self.prefix}/markers", 10)
         self.state_pub = self.create_publisher(pmsg.PedestrianStateArray, f"{self.prefix}/states", 10)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if p["publish_clock"] else None
-        self._out = {"/tf": self.tf_pub, f"{self.prefix}/markers": self.marker_pub,
-                     f"{self.prefix}/states": self.state_pub}  # FrameEncoder topic -> publisher; + joint states
+        self.sumo_marker_pub = self.create_publisher(MarkerArray, "/sumo/markers", 10) if self.bridge else None
+        self._out = {
+            "/tf": self.tf_pub,
+            f"{self.prefix}/markers": self.marker_pub,
+            f"{self.prefix}/states": self.state_pub,
+        }  # FrameEncoder topic -> publisher; + joint states
         self.create_subscription(pmsg.PedestrianCommand, f"{self.prefix}/command", self._on_command, 100)
         self.create_service(psrv.SpawnPedestrian, f"{self.prefix}/spawn", self._on_spawn)
         self.create_service(psrv.RemovePedestrian, f"{self.prefix}/remove", self._on_remove)
@@ -108,6 +142,24 @@ class PedestrianNode(Node):
         self.discovery = self.create_timer(float(p["discovery_period"]), self._discover)
         self.add_on_set_parameters_callback(self._on_parameters)
         self._path_re = re.compile(rf"^{re.escape(self.prefix)}/([^/]+)/path$")
+
+    def _start_sumo(self, p: dict, policy):
+        from pacer_plus_core.sumo.bridge import BridgeConfig, ContentRule, SumoBridge
+        from pacer_plus_core.sumo.town import make_town
+
+        cfg = p["sumo_config"]
+        if cfg == "town":
+            import tempfile
+
+            cfg = make_town(tempfile.mkdtemp(prefix="pacer_plus_town_"), seed=int(p["sumo_seed"]))
+        bcfg = BridgeConfig(Path_(cfg), float(p["sumo_physics_radius"]), int(p["sumo_max_physics"]),
+                            kinematic_radius=float(p["sumo_kinematic_radius"]), focus=_focus(p["sumo_focus"]),
+                            seed=int(p["sumo_seed"]),
+                            content_rules=(ContentRule(),) if p["sumo_wave_at_stopped_cars"] else ())  # fmt: skip
+        bridge = SumoBridge(bcfg, policy=policy)
+        self.get_logger().info(f"SUMO co-simulation of {cfg} (focus {bridge.focus.round(1).tolist()}); "
+                               "the terrain comes from the network")  # fmt: skip
+        return bridge
 
     # -- parameters -----------------------------------------------------------------------------
     def _param(self, name: str):
@@ -124,7 +176,14 @@ class PedestrianNode(Node):
                 return SetParametersResult(successful=False, reason="default_mode must be physics or kinematic")
             elif prm.name == "publish_body_tf":
                 self._body_tf = bool(prm.value)
-            elif prm.name in ("frame_id", "topic_prefix", "terrain", "terrain_seed", "record", "bag_path", "policy"):
+            elif prm.name == "sumo_focus":
+                try:
+                    focus = _focus(prm.value)
+                except ValueError as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+                if self.bridge is not None and focus is not None:
+                    self.bridge.focus = np.array(focus)
+            elif prm.name in FIXED or prm.name.startswith("sumo_"):
                 return SetParametersResult(successful=False, reason=f"{prm.name} is fixed at start-up")
         return SetParametersResult(successful=True)
 
@@ -173,9 +232,24 @@ class PedestrianNode(Node):
             self._warn(f"{self.prefix}/{pid}/motion rejected: {exc}")
 
     def _spawn(self, pid, traj, body, content, parts, delay, mode) -> None:
-        self.sim.add(pid, traj, body=body, content=content, parts=parts, start_time=self.sim.time + delay,
-                     mode=mode or self._param("default_mode"))  # fmt: skip
+        kwargs = {"body": body, "content": content, "parts": parts, "start_time": self.sim.time + delay,
+                  "mode": mode or self._param("default_mode")}  # fmt: skip
+        if self.bridge is not None and self.bridge.running:
+            from pacer_plus_core.sumo.bridge import SumoError
+
+            try:  # mirrored as a SUMO person so that cars react to it
+                self.bridge.add_pedestrian(f"ros_{pid}", traj, rid=pid, **kwargs)
+            except SumoError as exc:
+                self._warn(f"{exc}; {pid} walks without a SUMO mirror (cars do not see it)")
+                self.sim.add(pid, traj, **kwargs)
+        else:
+            self.sim.add(pid, traj, **kwargs)
         self._subscribe(pid)
+        self._announce(pid, body, traj)
+        self.get_logger().info(f"pedestrian {pid} spawned ({self.sim.mode_of(pid).value})")
+
+    def _announce(self, pid: str, body: BodyParams, traj) -> None:
+        """Publishers and the latched URDF of a new pedestrian (and its bag entry)."""
         if pid not in self._ped_pubs:
             joints = f"{self.prefix}/{pid}/joint_states"
             self._ped_pubs[pid] = (
@@ -188,7 +262,6 @@ class PedestrianNode(Node):
         self._ped_pubs[pid][1].publish(String(data=self._urdf[body]))
         if self.recorder is not None:
             self.recorder.add_pedestrian(pid, self.sim.time, self._urdf[body], traj.points)
-        self.get_logger().info(f"pedestrian {pid} spawned ({self.sim.mode_of(pid).value})")
 
     def _apply_command(self, msg) -> str:
         if msg.action == pmsg.PedestrianCommand.REMOVE:
@@ -231,7 +304,10 @@ class PedestrianNode(Node):
     def _remove(self, pid: str) -> str:
         if pid not in self.sim.pedestrians:
             return f"no pedestrian {pid!r}"
-        self.sim.remove(pid)
+        if self.bridge is not None:
+            self.bridge.remove_pedestrian(pid)
+        else:
+            self.sim.remove(pid)
         # the topics stay until shutdown; a DELETE marker clears the body in viewers
         marker = Marker(header=Header(frame_id=self.frame_id), ns="pedestrians", id=self.encoder.marker_id(pid),
                         action=Marker.DELETE)  # fmt: skip
@@ -253,8 +329,22 @@ class PedestrianNode(Node):
     def _tick(self) -> None:
         """Step the simulation and publish the frame (serialised once by ``FrameEncoder``)."""
         t0 = time.perf_counter()
-        self.sim.step()
+        if self.bridge is not None and self.bridge.running:
+            self.bridge.step()
+            if not self.bridge.running:
+                self.get_logger().error(f"SUMO co-simulation stopped ({self.bridge.stats.errors[-1]}); "
+                                        "the pedestrians go on without traffic")  # fmt: skip
+        else:
+            self.sim.step()
         states = self.sim.states()
+        for s in states:  # pedestrians the SUMO bridge took over appear here first
+            if s.pid not in self._ped_pubs:
+                p = self.sim.pedestrians[s.pid]
+                self._announce(s.pid, p.body, p.trajectory)
+        if self.sumo_marker_pub is not None and self.bridge.running:
+            from pacer_plus_core.sumo.bridge import agent_markers_cdr
+
+            self.sumo_marker_pub.publish(agent_markers_cdr(self.bridge, self.sim.time, self.frame_id))
         self.encoder.body_tf = self._body_tf
         frame = self.encoder.encode(self.sim.time, states) if states else []
         for topic, _msgtype, data in frame:
@@ -276,8 +366,22 @@ class PedestrianNode(Node):
         if self.recorder is not None:
             self.recorder.close()
             self.recorder = None
-        self.sim.close()
+        if self.bridge is not None:
+            self.bridge.close()  # SUMO and the simulation
+        else:
+            self.sim.close()
         super().destroy_node()
+
+
+def _focus(text: str) -> tuple[float, float] | None:
+    """``"x,y"`` → ``(x, y)``; ``""`` → None."""
+    if not str(text).strip():
+        return None
+    try:
+        x, y = (float(v) for v in str(text).split(","))
+    except ValueError:
+        raise ValueError(f"sumo_focus must be 'x,y', got {text!r}") from None
+    return x, y
 
 
 def main(args: list[str] | None = None) -> int:

@@ -17,3 +17,10 @@ pedestrian_node:
     record: false
     bag_path: pacer_plus_bag
     discovery_period: 0.5
+    sumo_config: ""            # SUMO co-simulation: a .sumocfg, "town" (generated 4x4 grid) or "" (off)
+    sumo_focus: ""             # x,y of the level-of-detail focus ("" = the junction nearest the centre)
+    sumo_physics_radius: 30.0
+    sumo_kinematic_radius: 60.0
+    sumo_max_physics: 10
+    sumo_seed: 42
+    sumo_wave_at_stopped_cars: false

@@ -21,7 +21,6 @@ reference over ``BLEND_S``. Everything is deterministic for a given seed and inp
 from __future__ import annotations
 
 import copy
-
 import enum
 import logging
 from concurrent.futures import ThreadPoolExecutor

@@ -356,7 +356,7 @@ class SumoBridge:
         if road not in edges:
             return None
         pts = [a.pos.copy()]
-        for eid in edges[edges.index(road):]:
+        for eid in edges[edges.index(road) :]:
             edge = self.net.getEdge(eid)
             lane = next((ln for ln in edge.getLanes() if ln.allows("pedestrian")), None)
             if lane is None:
@@ -383,21 +383,57 @@ class SumoBridge:
         speed = float(np.clip(ls.person.getMaxSpeed(sid), 0.5, 1.8))
         return Trajectory.from_waypoints(pts, speed=speed, start_time=0.0)
 
-    def add_pedestrian(self, sid: str, trajectory: Trajectory, plan_edges: list[str], **kwargs) -> str:
+    def add_pedestrian(self, sid: str, trajectory: Trajectory, plan_edges: list[str] | None = None,
+                       rid: str | None = None, **kwargs) -> str:  # fmt: skip
         """Add a pedestrian that pacer_plus owns from the start (a SUMO person ``sid`` mirrors it).
 
-        ``plan_edges``: the SUMO walk it is given (its first edge is where it is added); keepRoute
-        keeps it on these edges. ``kwargs`` go to ``Simulation.add`` (body, content, mode, ...).
-        Returns the runtime id. The SUMO person exists after the next SUMO step.
+        Args:
+            sid: the SUMO person id.
+            trajectory: its path (world frame).
+            plan_edges: the SUMO walk it is given (its first edge is where it is added); keepRoute
+                keeps it on these edges. Default: SUMO's pedestrian route between the sidewalks
+                nearest the trajectory's first and last points.
+            rid: the runtime id (default ``sumo_<sid>``).
+            kwargs: passed to ``Simulation.add`` (body, content, mode, ...).
+
+        Returns:
+            The runtime id. The SUMO person exists after the next SUMO step.
+
+        Raises:
+            SumoError: when SUMO cannot place or route it (the pedestrian is not added).
         """
-        self.ls.person.add(sid, plan_edges[0], 0.0, depart=-3)
-        self.ls.person.appendWalkingStage(sid, plan_edges, 0.5 * self.net.getEdge(plan_edges[-1]).getLength())
-        rid = PREFIX + sid
+        ls = self.ls
+        try:
+            if plan_edges is None:
+                ends = []
+                for x, y in (trajectory.points[0], trajectory.points[-1]):
+                    edge, _, _ = ls.simulation.convertRoad(float(x + self.offset[0]), float(y + self.offset[1]),
+                                                           False, "pedestrian")  # fmt: skip
+                    ends.append(edge)
+                route = ls.simulation.findIntermodalRoute(ends[0], ends[1]) if ends[0] != ends[1] else []
+                plan_edges = [e for stage in route for e in stage.edges] or [ends[0]]
+            ls.person.add(sid, plan_edges[0], 0.0, depart=-3)
+            ls.person.appendWalkingStage(sid, plan_edges, 0.5 * self.net.getEdge(plan_edges[-1]).getLength())
+        except Exception as exc:  # libsumo's TraCIException
+            raise SumoError(f"SUMO cannot add pedestrian {sid!r}: {exc}") from None
+        rid = rid or PREFIX + sid
         self.sim.add(rid, trajectory, **kwargs)
         self.owned[sid] = rid
         self.ends[sid] = math.inf
         self.pinned.add(sid)
         return rid
+
+    def remove_pedestrian(self, rid: str) -> None:
+        """Remove a pacer_plus pedestrian and its SUMO person (either may already be gone)."""
+        sid = next((k for k, v in self.owned.items() if v == rid), None)
+        if rid in self.sim.pedestrians:
+            self.sim.remove(rid)
+        if sid is not None:
+            self.owned.pop(sid, None)
+            self.ends.pop(sid, None)
+            self.pinned.discard(sid)
+            with contextlib.suppress(Exception):
+                self.ls.person.remove(sid)
 
     def _hand_back(self, sid: str, rid: str) -> None:
         """Give a pedestrian back to SUMO with a routable walk to its destination, then release it."""
@@ -567,7 +603,14 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
             "interrupted": interrupted}  # fmt: skip
 
 
-def _agent_markers(types, bridge: SumoBridge, t: float):
+def agent_markers_cdr(bridge: SumoBridge, t: float, frame_id: str = "map") -> bytes:
+    """``/sumo/markers`` (``visualization_msgs/msg/MarkerArray``) as CDR bytes, for ROS publishers."""
+    from pacer_plus_core.recording.bag import _TS, T
+
+    return bytes(_TS.serialize_cdr(_agent_markers(T, bridge, t, frame_id), "visualization_msgs/msg/MarkerArray"))
+
+
+def _agent_markers(types, bridge: SumoBridge, t: float, frame_id: str = "map"):
     """SUMO-owned agents as markers: cars as boxes, SUMO pedestrians as cylinders."""
     from pacer_plus_core.recording.bag import marker, stamp
 
@@ -576,9 +619,9 @@ def _agent_markers(types, bridge: SumoBridge, t: float):
     for i, (aid, (kind, xy, yaw, (length, width, height))) in enumerate(sorted(bridge.agents_at().items())):
         q = rot.quat_from_heading(np.array(yaw))
         if kind == "vehicle":
-            markers.append(marker(st, "map", "sumo_vehicles", i, 1, (xy[0], xy[1], height / 2), q,
+            markers.append(marker(st, frame_id, "sumo_vehicles", i, 1, (xy[0], xy[1], height / 2), q,
                                   (length, width, height), (0.2, 0.4, 0.9, 1.0), text=aid))  # fmt: skip
         else:
-            markers.append(marker(st, "map", "sumo_persons", i, 3, (xy[0], xy[1], 0.85), q, (0.5, 0.5, 1.7),
+            markers.append(marker(st, frame_id, "sumo_persons", i, 3, (xy[0], xy[1], 0.85), q, (0.5, 0.5, 1.7),
                                   (0.6, 0.6, 0.6, 1.0), text=aid))  # fmt: skip
     return types["visualization_msgs/msg/MarkerArray"](markers=markers)

@@ -256,3 +256,47 @@ def test_recording_and_clean_shutdown_close_the_bag(tmp_path):
     with AnyReader([bag]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert counts["/pedestrians/gus/joint_states"] >= 20 and counts["/pedestrians/gus/robot_description"] == 1
+
+
+@pytest.fixture(scope="module")
+def town(tmp_path_factory):
+    pytest.importorskip("libsumo")
+    from pacer_plus_core.sumo.town import make_town
+
+    return make_town(tmp_path_factory.mktemp("town"), seed=42)
+
+
+@pytest.mark.skipif(not POLICY.is_file(), reason="no policy file")
+def test_sumo_co_simulation_mode(town):
+    """``sumo_config``: SUMO traffic as /sumo/markers, SUMO pedestrians taken over and published like
+    any other, a pedestrian spawned from ROS mirrored into SUMO at its pelvis position; SUMO closing
+    mid-run is logged and the pedestrians go on."""
+    h = Harness(policy=str(POLICY), sumo_config=str(town), sumo_physics_radius=90.0, sumo_kinematic_radius=0.0)
+    try:
+        b = h.node.bridge
+        assert b is not None and h.node.sim is b.sim
+        sumo_markers = h.listen(MarkerArray, "/sumo/markers")
+        lane = np.array(b.net.getEdge("B0B1").getLanes()[0].getShape())  # its sidewalk
+        a, c = lane[0] + 0.3 * (lane[-1] - lane[0]), lane[0] + 0.5 * (lane[-1] - lane[0])
+        js = h.listen(JointState, "/pedestrians/bob/joint_states")
+        pub = h.probe.create_publisher(PathMsg, "/pedestrians/bob/path", 10)
+        assert h.spin_until(lambda: "bob" in h.node._subs, 3.0)
+        pub.publish(_path([tuple(a - b.offset), tuple(c - b.offset)]))
+        assert h.spin_until(lambda: "bob" in h.node.sim.pedestrians and js, 5.0)
+        assert b.owned.get("ros_bob") == "bob"
+        # SUMO pedestrians are taken over after 3 s of walking in SUMO, then published like any other
+        assert h.spin_until(lambda: any(p.startswith("sumo_") for p in h.node._ped_pubs), 30.0), b.owned
+        ns = {m.ns for arr in sumo_markers for m in arr.markers}
+        assert {"sumo_vehicles", "sumo_persons"} <= ns, ns
+        assert h.spin_until(lambda: "ros_bob" in b.ls.person.getIDList(), 3.0)
+        h.spin_until(lambda: False, 1.0)
+        pelvis = next(s.pos[0, :2] for s in h.node.sim.states() if s.pid == "bob")
+        sumo_xy = np.array(b.ls.person.getPosition("ros_bob")) - b.offset
+        assert np.linalg.norm(sumo_xy - pelvis) < 0.15, (sumo_xy, pelvis)  # SUMO lags one 0.1 s step
+        assert b.stats.errors == [] and max(b.stats.position_errors) <= 0.05  # written back = pelvis
+        b.ls.close()  # SUMO goes away
+        t0, n0 = h.node.sim.time, len(js)
+        assert h.spin_until(lambda: h.node.sim.time > t0 + 1.0, 10.0)
+        assert not b.running and b.stats.errors and len(js) > n0  # logged; bob keeps walking
+    finally:
+        h.close()

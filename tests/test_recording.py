@@ -168,3 +168,28 @@ def test_crash_loses_at_most_a_second(tmp_path):
         times = [ts for _, ts, _ in reader.messages([conn])]
     assert len(times) >= cv.CONTROL_HZ  # at least a second of frames survived
     assert np.allclose(np.diff(times), 1e9 / cv.CONTROL_HZ, atol=1e3)  # contiguous: only the tail is lost
+
+
+def test_video_draws_extra_shapes_and_keeps_the_near_ground(tmp_path):
+    """Cars (extra shapes) show up in the video; a large scene does not clip the ground under the camera."""
+    import imageio.v2 as imageio
+    import mujoco
+
+    from pacer_plus_core.env.scene import scene_model
+    from pacer_plus_core.humanoid.body import BodyParams, design_body
+    from pacer_plus_core.rendering import render_pedestrian_video
+    from pacer_plus_core.terrain import Terrain, TerrainKind
+
+    big = Terrain(np.zeros((801, 801)), 0.5, (-200.0, -200.0), np.ones((801, 801), dtype=bool), TerrainKind.FLAT)
+    scene = scene_model(design_body(BodyParams()), big)
+    cam = {"lookat": [0.0, 0.0, 0.8], "distance": 7.0, "elevation": -20.0}
+    car = np.array([[mujoco.mjtGeom.mjGEOM_BOX, 0.0, 0.0, 0.85, 0.3, 2.25, 0.9, 0.7, 1.0, 0.0, 0.0, 1.0]])
+    frames = []
+    for extras in (None, [car]):
+        out = render_pedestrian_video([[]], scene, tmp_path / f"v{extras is None}.mp4", fps=10, camera=cam,
+                                      progress=False, extras=extras)  # fmt: skip
+        frames.append(imageio.get_reader(out).get_data(0).astype(float))
+    plain, with_car = frames
+    assert plain[-20:].mean() > 15  # the ground right below the view is drawn, not a black band
+    changed = np.abs(with_car - plain).sum(axis=-1) > 60
+    assert changed.sum() > 3000, changed.sum()  # a 4.5 m box at 7 m covers a good part of the frame

@@ -120,10 +120,21 @@ def draw_many(renderer: mujoco.Renderer, model: mujoco.MjModel, datas: list[mujo
     return renderer.render().copy()
 
 
+def _add_shapes(scn: mujoco.MjvScene, shapes: np.ndarray) -> None:
+    """Append ``(K, 12)`` shapes (see ``render_pedestrian_video``) to a scene, as many as fit."""
+    for row in np.asarray(shapes, dtype=np.float64).reshape(-1, 12):
+        if scn.ngeom >= scn.maxgeom:
+            return
+        c, s = np.cos(row[4]), np.sin(row[4])
+        mat = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]).reshape(-1)
+        mujoco.mjv_initGeom(scn.geoms[scn.ngeom], int(row[0]), row[5:8], row[1:4], mat, row[8:12].astype(np.float32))
+        scn.ngeom += 1
+
+
 def render_pedestrian_video(frames: list[list[tuple[mujoco.MjModel, np.ndarray]]], scene: mujoco.MjModel,
                             path: str | Path, fps: float, camera: dict | None = None,
                             follow: list[np.ndarray | None] | None = None, size: tuple[int, int] = (360, 640),
-                            progress: bool = True) -> Path:  # fmt: skip
+                            progress: bool = True, extras: list[np.ndarray] | None = None) -> Path:  # fmt: skip
     """Render recorded pedestrian poses to an MP4 (``imageio-ffmpeg``) or a GIF (Pillow).
 
     Args:
@@ -135,6 +146,8 @@ def render_pedestrian_video(frames: list[list[tuple[mujoco.MjModel, np.ndarray]]
         follow: per frame a point the camera looks at (a following camera), or None entries.
         size: (height, width) in pixels.
         progress: show a progress bar on stderr.
+        extras: per frame ``(K, 12)`` simple shapes drawn beside the pedestrians (cars, SUMO
+            pedestrians): geom type (``mujoco.mjtGeom``), centre xyz, yaw, size (MuJoCo's half sizes), rgba.
     """
     from tqdm import tqdm
 
@@ -148,6 +161,10 @@ def render_pedestrian_video(frames: list[list[tuple[mujoco.MjModel, np.ndarray]]
     cam.distance = float(camera.get("distance", 6.0 if follow else 12.0))
     cam.azimuth, cam.elevation = float(camera.get("azimuth", 120.0)), float(camera.get("elevation", -22.0))
     scene.vis.quality.shadowsize = 0  # software GL: shadows cost most of the frame time
+    # clip planes scale with the model's extent: a 400 m town put the near plane 6 m from the camera
+    # (the ground under a following camera was cut off as a black band)
+    scene.vis.map.znear = min(float(scene.vis.map.znear), 0.05 / scene.stat.extent)
+    scene.vis.map.zfar = min(float(scene.vis.map.zfar), max(500.0 / scene.stat.extent, 2.0 * scene.vis.map.znear))
     hidden = mujoco.MjData(scene)
     hidden.qpos[2] = -100.0  # the scene model's own humanoid, out of sight
     mujoco.mj_kinematics(scene, hidden)
@@ -166,6 +183,8 @@ def render_pedestrian_video(frames: list[list[tuple[mujoco.MjModel, np.ndarray]]
                 d.qpos[:] = qpos
                 mujoco.mj_kinematics(model, d)
                 mujoco.mjv_addGeoms(model, d, opt, pert, mujoco.mjtCatBit.mjCAT_DYNAMIC, renderer.scene)
+            if extras is not None:
+                _add_shapes(renderer.scene, extras[k])
             images.append(renderer.render().copy())
     if path.suffix.lower() == ".gif":
         pil = [Image.fromarray(im) for im in images]

@@ -556,6 +556,7 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
     interrupted = False
     video_frames: list = []
     follow: list = []  # the camera follows the pacer_plus pedestrian nearest the focus
+    shapes: list = []  # SUMO cars and pedestrians near the camera
     try:
         bridge = SumoBridge(cfg, policy=policy, recorder=rec)
         for k in tqdm(range(frames), desc="co-simulate", unit="frame", disable=not progress):
@@ -571,6 +572,7 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
                 video_frames.append([(bridge.sim.model_of(s.pid), s.qpos) for s in states])
                 near = min(states, key=lambda s: np.linalg.norm(s.pos[0, :2] - bridge.focus), default=None)
                 follow.append(None if near is None else near.pos[0])
+                shapes.append(_agent_shapes(bridge, bridge.focus if near is None else near.pos[0, :2]))
     except KeyboardInterrupt:
         interrupted = True
     except SumoError as exc:  # the finally below closes the bag before the caller sees this
@@ -587,7 +589,8 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
 
         scene = scene_model(design_body(BodyParams()), bridge.sim.terrain)
         cam = {"lookat": [*bridge.focus, 0.8], "distance": 7.0, "elevation": -20.0}
-        render_pedestrian_video(video_frames, scene, video, fps=10, camera=cam, follow=follow, progress=progress)
+        render_pedestrian_video(video_frames, scene, video, fps=10, camera=cam, follow=follow, progress=progress,
+                                extras=shapes)  # fmt: skip
     st = bridge.stats
     errs = st.position_errors
     return {"sumo_agents": st.max_agents, "physics_pedestrians": st.max_physics,
@@ -601,6 +604,25 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
             "position_error_max_m": round(max(errs), 4) if errs else None, "bag": str(bag_path),
             "video": str(video) if video is not None and any(video_frames) else None,
             "interrupted": interrupted}  # fmt: skip
+
+
+def _agent_shapes(bridge: SumoBridge, around: np.ndarray, radius: float = 40.0) -> np.ndarray:
+    """SUMO agents within ``radius`` of ``around`` as ``rendering`` shapes: cars as boxes, people as capsules."""
+    import mujoco
+
+    from pacer_plus_core.env.scene import VEHICLE_CLEARANCE
+
+    rows = []
+    for kind, xy, yaw, (length, width, height) in bridge.agents_at().values():
+        if np.linalg.norm(xy - around) > radius:
+            continue
+        ground = float(bridge.sim.terrain.height_at(np.asarray(xy)[None])[0])
+        if kind == "vehicle":
+            rows.append([mujoco.mjtGeom.mjGEOM_BOX, *xy, ground + VEHICLE_CLEARANCE + height / 2, yaw,
+                         length / 2, width / 2, height / 2, 0.2, 0.35, 0.8, 1.0])  # fmt: skip
+        else:
+            rows.append([mujoco.mjtGeom.mjGEOM_CAPSULE, *xy, ground + 0.85, yaw, 0.2, 0.2, 0.65, 0.6, 0.6, 0.6, 1.0])
+    return np.array(rows, dtype=np.float64).reshape(-1, 12)
 
 
 def agent_markers_cdr(bridge: SumoBridge, t: float, frame_id: str = "map") -> bytes:

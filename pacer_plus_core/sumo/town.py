@@ -83,7 +83,9 @@ def write_scenario(net: str | Path, out: str | Path, cars: int = 50, pedestrians
               "--trip-attributes", 'departLane="best" departSpeed="max" departPos="random"'],
              "randomTrips (cars)")  # fmt: skip
     if pedestrians:
-        _run([sys.executable, trips, "-n", str(net), "-o", str(out / "ped.rou.xml"), "-b", "0",
+        # -r: randomTrips also writes a routed copy, by default to ./routes.rou.xml (the caller's folder)
+        _run([sys.executable, trips, "-n", str(net), "-o", str(out / "ped.rou.xml"), "-r", str(out / "ped.routed.xml"),
+              "-b", "0",
               "-e", f"{period * pedestrians - 0.1:.1f}", "-p", str(period), "--seed", str(seed + 1), "--pedestrians",
               "--min-distance", "300", "--prefix", "ped"], "randomTrips (pedestrians)")  # fmt: skip
     routes = ",".join(f for f, n in (("veh.rou.xml", cars), ("ped.rou.xml", pedestrians)) if n)

@@ -42,6 +42,9 @@ class PPOConfig:
             while episodes end in failure less often than once per this many steps.
         assist_decay: relative decrease of the assist per qualifying iteration.
         assist_floor: below this the assist is switched off for good.
+        assist_failures: the termination kinds (``Termination`` names) the curriculum counts as
+            failures. Falls only: tracked-joint terminations outnumbered falls 4.5:1 in ``cpu_v3``
+            and held the assist at 0.52 although falls were rare (``training/LOG.md``).
     """
 
     horizon: int = 32
@@ -71,6 +74,7 @@ class PPOConfig:
     assist_target_steps: int = 150
     assist_decay: float = 0.02
     assist_floor: float = 0.02
+    assist_failures: tuple[str, ...] = ("fall",)
 
 
 @dataclass(frozen=True)
@@ -129,8 +133,11 @@ def _parse_value(current, text: str):
             return False
         raise ValueError(f"expected a boolean, got {text!r}")
     if isinstance(current, tuple):
+        items = [v.strip() for v in str(text).replace("(", "").replace(")", "").split(",") if v.strip()]
+        if current and all(isinstance(v, str) for v in current):
+            return tuple(items)
         kind = float if any(isinstance(v, float) for v in current) else int
-        return tuple(kind(float(v)) for v in str(text).replace("(", "").replace(")", "").split(",") if v.strip())
+        return tuple(kind(float(v)) for v in items)
     if isinstance(current, int):
         return int(float(text))
     if isinstance(current, float):

@@ -69,6 +69,11 @@ class Trainer:
                                  p.height_map_embed or 32)  # fmt: skip
         self.opt = torch.optim.Adam(self.model.parameters(), lr=p.lr)
         self.progress = Progress(assist=cfg.env.assist, failure_rate=1.0 / max(p.assist_target_steps, 1))
+        try:
+            self._assist_kinds = [int(Termination[k.upper()]) for k in p.assist_failures]
+        except KeyError as exc:
+            valid = ", ".join(t.name.lower() for t in Termination if t not in (Termination.NONE, Termination.TIMEOUT))
+            raise ValueError(f"ppo.assist_failures: unknown termination {exc}; valid: {valid}") from None
         self.disc = self.disc_opt = self.replay = self.demo = None
         self._amp_buffer: list[np.ndarray] = []
         if p.amp:
@@ -207,8 +212,7 @@ class Trainer:
             stats[f"termination/{r.name.lower()}"] = float(batch["reasons"][r])
         stats["episode/length"] = float(np.mean(batch["ep_lens"])) if batch["ep_lens"] else float("nan")
         stats["perf/samples_per_s"] = n / dt
-        self._assist_curriculum(float(batch["reasons"][[Termination.FALL, Termination.TRACKING,
-                                                         Termination.TRAJECTORY]].sum()) / n)  # fmt: skip
+        self._assist_curriculum(float(batch["reasons"][self._assist_kinds].sum()) / n)
         stats["curriculum/assist"] = self.progress.assist
         stats["curriculum/failures_per_1k"] = 1000 * self.progress.failure_rate
         stats["policy/std"] = float(self.model.log_std.exp().mean().detach())

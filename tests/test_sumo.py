@@ -153,7 +153,7 @@ def test_sumo_exiting_mid_run_ends_cleanly(town, tmp_path):
 @pytest.mark.parametrize("where, x", [("crossing", 155.2), ("jaywalking", 200.0)])
 def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
     """A car drives west to east through junction B1 on green; a pedestrian stands on the exit crossing
-    (keepRoute 3) or on the car lane mid-block (keepRoute 6), and waves at it once it has stopped.
+    (keepRoute 2) or on the car lane mid-block (keepRoute 6), and waves at it once it has stopped.
 
     The pedestrian's body is in the runtime (kinematic: no policy walks yet); SUMO only sees where the
     bridge puts it. The car must stop before it and never reach it."""
@@ -241,3 +241,45 @@ def test_vehicle_boxes_take_each_vehicles_size():
     with pytest.raises(ValueError, match="positive sizes"):
         sim.set_vehicles([[0.0, 0.0, 0.0, -1.0, 2.0, 2.0]])
     sim.close()
+
+
+def test_zebra_corner_keep_route(tmp_path):
+    """An unsignalised zebra town: a pedestrian standing on the sidewalk at the zebra's corner gets
+    keepRoute 3 (a plan on its sidewalk edge) and does not hold the car up; on the zebra itself it
+    gets 2. (The reference saw a free person at a zebra corner deadlock cars, sumo-coupling.md §1.3;
+    in this town with SUMO 1.28 keepRoute 2 there did not deadlock either, so the rule is kept as
+    the reference's precaution.)
+
+    Not asserted: that the car stops for a person standing *on* the zebra. With SUMO 1.28 it does
+    not, whatever keepRoute (2, 3 and 6 tried), in a town without other traffic (LOG in the note)."""
+    rc, out, err = _script(f"""
+        import json
+        from pathlib import Path
+        import numpy as np
+        from pacer_plus_core.sumo.bridge import BridgeConfig, SumoBridge, keep_route
+        from pacer_plus_core.sumo.town import make_town
+        from pacer_plus_core.trajectory import Trajectory
+        cfg = make_town(Path({str(tmp_path)!r}), cars=0, pedestrians=0, zebra=True)
+        b = SumoBridge(BridgeConfig(cfg, physics_radius=0.0))
+        net = b.net
+        side = np.array(net.getLane("B1C1_0").getShape())
+        corner = side[0] + 1.0 * (side[1] - side[0]) / np.linalg.norm(side[1] - side[0])
+        cross = np.array(net.getLane(":B1_c1_0").getShape()).mean(axis=0)
+        mid = side[0] + 0.5 * (side[1] - side[0])
+        krs = [keep_route(net, *p, b.zebras) for p in (corner, cross, mid)]
+        b.add_pedestrian("hero", Trajectory.from_waypoints([corner - b.offset]), ["B1C1"], mode="kinematic")
+        b.ls.route.add("r0", ["A1B1", "B1C1", "C1D1"])
+        b.ls.vehicle.add("car0", "r0", depart="now", departSpeed="max", departPos="20")
+        xs = []
+        for k in range(25 * 30):
+            b.step()
+            if "car0" in b.ls.vehicle.getIDList():
+                xs.append(b.ls.vehicle.getPosition("car0")[0])
+        print(json.dumps({{"krs": krs, "zebras": len(b.zebras), "cross_x": float(cross[0]), "max_front_x": max(xs),
+                          "errors": b.stats.errors, "collisions": b.stats.collisions}}))
+    """, tmp_path)  # fmt: skip
+    assert rc == 0, err[-2000:]
+    s = json.loads(out.strip().splitlines()[-1])
+    assert s["zebras"] == 64 and not s["errors"] and s["collisions"] == 0, s
+    assert s["krs"] == [3, 2, 2], s  # corner, on the zebra, mid-block sidewalk
+    assert s["max_front_x"] > s["cross_x"] + 30.0, s  # the car drove on past the crossing

@@ -132,29 +132,52 @@ def flat_terrain_for(net) -> Terrain:
     return Terrain(np.zeros((ny, nx)), cell, (x0 - 10.0, y0 - 10.0), np.ones((ny, nx), dtype=bool), TerrainKind.FLAT)
 
 
-def keep_route(net, x: float, y: float) -> int:
-    """``moveToXY``'s keepRoute for a pacer_plus pedestrian at (x, y).
+ZEBRA_NEAR = 3.0
+"""A sidewalk or walking area this close (m) to an unsignalised zebra crossing gets keepRoute 3."""
 
-    On a car lane outside crossings (jaywalking) 6, so that cars see the person on their lane;
-    everywhere else 3 (the person stays on its route's edges; crossings map to the crossing, so cars
-    stop for it). sumo-coupling.md §7 proposes 2 for crossings and sidewalks; with SUMO 1.28, 2 (and
-    0) crashed ``simulationStep`` with a segmentation fault in the seed-42 4x4 town (a pedestrian
-    held at the end of its sidewalk next to a junction), while 1 and 3 ran on
-    (``tests/test_sumo.py::test_seed_42_town_survives``). 3 is also the reference's choice next to
-    unsignalised zebra crossings (2 deadlocks cars there).
+
+def zebra_crossings(net) -> list:
+    """The lanes of unsignalised crossings where pedestrians have priority (zebra crossings).
+
+    A crossing at a junction without traffic lights whose pedestrian link is major (``M``).
+    """
+    out = []
+    for edge in net.getEdges(withInternal=True):
+        if edge.getFunction() != "crossing" or "traffic_light" in edge.getToNode().getType():
+            continue
+        states = [c.getState() for conns in edge.getIncoming().values() for c in conns]
+        if "M" in states:
+            out.extend(edge.getLanes())
+    return out
+
+
+def keep_route(net, x: float, y: float, zebras: list = ()) -> int:
+    """``moveToXY``'s keepRoute for a pacer_plus pedestrian at (x, y) (sumo-coupling.md §7).
+
+    On a crossing 2 (cars stop for it); on a car lane outside crossings (jaywalking) 6, so that
+    cars see the person on their lane; on a sidewalk or walking area within ``ZEBRA_NEAR`` of an
+    unsignalised zebra crossing (``zebras``, from ``zebra_crossings``) 3, keeping it on its
+    route's edges (a free person standing at a zebra corner stops cars forever); everywhere else 2.
+
+    (With SUMO 1.28, 2 crashed ``simulationStep`` when a body stepped back onto a walking area
+    behind its current edge; the route-ahead bug that walked taken-over people backwards caused
+    that, and after its fix 2 runs cleanly: ``tests/test_sumo.py``.)
     """
     best = None
     for lane, dist in net.getNeighboringLanes(x, y, 3.0, includeJunctions=True):
         if dist <= lane.getWidth() / 2 + 0.1 and (best is None or dist < best[1]):
             best = (lane, dist)
     if best is None:
-        return 3
+        return 2
     lane = best[0]
     if lane.getEdge().getFunction() == "crossing":
-        return 3
+        return 2
     if lane.allows("passenger") and not lane.allows("pedestrian"):
         return 6
-    return 3
+    for z in zebras:
+        if z.getClosestLanePosAndDist((x, y))[1] <= z.getWidth() / 2 + ZEBRA_NEAR:
+            return 3
+    return 2
 
 
 class SumoBridge:
@@ -176,6 +199,7 @@ class SumoBridge:
         except Exception as exc:  # sumolib raises plain exceptions (xml.sax errors, KeyError, ...)
             raise SumoError(f"{net_file}: not a readable SUMO network ({type(exc).__name__}: {exc})") from None
         self.offset = np.array(self.net.getLocationOffset(), dtype=np.float64)
+        self.zebras = zebra_crossings(self.net)
         (x0, y0), (x1, y1) = self.net.getBBoxXY()
         centre = np.array(((x0 + x1) / 2, (y0 + y1) / 2))
         if cfg.focus is not None:
@@ -228,7 +252,7 @@ class SumoBridge:
                 x, y = s.pos[0, :2] + self.offset
                 yaw = float(rot.heading_angle(s.rot[0]))
                 angle = (90.0 - math.degrees(yaw)) % 360.0
-                ls.person.moveToXY(sid, "", float(x), float(y), angle, keep_route(self.net, x, y))
+                ls.person.moveToXY(sid, "", float(x), float(y), angle, keep_route(self.net, x, y, self.zebras))
                 pushed[sid] = np.array([x, y])
             ls.simulationStep()
         except Exception as exc:

@@ -39,7 +39,7 @@ def _run(cmd: list[str], what: str, timeout: float = 300.0) -> None:
 
 
 def make_town(out: str | Path, grid: int = 4, block: float = 100.0, cars: int = 50, pedestrians: int = 50,
-              seed: int = 42) -> Path:  # fmt: skip
+              seed: int = 42, zebra: bool = False) -> Path:  # fmt: skip
     """Write ``town.net.xml``, ``veh.rou.xml``, ``ped.rou.xml`` and ``town.sumocfg`` into ``out``.
 
     Args:
@@ -48,6 +48,8 @@ def make_town(out: str | Path, grid: int = 4, block: float = 100.0, cars: int = 
         block: block length (m).
         cars, pedestrians: how many of each depart within the first ``0.2 * n`` seconds.
         seed: randomTrips seed (cars use it, pedestrians ``seed + 1``).
+        zebra: no traffic lights; every crossing is an unsignalised zebra crossing (pedestrians
+            have priority; ``netconvert`` plain-XML round trip with ``priority="1"``).
 
     Returns:
         The ``.sumocfg`` path.
@@ -55,12 +57,30 @@ def make_town(out: str | Path, grid: int = 4, block: float = 100.0, cars: int = 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     net = out / "town.net.xml"
+    lights = [] if zebra else ["--tls.guess", "--tls.guess.threshold", "40"]
     _run([sumo_binary("netgenerate"), "--grid", "--grid.number", str(grid), "--grid.length", str(block),
           "--grid.attach-length", str(block / 2), "--default.lanenumber", "1", "--default.speed", "13.89",
-          "--sidewalks.guess", "--crossings.guess", "--default.sidewalk-width", "2.5", "--tls.guess",
-          "--tls.guess.threshold", "40", "--no-turnarounds", "true", "--offset.disable-normalization", "true",
+          "--sidewalks.guess", "--crossings.guess", "--default.sidewalk-width", "2.5", *lights,
+          "--no-turnarounds", "true", "--offset.disable-normalization", "true",
           "--output-file", str(net)], "netgenerate")  # fmt: skip
+    if zebra:
+        _zebra_crossings(net)
     return write_scenario(net, out, cars, pedestrians, seed)
+
+
+def _zebra_crossings(net: Path) -> None:
+    """Rewrite ``net`` with every crossing ``priority="1"`` (plain-XML round trip through netconvert)."""
+    import xml.etree.ElementTree as ET
+
+    plain = net.parent / "plain"
+    _run([sumo_binary("netconvert"), "-s", str(net), "--plain-output-prefix", str(plain)], "netconvert (plain)")
+    con = Path(f"{plain}.con.xml")
+    tree = ET.parse(con)
+    for crossing in tree.getroot().iter("crossing"):
+        crossing.set("priority", "1")
+    tree.write(con)
+    _run([sumo_binary("netconvert"), "-n", f"{plain}.nod.xml", "-e", f"{plain}.edg.xml", "-x", str(con),
+          "--offset.disable-normalization", "true", "-o", str(net)], "netconvert (zebra)")  # fmt: skip
 
 
 def write_scenario(net: str | Path, out: str | Path, cars: int = 50, pedestrians: int = 50, seed: int = 42) -> Path:

@@ -25,6 +25,7 @@ from _common import SHARE, node_arguments, pedestrian_node
 SUMO_ARGUMENTS = {
     "sumo_config": ("town", "a .sumocfg file, or 'town' for a generated 4x4 grid town"),
     "sumo_focus": ("", "x,y of the level-of-detail focus (default: the junction nearest the network's centre)"),
+    "sumo_focus_vehicle": ("", "the focus follows this SUMO vehicle (an ego car) while it drives"),
     "sumo_physics_radius": ("30.0", "SUMO pedestrians this close to the focus become physics pedestrians (m)"),
     "sumo_kinematic_radius": ("60.0", "... this close: full-body kinematic pedestrians (m; 0: none)"),
     "sumo_max_physics": ("10", "at most this many physics pedestrians"),
@@ -35,7 +36,7 @@ SUMO_ARGUMENTS = {
 
 def _value(name: str):
     """Launch values are YAML-parsed; the two text parameters must stay text ("" is not None)."""
-    text = name in ("sumo_config", "sumo_focus")
+    text = name in ("sumo_config", "sumo_focus", "sumo_focus_vehicle")
     return ParameterValue(LaunchConfiguration(name), value_type=str) if text else LaunchConfiguration(name)
 
 

@@ -75,6 +75,7 @@ PARAMETERS = {
         "x,y of the level-of-detail focus, e.g. the ego car (default: the junction nearest the "
         "network's centre); settable at run time",
     ),
+    "sumo_focus_vehicle": ("", "the focus follows this SUMO vehicle (an ego car) while it drives ('' = none)"),
     "sumo_physics_radius": (30.0, "SUMO pedestrians this close to the focus become physics pedestrians (m)"),
     "sumo_kinematic_radius": (60.0, "... this close: full-body kinematic pedestrians (m; 0: none)"),
     "sumo_max_physics": (10, "at most this many physics pedestrians taken over from SUMO"),
@@ -154,6 +155,7 @@ class PedestrianNode(Node):
             cfg = make_town(tempfile.mkdtemp(prefix="pacer_plus_town_"), seed=int(p["sumo_seed"]))
         bcfg = BridgeConfig(Path_(cfg), float(p["sumo_physics_radius"]), int(p["sumo_max_physics"]),
                             kinematic_radius=float(p["sumo_kinematic_radius"]), focus=_focus(p["sumo_focus"]),
+                            focus_vehicle=p["sumo_focus_vehicle"] or None,
                             seed=int(p["sumo_seed"]),
                             content_rules=(ContentRule(),) if p["sumo_wave_at_stopped_cars"] else ())  # fmt: skip
         bridge = SumoBridge(bcfg, policy=policy)

@@ -283,3 +283,26 @@ def test_zebra_corner_keep_route(tmp_path):
     assert s["zebras"] == 64 and not s["errors"] and s["collisions"] == 0, s
     assert s["krs"] == [3, 2, 2], s  # corner, on the zebra, mid-block sidewalk
     assert s["max_front_x"] > s["cross_x"] + 30.0, s  # the car drove on past the crossing
+
+
+def test_focus_follows_an_ego_vehicle(town, tmp_path):
+    """``focus_vehicle``: the level-of-detail focus is where that car is, as it drives."""
+    rc, out, err = _script(f"""
+        import json
+        from pathlib import Path
+        import numpy as np
+        from pacer_plus_core.sumo.bridge import BridgeConfig, SumoBridge
+        b = SumoBridge(BridgeConfig(Path({str(town)!r}), physics_radius=40.0, focus_vehicle="veh0", seed=42))
+        start = b.focus.copy()
+        gaps = []
+        for k in range(10 * 30):
+            b.step()
+            if k % 3 == 2 and "veh0" in b.ls.vehicle.getIDList():
+                gaps.append(float(np.linalg.norm(np.array(b.ls.vehicle.getPosition("veh0")) - b.offset - b.focus)))
+        moved = float(np.linalg.norm(b.focus - start))
+        print(json.dumps({{"moved": moved, "max_gap": max(gaps), "errors": b.stats.errors}}))
+        b.close()
+    """, tmp_path)  # fmt: skip
+    assert rc == 0, err[-2000:]
+    s = json.loads(out.strip().splitlines()[-1])
+    assert s["moved"] > 20.0 and s["max_gap"] < 1e-6 and not s["errors"], s

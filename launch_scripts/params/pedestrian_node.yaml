@@ -19,6 +19,7 @@ pedestrian_node:
     discovery_period: 0.5
     sumo_config: ""            # SUMO co-simulation: a .sumocfg, "town" (generated 4x4 grid) or "" (off)
     sumo_focus: ""             # x,y of the level-of-detail focus ("" = the junction nearest the centre)
+    sumo_focus_vehicle: ""     # the focus follows this SUMO vehicle (ego car), e.g. veh0
     sumo_physics_radius: 30.0
     sumo_kinematic_radius: 60.0
     sumo_max_physics: 10

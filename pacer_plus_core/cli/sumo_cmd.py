@@ -26,6 +26,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cars", type=int, default=50, help="cars departing in the first seconds (default 50)")
     p.add_argument("--pedestrians", type=int, default=50, help="SUMO pedestrians (default 50)")
     p.add_argument("--focus", help="x,y of the focus (default: the junction nearest the network's centre)")
+    p.add_argument("--focus-vehicle", metavar="ID",
+                   help="the focus follows this SUMO vehicle (an ego car, e.g. veh0) while it drives")
     p.add_argument("--policy", default="default", help="policy file, 'default' or 'none' (kinematic bodies)")
     p.add_argument("--seed", type=int, default=42, help="trip and SUMO seed (default 42)")
     p.add_argument("--out", type=Path, default=Path("out/sumo"), help="output directory (default out/sumo)")
@@ -61,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         if policy is None:
             print("pacer-plus sumo: no policy loaded: pacer_plus pedestrians are KINEMATIC", file=sys.stderr)
         bcfg = BridgeConfig(cfg, args.physics_radius, args.max_physics, kinematic_radius=args.kinematic_radius,
-                            focus=focus, seed=args.seed,
+                            focus=focus, focus_vehicle=args.focus_vehicle, seed=args.seed,
                             content_rules=(ContentRule(),) if args.wave_at_stopped_cars else ())  # fmt: skip
         summary = run_cosim(bcfg, args.duration, args.out, policy=policy, progress=not args.no_progress,
                             video=args.video)  # fmt: skip

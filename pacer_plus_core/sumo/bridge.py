@@ -73,6 +73,8 @@ class BridgeConfig:
             ``max_physics``) become full-body kinematic pedestrians driven by pacer_plus (0: none).
         lookahead: metres of the route ahead that become a physics pedestrian's trajectory.
         focus: world xy of the focus (default: the junction nearest the network's centre).
+        focus_vehicle: a SUMO vehicle id the focus follows while it drives (an ego car); the fixed
+            ``focus`` is used before it departs and after it arrives.
         seed: SUMO's random seed.
         content_rules: ``ContentRule`` s applied to every pedestrian pacer_plus drives.
         vehicle_slots: the nearest cars put as kinematic boxes into each physics pedestrian's world
@@ -87,6 +89,7 @@ class BridgeConfig:
     kinematic_radius: float = 0.0
     lookahead: float = 40.0
     focus: tuple[float, float] | None = None
+    focus_vehicle: str | None = None
     seed: int = 0
     scene: str = "network"
     vehicle_slots: int = 4
@@ -286,6 +289,9 @@ class SumoBridge:
             if a is not None:
                 self.stats.position_errors.append(float(np.linalg.norm(a.pos - xy)))
         self.stats.max_agents = max(self.stats.max_agents, len(self.agents))
+        ego = self.agents.get(self.cfg.focus_vehicle) if self.cfg.focus_vehicle else None
+        if ego is not None and ego.pos.any():
+            self.focus = ego.pos - self.offset
         self._ownership()
         if self.cfg.content_rules and self.owned:
             self._apply_rules()
@@ -328,18 +334,19 @@ class SumoBridge:
         for sid, rid in list(self.owned.items()):
             if sid in self.pinned:
                 continue
-            if sid not in dist or dist[sid] > 1.2 * r_kin:
-                self._hand_back(sid, rid)
+            if (sid not in dist or dist[sid] > 1.2 * r_kin) and self._hand_back(sid, rid):
                 physics.discard(sid)
                 continue
             if self.sim.time >= self.ends[sid]:
                 traj = self._route_ahead(sid, self.agents[sid])
-                if traj is None:
-                    self._hand_back(sid, rid)
+                if traj is None and self._hand_back(sid, rid):
                     physics.discard(sid)
                     continue
-                self.sim.update(rid, trajectory=traj)
-                self.ends[sid] = self.sim.time + float(traj.times[-1])
+                if traj is None:  # still on a junction: try again in a second
+                    self.ends[sid] = self.sim.time + 1.0
+                else:
+                    self.sim.update(rid, trajectory=traj)
+                    self.ends[sid] = self.sim.time + float(traj.times[-1])
             if sid in physics and dist[sid] > 1.2 * r_phys:
                 self.sim.update(rid, mode=Mode.KINEMATIC)
                 physics.discard(sid)
@@ -348,8 +355,8 @@ class SumoBridge:
                 self.sim.update(rid, mode=Mode.PHYSICS)
                 physics.add(sid)
                 self.stats.mode_switches += 1
-        for sid, a in self.agents.items():
-            if a.kind != "person" or sid in self.owned or dist[sid] > r_kin:
+        for sid, a in list(self.agents.items()):
+            if a.kind != "person" or sid in self.owned or dist.get(sid, math.inf) > r_kin:
                 continue
             if self.sim.time - self.departed.get(sid, self.sim.time) < MIN_WALK_S:
                 continue  # moving a person SUMO has just inserted crashed SUMO 1.28 (segfault)
@@ -377,6 +384,8 @@ class SumoBridge:
         ls = self.ls
         edges = list(ls.person.getEdges(sid))
         road = ls.person.getRoadID(sid)
+        if road.startswith(":"):  # on a crossing or walking area: continue onto the next sidewalk
+            road = ls.person.getNextEdge(sid)
         if road not in edges:
             return None
         pts = [a.pos.copy()]
@@ -459,9 +468,17 @@ class SumoBridge:
             with contextlib.suppress(Exception):
                 self.ls.person.remove(sid)
 
-    def _hand_back(self, sid: str, rid: str) -> None:
-        """Give a pedestrian back to SUMO with a routable walk to its destination, then release it."""
+    def _hand_back(self, sid: str, rid: str) -> bool:
+        """Give a pedestrian back to SUMO with a routable walk to its destination, then release it.
+
+        Returns False (and keeps it) while the person is on a junction's internal edge (crossing or
+        walking area), where no walk can start; it is handed back once it reaches a sidewalk.
+        """
         ls = self.ls
+        if sid in self.agents:
+            with contextlib.suppress(Exception):
+                if ls.person.getRoadID(sid).startswith(":"):
+                    return False
         self.sim.remove(rid)
         self.owned.pop(sid, None)
         self.ends.pop(sid, None)
@@ -484,6 +501,8 @@ class SumoBridge:
             self.stats.errors.append(f"hand-back of {sid}: {exc}")
             with contextlib.suppress(Exception):
                 ls.person.remove(sid)
+            self.agents.pop(sid, None)
+        return True
 
     def _fail(self, text: str) -> None:
         log.error(text)

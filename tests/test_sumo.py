@@ -150,13 +150,15 @@ def test_sumo_exiting_mid_run_ends_cleanly(town, tmp_path):
     assert topics["/sumo/markers"] >= 80
 
 
-@pytest.mark.parametrize("where, x", [("crossing", 155.2), ("jaywalking", 200.0)])
-def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
+@pytest.mark.parametrize("where, x, mode", [("crossing", 155.2, "physics"), ("jaywalking", 200.0, "physics"),
+                                           ("crossing", 155.2, "kinematic")])  # fmt: skip
+def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x, mode):
     """A car drives west to east through junction B1 on green; a pedestrian stands on the exit crossing
     (keepRoute 2) or on the car lane mid-block (keepRoute 6), and waves at it once it has stopped.
 
-    The pedestrian's body is in the runtime (kinematic: no policy walks yet); SUMO only sees where the
-    bridge puts it. The car must stop before it and never reach it."""
+    The pedestrian's body is in the runtime (physics with the assisted ``cpu_v3`` policy, or
+    kinematic); SUMO only sees where the bridge puts it. The car must stop before it and never reach
+    it."""
     rc, out, err = _script(f"""
         import json
         from pathlib import Path
@@ -165,8 +167,9 @@ def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
         from pacer_plus_core.sumo.town import make_town
         from pacer_plus_core.trajectory import Trajectory
         cfg = make_town(Path({str(tmp_path)!r}), cars=0, pedestrians=0)
-        b = SumoBridge(BridgeConfig(cfg, physics_radius=0.0, content_rules=(ContentRule("wave_right", "right_arm"),)))
-        b.add_pedestrian("hero", Trajectory.from_waypoints([[{x}, 148.4]]), ["B1C1"], mode="kinematic")
+        b = SumoBridge(BridgeConfig(cfg, physics_radius=0.0, content_rules=(ContentRule("wave_right", "right_arm"),)),
+                       policy={str(POLICY)!r})
+        b.add_pedestrian("hero", Trajectory.from_waypoints([[{x}, 148.4]]), ["B1C1"], mode={mode!r})
         b.ls.route.add("r0", ["A1B1", "B1C1", "C1D1"])
         b.ls.vehicle.add("car0", "r0", depart="now", departSpeed="max", departPos="20")
         n_links = len(b.ls.trafficlight.getRedYellowGreenState("B1"))
@@ -178,6 +181,7 @@ def test_cars_stop_for_a_pacer_plus_pedestrian(tmp_path, where, x):
             if "car0" in b.ls.vehicle.getIDList():
                 xs.append(b.ls.vehicle.getPosition("car0")[0]); vs.append(b.ls.vehicle.getSpeed("car0"))
         hero = {{s.pid: s for s in b.sim.states()}}["sumo_hero"]
+        assert hero.mode.value == {mode!r}
         print(json.dumps({{"max_front_x": max(xs), "min_speed": min(vs[30:]), "max_speed": max(vs),
                           "collisions": b.stats.collisions, "hero_xy": hero.pos[0, :2].tolist(),
                           "sumo_xy": list(b.ls.person.getPosition("hero")), "errors": b.stats.errors,

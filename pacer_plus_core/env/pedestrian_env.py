@@ -143,6 +143,10 @@ class PedestrianEnv:
         return self.config.num_envs
 
     # -- state ---------------------------------------------------------------------------------
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """World positions ``(N, 24, 3)`` and rotations ``(N, 24, 4)`` (w first) of the bodies, copies."""
+        return self._xpos[:, 1:].copy(), self._xquat[:, 1:].copy()
+
     def _sim_state(self, ids: np.ndarray | slice = slice(None)) -> BodyState:
         pos, quat = self._xpos[ids, 1:].copy(), self._xquat[ids, 1:].copy()
         dt = cv.CONTROL_DT

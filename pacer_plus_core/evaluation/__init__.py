@@ -173,7 +173,8 @@ def run_case(case: Case, policy=None) -> dict:
         env.mask[:] = mask
         obs = env.reset(frames=np.array([0]))
         env.mask[:] = mask
-        pos_l, rot_l, alive = [env._xpos[0, 1:].copy()], [env._xquat[0, 1:].copy()], True
+        pos0, rot0 = env.body_poses()
+        pos_l, rot_l, alive = [pos0[0]], [rot0[0]], True
         assist_l = [0.0]
         for _ in range(steps):
             r = env.step(policy(obs))
@@ -182,8 +183,9 @@ def run_case(case: Case, policy=None) -> dict:
                 alive = False
                 break
             obs = r.obs
-            pos_l.append(env._xpos[0, 1:].copy())
-            rot_l.append(env._xquat[0, 1:].copy())
+            pos, quat = env.body_poses()
+            pos_l.append(pos[0])
+            rot_l.append(quat[0])
         pos, rot = np.stack(pos_l), np.stack(rot_l)
         assist_n = float(np.mean(assist_l))
     n = len(pos)

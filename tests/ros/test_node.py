@@ -290,10 +290,8 @@ def test_sumo_co_simulation_mode(town):
         assert {"sumo_vehicles", "sumo_persons"} <= ns, ns
         assert h.spin_until(lambda: "ros_bob" in b.ls.person.getIDList(), 3.0)
         h.spin_until(lambda: False, 1.0)
-        pelvis = next(s.pos[0, :2] for s in h.node.sim.states() if s.pid == "bob")
-        sumo_xy = np.array(b.ls.person.getPosition("ros_bob")) - b.offset
-        assert np.linalg.norm(sumo_xy - pelvis) < 0.15, (sumo_xy, pelvis)  # SUMO lags one 0.1 s step
-        assert b.stats.errors == [] and max(b.stats.position_errors) <= 0.05  # written back = pelvis
+        # where SUMO put each body right after each SUMO step versus the pelvis pushed (bob included)
+        assert b.stats.errors == [] and len(b.stats.position_errors) > 10 and max(b.stats.position_errors) <= 0.05
         b.ls.close()  # SUMO goes away
         t0, n0 = h.node.sim.time, len(js)
         assert h.spin_until(lambda: h.node.sim.time > t0 + 1.0, 10.0)

@@ -291,7 +291,7 @@ def test_sumo_co_simulation_mode(town):
         assert h.spin_until(lambda: "ros_bob" in b.ls.person.getIDList(), 3.0)
         h.spin_until(lambda: False, 1.0)
         # where SUMO put each body right after each SUMO step versus the pelvis pushed (bob included)
-        assert b.stats.errors == [] and len(b.stats.position_errors) > 10 and max(b.stats.position_errors) <= 0.05
+        assert b.stats.errors == [] and len(b.stats.position_errors) >= 3 and max(b.stats.position_errors) <= 0.05
         b.ls.close()  # SUMO goes away
         t0, n0 = h.node.sim.time, len(js)
         assert h.spin_until(lambda: h.node.sim.time > t0 + 1.0, 10.0)

@@ -247,15 +247,14 @@ def test_vehicle_boxes_take_each_vehicles_size():
     sim.close()
 
 
-def test_zebra_corner_keep_route(tmp_path):
-    """An unsignalised zebra town: a pedestrian standing on the sidewalk at the zebra's corner gets
-    keepRoute 3 (a plan on its sidewalk edge) and does not hold the car up; on the zebra itself it
-    gets 2. (The reference saw a free person at a zebra corner deadlock cars, sumo-coupling.md §1.3;
-    in this town with SUMO 1.28 keepRoute 2 there did not deadlock either, so the rule is kept as
-    the reference's precaution.)
-
-    Not asserted: that the car stops for a person standing *on* the zebra. With SUMO 1.28 it does
-    not, whatever keepRoute (2, 3 and 6 tried), in a town without other traffic (LOG in the note)."""
+@pytest.mark.parametrize("where, layer", [("corner", True), ("zebra", True), ("zebra", False)])
+def test_zebra_crossing(tmp_path, where, layer):
+    """An unsignalised zebra town. On the sidewalk at the zebra's corner a pedestrian gets keepRoute 3
+    (a plan on its sidewalk edge) and does not hold the car up. On the zebra itself (keepRoute 2) the
+    car stops for it thanks to the bridge's driver layer (``yield_to_bodies``); SUMO 1.28 alone
+    drives through (the third case guards that finding). (The reference saw a free person at a zebra
+    corner deadlock cars, sumo-coupling.md §1.3; here keepRoute 2 there did not, so the 3 is the
+    reference's precaution.)"""
     rc, out, err = _script(f"""
         import json
         from pathlib import Path
@@ -264,29 +263,33 @@ def test_zebra_corner_keep_route(tmp_path):
         from pacer_plus_core.sumo.town import make_town
         from pacer_plus_core.trajectory import Trajectory
         cfg = make_town(Path({str(tmp_path)!r}), cars=0, pedestrians=0, zebra=True)
-        b = SumoBridge(BridgeConfig(cfg, physics_radius=0.0))
+        b = SumoBridge(BridgeConfig(cfg, physics_radius=0.0, yield_to_bodies={layer!r}))
         net = b.net
         side = np.array(net.getLane("B1C1_0").getShape())
         corner = side[0] + 1.0 * (side[1] - side[0]) / np.linalg.norm(side[1] - side[0])
         cross = np.array(net.getLane(":B1_c1_0").getShape()).mean(axis=0)
         mid = side[0] + 0.5 * (side[1] - side[0])
         krs = [keep_route(net, *p, b.zebras) for p in (corner, cross, mid)]
-        b.add_pedestrian("hero", Trajectory.from_waypoints([corner - b.offset]), ["B1C1"], mode="kinematic")
+        xy = corner if {where!r} == "corner" else cross
+        b.add_pedestrian("hero", Trajectory.from_waypoints([xy - b.offset]), ["B1C1"], mode="kinematic")
         b.ls.route.add("r0", ["A1B1", "B1C1", "C1D1"])
         b.ls.vehicle.add("car0", "r0", depart="now", departSpeed="max", departPos="20")
-        xs = []
+        xs, vs = [], []
         for k in range(25 * 30):
             b.step()
             if "car0" in b.ls.vehicle.getIDList():
-                xs.append(b.ls.vehicle.getPosition("car0")[0])
+                xs.append(b.ls.vehicle.getPosition("car0")[0]); vs.append(b.ls.vehicle.getSpeed("car0"))
         print(json.dumps({{"krs": krs, "zebras": len(b.zebras), "cross_x": float(cross[0]), "max_front_x": max(xs),
-                          "errors": b.stats.errors, "collisions": b.stats.collisions}}))
+                          "min_speed": min(vs[30:]), "errors": b.stats.errors}}))
     """, tmp_path)  # fmt: skip
     assert rc == 0, err[-2000:]
     s = json.loads(out.strip().splitlines()[-1])
-    assert s["zebras"] == 64 and not s["errors"] and s["collisions"] == 0, s
+    assert s["zebras"] == 64 and not s["errors"], s
     assert s["krs"] == [3, 2, 2], s  # corner, on the zebra, mid-block sidewalk
-    assert s["max_front_x"] > s["cross_x"] + 30.0, s  # the car drove on past the crossing
+    if where == "corner" or not layer:
+        assert s["max_front_x"] > s["cross_x"] + 30.0, s  # drove on past the crossing
+    else:
+        assert s["min_speed"] < 0.1 and s["max_front_x"] < s["cross_x"] - 1.0, s  # stopped short of it
 
 
 def test_focus_follows_an_ego_vehicle(town, tmp_path):

@@ -81,6 +81,10 @@ class BridgeConfig:
             (contacts are simulated and counted).
         scene: ``network`` (sidewalks raised by a curb, roads and crossings at road level, from the
             network's lanes: ``sumo.scene``) or ``flat``.
+        yield_to_bodies: a driver layer on top of SUMO's: a car with a pacer_plus body in its path
+            (ahead within its braking distance + 6 m, within half its width + 1 m of its heading
+            line) is slowed to stop 2 m short of it (``vehicle.setSpeed``; released when clear).
+            SUMO 1.28 alone does not stop for an external person on an unsignalised zebra crossing.
     """
 
     sumocfg: Path
@@ -94,6 +98,7 @@ class BridgeConfig:
     scene: str = "network"
     vehicle_slots: int = 4
     content_rules: tuple[ContentRule, ...] = ()
+    yield_to_bodies: bool = True
 
 
 @dataclass
@@ -223,6 +228,7 @@ class SumoBridge:
         self.departed: dict[str, float] = {}  # SUMO person id -> simulation time it departed
         self.pinned: set[str] = set()  # owned from the start (add_pedestrian): not subject to the radius
         self._rule_times: dict[tuple[str, int], float] = {}
+        self._held: set[str] = set()  # vehicles the driver layer is slowing
         self.stats = Stats()
         self.tick = 0
         try:
@@ -293,8 +299,39 @@ class SumoBridge:
         if ego is not None and ego.pos.any():
             self.focus = ego.pos - self.offset
         self._ownership()
+        if self.cfg.yield_to_bodies:
+            self._yield_to_bodies(pushed)
         if self.cfg.content_rules and self.owned:
             self._apply_rules()
+
+    def _yield_to_bodies(self, bodies: dict[str, np.ndarray]) -> None:
+        """The driver layer (``BridgeConfig.yield_to_bodies``): brake for pacer_plus bodies ahead."""
+        ls = self.ls
+        pts = np.array(list(bodies.values())).reshape(-1, 2)  # SUMO frame (offset applied)
+        decel = 4.5  # m/s^2, SUMO's default passenger-car deceleration
+        for vid, a in self.agents.items():
+            if a.kind != "vehicle" or not a.pos.any():
+                continue
+            need = None
+            if len(pts):
+                yaw = math.radians(90.0 - a.angle)
+                fwd = np.array([math.cos(yaw), math.sin(yaw)])
+                rel = pts - a.pos  # from the front bumper
+                ahead = rel @ fwd
+                lateral = np.abs(rel @ np.array([-fwd[1], fwd[0]]))
+                reach = a.speed**2 / (2 * decel) + 6.0
+                block = (ahead > -0.5) & (ahead < reach) & (lateral < a.size[1] / 2 + 1.0)
+                if block.any():
+                    need = math.sqrt(2 * decel * max(float(ahead[block].min()) - 2.0, 0.0))
+            try:
+                if need is not None:
+                    ls.vehicle.setSpeed(vid, min(need, a.speed))
+                    self._held.add(vid)
+                elif vid in self._held:
+                    ls.vehicle.setSpeed(vid, -1)  # back to SUMO's car-following
+                    self._held.discard(vid)
+            except Exception:  # the vehicle left SUMO this step
+                self._held.discard(vid)
 
     def _apply_rules(self) -> None:
         stopped = np.array([a.pos - self.offset for a in self.agents.values()

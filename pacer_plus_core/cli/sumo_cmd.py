@@ -14,7 +14,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sumo", help="co-simulate with SUMO traffic (libsumo)")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--net", type=Path, help="an existing SUMO network (.net.xml); random trips are generated on it")
-    src.add_argument("--town", choices=["grid"], default="grid", help="generate a town (default: a 4x4 grid)")
+    src.add_argument("--town", choices=["grid", "zebra"], default="grid",
+                     help="generate a town: a 4x4 grid with traffic lights (default) or with unsignalised "
+                     "zebra crossings")  # fmt: skip
     p.add_argument("--duration", type=float, default=60.0, help="simulated seconds (default 60)")
     p.add_argument("--physics-radius", type=float, default=30.0,
                    help="SUMO pedestrians this close to the focus become physics pedestrians (m)")  # fmt: skip
@@ -28,6 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--focus", help="x,y of the focus (default: the junction nearest the network's centre)")
     p.add_argument("--focus-vehicle", metavar="ID",
                    help="the focus follows this SUMO vehicle (an ego car, e.g. veh0) while it drives")
+    p.add_argument("--no-driver-layer", action="store_true",
+                   help="leave braking to SUMO alone (by default cars also brake for pacer_plus bodies in their path)")
     p.add_argument("--policy", default="default", help="policy file, 'default' or 'none' (kinematic bodies)")
     p.add_argument("--seed", type=int, default=42, help="trip and SUMO seed (default 42)")
     p.add_argument("--out", type=Path, default=Path("out/sumo"), help="output directory (default out/sumo)")
@@ -58,12 +62,14 @@ def run(args: argparse.Namespace) -> int:
         if args.net is not None:
             cfg = write_scenario(args.net, scenario, args.cars, args.pedestrians, args.seed)
         else:
-            cfg = make_town(scenario, cars=args.cars, pedestrians=args.pedestrians, seed=args.seed)
+            cfg = make_town(scenario, cars=args.cars, pedestrians=args.pedestrians, seed=args.seed,
+                            zebra=args.town == "zebra")  # fmt: skip
         policy = resolve_policy(args.policy)
         if policy is None:
             print("pacer-plus sumo: no policy loaded: pacer_plus pedestrians are KINEMATIC", file=sys.stderr)
         bcfg = BridgeConfig(cfg, args.physics_radius, args.max_physics, kinematic_radius=args.kinematic_radius,
                             focus=focus, focus_vehicle=args.focus_vehicle, seed=args.seed,
+                            yield_to_bodies=not args.no_driver_layer,
                             content_rules=(ContentRule(),) if args.wave_at_stopped_cars else ())  # fmt: skip
         summary = run_cosim(bcfg, args.duration, args.out, policy=policy, progress=not args.no_progress,
                             video=args.video)  # fmt: skip

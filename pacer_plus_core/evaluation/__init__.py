@@ -148,6 +148,7 @@ def run_case(case: Case, policy=None) -> dict:
     """Plan the case and score it: the policy in MuJoCo, or the kinematic planner when None."""
     from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
     from pacer_plus_core.env.references import pool_from_plans
+    from pacer_plus_core.env.rewards import Termination
     from pacer_plus_core.env.sampling import MaskSampler
     from pacer_plus_core.planner import plan
 
@@ -161,6 +162,7 @@ def run_case(case: Case, policy=None) -> dict:
     ref = result.reference
     ref_pos, ref_rot = forward_kinematics(ref.local_rot, ref.root_pos)
     fps = ref.fps
+    ended = None  # why a policy rollout stopped before the case's end (fall, tracking, trajectory)
     if policy is None:
         pos, rot, alive = ref_pos, ref_rot, True
         assist_n = 0.0
@@ -181,6 +183,7 @@ def run_case(case: Case, policy=None) -> dict:
             assist_l.append(float(env.assist_force[0]))
             if r.reason[0] != 0:
                 alive = False
+                ended = Termination(int(r.reason[0])).name.lower()
                 break
             obs = r.obs
             pos, quat = env.body_poses()
@@ -195,7 +198,7 @@ def run_case(case: Case, policy=None) -> dict:
                        soles)  # fmt: skip
     joint_err = np.linalg.norm(pos - ref_pos[:n], axis=-1).mean(axis=0) * 1000.0
     return {"case": case.name, "frames": n, "frames_planned": ref.num_frames, **metrics,
-            "assist_force_n": round(assist_n, 1),
+            "assist_force_n": round(assist_n, 1), "ended_by": ended,
             "joint_error_mm": dict(zip(cv.BODY_NAMES, joint_err.round(2).tolist(), strict=True)),
             "_series": {"root_xy": pos[:, 0, :2], "target_xy": traj.position(result.times[:n]), "pos": pos,
                         "fps": fps}}  # fmt: skip
@@ -322,16 +325,17 @@ def markdown_table(report: dict) -> str:
     def f(v):
         return "-" if v is None else f"{v:.3f}" if isinstance(v, float) else str(v)
 
-    lines = ["| case | success | traj err (m) | MPJPE whole/upper/L/R (mm) | FS (mm) | FL (mm) |",
-             "|---|---|---|---|---|---|"]  # fmt: skip
+    lines = ["| case | success | traj err (m) | MPJPE whole/upper/L/R (mm) | FS (mm) | FL (mm) | frames (ended by) |",
+             "|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in report["cases"]:
         if "error" in r:
-            lines.append(f"| {r['case']} | error: {r['error']} | | | | |")
+            lines.append(f"| {r['case']} | error: {r['error']} | | | | | |")
             continue
         mp = "/".join(f(r["mpjpe_mm"][p]) for p in PARTS)
-        cells = [r["case"], str(r["success"]), f(r["traj_error_m"]), mp, f(r["fs_mm"]), f(r["fl_mm"])]
+        end = f"{r['frames']}/{r['frames_planned']}" + (f" ({r['ended_by']})" if r.get("ended_by") else "")
+        cells = [r["case"], str(r["success"]), f(r["traj_error_m"]), mp, f(r["fs_mm"]), f(r["fl_mm"]), end]
         lines.append("| " + " | ".join(cells) + " |")
     mp = "/".join(f(a["mpjpe_mm"][p]) for p in PARTS)
-    cells = ["**all**", f(a["success_rate"]), f(a["traj_error_m"]), mp, f(a["fs_mm"]), f(a["fl_mm"])]
+    cells = ["**all**", f(a["success_rate"]), f(a["traj_error_m"]), mp, f(a["fs_mm"]), f(a["fl_mm"]), ""]
     lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

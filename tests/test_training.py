@@ -129,8 +129,8 @@ def test_policy_learns_the_easy_task():
     result = learning_check(iterations=100, overrides=["env.assist=0.4"], eval_every=100)
     first, last = result["curve"][0], result["curve"][-1]
     print(result)
-    assert last["survival_steps"] > 1.4 * first["survival_steps"]  # measured 46.8 -> 78.1
-    assert last["imitation_return"] > 1.2 * first["imitation_return"]  # measured 10.0 -> 12.6
+    assert last["survival_steps"] > 1.4 * first["survival_steps"]  # measured 50.5 -> 78.2 (assist held at 0.4)
+    assert last["imitation_return"] > 1.2 * first["imitation_return"]  # measured 10.1 -> 12.7
 
 
 def test_periodic_eval_and_warm_start(tiny, tmp_path):

@@ -4,7 +4,9 @@ Trains the ``cpu`` configuration on the easiest tracking task there is (one 12 m
 flat ground, whole body tracked, reference-state initialisation) and evaluates the deterministic
 policy from fixed start frames before and after: mean survival (control steps, out of
 ``--eval-steps``), mean imitation reward ``jpos`` over the frames alive and the imitation return
-(``jpos`` summed over the frames alive, per episode). Used by the trainer issue's slow test and for
+(``jpos`` summed over the frames alive, per episode). The assist is held at ``env.assist`` (no
+curriculum: ``ppo.assist_decay=0``) and every evaluation runs at it, so the curve measures the
+policy and not the curriculum. Used by the trainer issue's slow test and for
 ``training/LOG.md``; prints one JSON object with the curve.
 
     python -m pacer_plus_core.training.learning_check --iterations 100 --set env.assist=0.4
@@ -30,7 +32,7 @@ from pacer_plus_core.training.runner import Trainer
 from pacer_plus_core.trajectory import Trajectory
 
 EASY = ["env.num_envs=32", "env.terrain=flat", "env.termination.max_joint_error=10",
-        "env.termination.episode_steps=150"]
+        "env.termination.episode_steps=150", "ppo.assist_decay=0"]  # the assist stays where it is set
 WHOLE_BODY = MaskSampler(probs=(("whole", 1.0),), switch_range=(1e6, 1e6 + 1))
 
 
@@ -44,13 +46,13 @@ def learning_check(iterations: int = 100, overrides: list[str] | tuple[str, ...]
     starts = np.linspace(0, len(env.pool.hinge) - eval_steps - 3, cfg.env.num_envs).astype(np.int64)
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer(cfg, Path(tmp), env=env)
-        curve = [{"iteration": 0, "samples": 0, **trainer.evaluate(eval_steps, starts)}]
+        curve = [{"iteration": 0, "samples": 0, **trainer.evaluate(eval_steps, starts, cfg.env.assist)}]
         t0 = time.perf_counter()
         for it in range(1, iterations + 1):
             trainer.iterate()
             if it % eval_every == 0 or it == iterations:
                 curve.append({"iteration": it, "samples": trainer.progress.samples,
-                              **trainer.evaluate(eval_steps, starts)})  # fmt: skip
+                              **trainer.evaluate(eval_steps, starts, cfg.env.assist)})  # fmt: skip
                 if log is not None:
                     log(json.dumps(curve[-1]))
     return {"overrides": EASY + list(overrides), "wall_s": round(time.perf_counter() - t0, 1), "curve": curve}

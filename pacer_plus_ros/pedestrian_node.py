@@ -46,6 +46,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from pacer_plus_core.humanoid import build_humanoid
 from pacer_plus_core.humanoid.body import BodyParams, Sex
 from pacer_plus_core.runtime import Simulation
+from pacer_plus_core.sumo.bridge import parse_focus
 from pacer_plus_ros.convert import MessageError, command_fields, joint_trajectory_to_clip, path_to_trajectory
 
 PARAMETERS = {
@@ -154,7 +155,8 @@ class PedestrianNode(Node):
 
             cfg = make_town(tempfile.mkdtemp(prefix="pacer_plus_town_"), seed=int(p["sumo_seed"]))
         bcfg = BridgeConfig(Path_(cfg), float(p["sumo_physics_radius"]), int(p["sumo_max_physics"]),
-                            kinematic_radius=float(p["sumo_kinematic_radius"]), focus=_focus(p["sumo_focus"]),
+                            kinematic_radius=float(p["sumo_kinematic_radius"]),
+                            focus=parse_focus(p["sumo_focus"], "sumo_focus"),
                             focus_vehicle=p["sumo_focus_vehicle"] or None,
                             seed=int(p["sumo_seed"]),
                             content_rules=(ContentRule(),) if p["sumo_wave_at_stopped_cars"] else ())  # fmt: skip
@@ -180,7 +182,7 @@ class PedestrianNode(Node):
                 self._body_tf = bool(prm.value)
             elif prm.name == "sumo_focus":
                 try:
-                    focus = _focus(prm.value)
+                    focus = parse_focus(prm.value, "sumo_focus")
                 except ValueError as exc:
                     return SetParametersResult(successful=False, reason=str(exc))
                 if self.bridge is not None and focus is not None:
@@ -373,17 +375,6 @@ class PedestrianNode(Node):
         else:
             self.sim.close()
         super().destroy_node()
-
-
-def _focus(text: str) -> tuple[float, float] | None:
-    """``"x,y"`` → ``(x, y)``; ``""`` → None."""
-    if not str(text).strip():
-        return None
-    try:
-        x, y = (float(v) for v in str(text).split(","))
-    except ValueError:
-        raise ValueError(f"sumo_focus must be 'x,y', got {text!r}") from None
-    return x, y
 
 
 def main(args: list[str] | None = None) -> int:

@@ -44,19 +44,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Generate or take the scenario, co-simulate, summarise."""
     from pacer_plus_core.runtime.session import resolve_policy
-    from pacer_plus_core.sumo.bridge import BridgeConfig, ContentRule, SumoError, run_cosim
+    from pacer_plus_core.sumo.bridge import BridgeConfig, ContentRule, SumoError, parse_focus, run_cosim
     from pacer_plus_core.sumo.town import make_town, write_scenario
 
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(levelname)s: %(message)s")
     if not (0 < args.duration <= 3600) or args.physics_radius < 0 or args.max_physics < 0:
         raise ValueError("--duration must be within 0-3600 s, --physics-radius and --max-physics >= 0")
-    focus = None
-    if args.focus:
-        try:
-            focus = tuple(float(v) for v in args.focus.split(","))
-            assert len(focus) == 2
-        except (ValueError, AssertionError):
-            raise ValueError(f"--focus must be x,y, got {args.focus!r}") from None
+    focus = parse_focus(args.focus, "--focus")
     scenario = args.out / "scenario"
     try:
         if args.net is not None:

@@ -77,6 +77,11 @@ def topic_qos(topic: str) -> Qos:
     return _TOPIC_QOS.get(topic, _qos(10))
 
 
+def serialize(msg, msgtype: str) -> bytes:
+    """CDR bytes of a message built from ``T`` (for bag writers and ROS publishers alike)."""
+    return bytes(_TS.serialize_cdr(msg, msgtype))
+
+
 def stamp(t: float):
     """A ``builtin_interfaces/Time`` for ``t`` seconds."""
     sec = int(np.floor(t))
@@ -359,7 +364,7 @@ class BagRecorder:
 
     def write(self, topic: str, msgtype: str, t: float, msg) -> None:
         """Serialise and write one message (any Jazzy or ``pacer_plus`` type)."""
-        self.write_raw(topic, msgtype, t, _TS.serialize_cdr(msg, msgtype))
+        self.write_raw(topic, msgtype, t, serialize(msg, msgtype))
 
     # -- pedestrians ------------------------------------------------------------------------------
     def add_static(self, t: float = 0.0) -> None:

@@ -37,9 +37,9 @@ PREFIX = "sumo_"
 MIN_WALK_S = 3.0
 """SUMO pedestrians are taken over only after walking this long in SUMO (see ``_ownership``)."""
 MIN_LANE_POS = 1.5
-"""... and at least this far (m) into (and from the end of) their current edge: keepRoute 3 maps only
-onto the current and later edges of the route, so a body that sways back behind the start of its
-edge would be written back clamped to that start."""
+"""... and at least this far (m) into (and from the end of) their current edge, so that a body that
+sways back does not step behind the start of its edge (SUMO 1.28 crashed when keepRoute 2 put a
+person onto the walking area behind its current edge; keepRoute 3 clamps it to the edge's start)."""
 
 
 class SumoError(RuntimeError):
@@ -130,6 +130,21 @@ class Stats:
     mode_switches: int = 0
     content_events: int = 0
     position_errors: list[float] = field(default_factory=list)
+
+
+def parse_focus(text: str | None, name: str = "focus") -> tuple[float, float] | None:
+    """``"x,y"`` → ``(x, y)``; empty or None → None (the default focus).
+
+    Raises:
+        ValueError: naming ``name`` for anything else.
+    """
+    if text is None or not str(text).strip():
+        return None
+    try:
+        x, y = (float(v) for v in str(text).split(","))
+    except ValueError:
+        raise ValueError(f"{name} must be x,y, got {text!r}") from None
+    return x, y
 
 
 def flat_terrain_for(net) -> Terrain:
@@ -279,8 +294,7 @@ class SumoBridge:
             self.departed[pid] = self.sim.time
         for gone in list(ls.simulation.getArrivedIDList()) + list(ls.simulation.getArrivedPersonIDList()):
             self.agents.pop(gone, None)
-            if gone in self.owned:
-                self.sim.remove(self.owned.pop(gone))
+            self._release(gone)
         for domain in (ls.vehicle, ls.person):
             for aid, res in domain.getAllSubscriptionResults().items():
                 a = self.agents.get(aid)
@@ -302,7 +316,7 @@ class SumoBridge:
         if self.cfg.yield_to_bodies:
             self._yield_to_bodies(pushed)
         if self.cfg.content_rules and self.owned:
-            self._apply_rules()
+            self._apply_rules(states)
 
     def _yield_to_bodies(self, bodies: dict[str, np.ndarray]) -> None:
         """The driver layer (``BridgeConfig.yield_to_bodies``): brake for pacer_plus bodies ahead."""
@@ -333,12 +347,12 @@ class SumoBridge:
             except Exception:  # the vehicle left SUMO this step
                 self._held.discard(vid)
 
-    def _apply_rules(self) -> None:
+    def _apply_rules(self, states: dict) -> None:
+        """Content rules for the pacer_plus pedestrians (``states``: this SUMO step's, by runtime id)."""
         stopped = np.array([a.pos - self.offset for a in self.agents.values()
                             if a.kind == "vehicle" and a.speed < 0.3]).reshape(-1, 2)  # fmt: skip
         if not len(stopped):
             return
-        states = {s.pid: s for s in self.sim.states()}
         for sid, rid in self.owned.items():
             s = states.get(rid)
             if s is None:
@@ -371,12 +385,12 @@ class SumoBridge:
         for sid, rid in list(self.owned.items()):
             if sid in self.pinned:
                 continue
-            if (sid not in dist or dist[sid] > 1.2 * r_kin) and self._hand_back(sid, rid):
+            if (sid not in dist or dist[sid] > 1.2 * r_kin) and self._hand_back(sid):
                 physics.discard(sid)
                 continue
             if self.sim.time >= self.ends[sid]:
                 traj = self._route_ahead(sid, self.agents[sid])
-                if traj is None and self._hand_back(sid, rid):
+                if traj is None and self._hand_back(sid):
                     physics.discard(sid)
                     continue
                 if traj is None:  # still on a junction: try again in a second
@@ -496,16 +510,23 @@ class SumoBridge:
     def remove_pedestrian(self, rid: str) -> None:
         """Remove a pacer_plus pedestrian and its SUMO person (either may already be gone)."""
         sid = next((k for k, v in self.owned.items() if v == rid), None)
-        if rid in self.sim.pedestrians:
-            self.sim.remove(rid)
-        if sid is not None:
-            self.owned.pop(sid, None)
-            self.ends.pop(sid, None)
-            self.pinned.discard(sid)
-            with contextlib.suppress(Exception):
-                self.ls.person.remove(sid)
+        if sid is None:
+            if rid in self.sim.pedestrians:
+                self.sim.remove(rid)
+            return
+        self._release(sid)
+        with contextlib.suppress(Exception):
+            self.ls.person.remove(sid)
 
-    def _hand_back(self, sid: str, rid: str) -> bool:
+    def _release(self, sid: str) -> None:
+        """Stop driving SUMO person ``sid``: its body leaves the runtime and the ownership tables."""
+        rid = self.owned.pop(sid, None)
+        if rid is not None and rid in self.sim.pedestrians:
+            self.sim.remove(rid)
+        self.ends.pop(sid, None)
+        self.pinned.discard(sid)
+
+    def _hand_back(self, sid: str) -> bool:
         """Give a pedestrian back to SUMO with a routable walk to its destination, then release it.
 
         Returns False (and keeps it) while the person is on a junction's internal edge (crossing or
@@ -516,9 +537,7 @@ class SumoBridge:
             with contextlib.suppress(Exception):
                 if ls.person.getRoadID(sid).startswith(":"):
                     return False
-        self.sim.remove(rid)
-        self.owned.pop(sid, None)
-        self.ends.pop(sid, None)
+        self._release(sid)
         self.stats.handovers_out += 1
         try:
             cur = ls.person.getRoadID(sid)
@@ -620,7 +639,6 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
     from tqdm import tqdm
 
     from pacer_plus_core.recording import BagRecorder
-    from pacer_plus_core.recording.bag import T
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -644,11 +662,11 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
             if not bridge.running:
                 break
             t = bridge.sim.time
-            rec.write_frame(t, bridge.sim.states())
-            rec.write("/sumo/markers", "visualization_msgs/msg/MarkerArray", t, _agent_markers(T, bridge, t))
+            states = bridge.sim.states()
+            rec.write_frame(t, states)
+            rec.write_raw("/sumo/markers", "visualization_msgs/msg/MarkerArray", t, agent_markers_cdr(bridge, t))
             done = k + 1
             if video is not None and k % 3 == 0:
-                states = bridge.sim.states()
                 video_frames.append([(bridge.sim.model_of(s.pid), s.qpos) for s in states])
                 near = min(states, key=lambda s: np.linalg.norm(s.pos[0, :2] - bridge.focus), default=None)
                 follow.append(None if near is None else near.pos[0])
@@ -706,15 +724,15 @@ def _agent_shapes(bridge: SumoBridge, around: np.ndarray, radius: float = 40.0) 
 
 
 def agent_markers_cdr(bridge: SumoBridge, t: float, frame_id: str = "map") -> bytes:
-    """``/sumo/markers`` (``visualization_msgs/msg/MarkerArray``) as CDR bytes, for ROS publishers."""
-    from pacer_plus_core.recording.bag import _TS, T
+    """``/sumo/markers`` (``visualization_msgs/msg/MarkerArray``) as CDR bytes, for the bag and ROS."""
+    from pacer_plus_core.recording.bag import serialize
 
-    return bytes(_TS.serialize_cdr(_agent_markers(T, bridge, t, frame_id), "visualization_msgs/msg/MarkerArray"))
+    return serialize(_agent_markers(bridge, t, frame_id), "visualization_msgs/msg/MarkerArray")
 
 
-def _agent_markers(types, bridge: SumoBridge, t: float, frame_id: str = "map"):
+def _agent_markers(bridge: SumoBridge, t: float, frame_id: str = "map"):
     """SUMO-owned agents as markers: cars as boxes, SUMO pedestrians as cylinders."""
-    from pacer_plus_core.recording.bag import marker, stamp
+    from pacer_plus_core.recording.bag import T, marker, stamp
 
     st = stamp(t)
     markers = []
@@ -726,4 +744,4 @@ def _agent_markers(types, bridge: SumoBridge, t: float, frame_id: str = "map"):
         else:
             markers.append(marker(st, frame_id, "sumo_persons", i, 3, (xy[0], xy[1], 0.85), q, (0.5, 0.5, 1.7),
                                   (0.6, 0.6, 0.6, 1.0), text=aid))  # fmt: skip
-    return types["visualization_msgs/msg/MarkerArray"](markers=markers)
+    return T["visualization_msgs/msg/MarkerArray"](markers=markers)

@@ -191,3 +191,22 @@ def test_amp_hook_feeds_the_reward(small_pool):
     env.amp_reward_fn = lambda prev, cur: np.full(len(cur.pos), 2.0)
     r = env.step(np.zeros((2, 69)))
     np.testing.assert_allclose(r.rewards["amp"], 2.0)
+
+
+def test_goal_lookahead_observes_the_frame_the_step_aims_for(small_pool):
+    terrain, pool = small_pool
+    layout = observation_layout(True)
+    obs = {}
+    for k in (0, 1):
+        env = PedestrianEnv(EnvConfig(num_envs=2, seed=3, goal_lookahead=k), pool=pool, terrain=terrain)
+        frames = np.array([10, 40])
+        obs[k] = env.reset(frames=frames)
+        sim = env._sim_state()
+        goal = pool.state(frames + k)
+        yaw = rot.heading_angle(sim.rot[:, 0])
+        c, s = np.cos(yaw), np.sin(yaw)
+        d = goal.pos[:, 0] - sim.pos[:, 0]  # the pelvis goal in the heading frame (masked or not)
+        got = obs[k][:, layout["prior_dpos"].slice].reshape(2, 24, 3)[:, 0]
+        np.testing.assert_allclose(got[:, 0], c * d[:, 0] + s * d[:, 1], atol=1e-5)
+        np.testing.assert_allclose(got[:, 1], -s * d[:, 0] + c * d[:, 1], atol=1e-5)
+    assert np.abs(obs[0] - obs[1]).max() > 1e-3  # the goal moved on by a frame

@@ -168,3 +168,32 @@ def test_resume_keeps_yaml_mask_mix(tmp_path):
     for k, v in _flatten_overrides(saved):
         back = override(back, k, v)
     assert back == cfg and back.env.masks.probs == (("whole", 1.0),)
+
+
+def test_value_normalisation_learns_in_normalised_units(tiny, tmp_path):
+    cfg, pool, terrain = tiny
+    cfg = override(cfg, "ppo.value_norm", True)
+    t = Trainer(cfg, tmp_path / "v", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    stats = t.iterate()
+    norm = t.model.critic_norm
+    assert float(norm.count) > 30 and float(norm.mean) > 0.5  # returns of ~1 per step, γ = 0.99
+    assert np.isfinite(stats["loss/explained_variance"])
+    obs = torch.from_numpy(t.obs)
+    with torch.no_grad():  # value() is the critic's output in the returns' units
+        scaled = t.model.value_normalized(obs) * torch.sqrt(norm.var.float() + 1e-8) + norm.mean.float()
+        torch.testing.assert_close(t.model.value(obs), scaled)
+
+
+def test_checkpoints_from_before_value_normalisation_still_load(tiny, tmp_path):
+    from safetensors.torch import load_file, save_file
+
+    t = _trainer(tiny, tmp_path / "old")
+    t.iterate()
+    t.save()
+    st = tmp_path / "old" / "checkpoint.safetensors"
+    tensors = {k: v for k, v in load_file(str(st)).items() if "critic_norm" not in k}  # as written before
+    save_file(tensors, str(st))
+    b = _trainer(tiny, tmp_path / "old")
+    b.resume()
+    assert float(b.model.critic_norm.mean) == 0.0 and float(b.model.critic_norm.var) == 1.0  # identity
+    torch.testing.assert_close(b.model.log_std, t.model.log_std, rtol=0, atol=0)

@@ -60,6 +60,8 @@ class EnvConfig:
         threads: MuJoCo threads.
         feedforward: residual actions around the *next* reference frame with velocity
             feed-forward (``control.pd_targets``) instead of around the current frame's angles.
+        goal_lookahead: the motion goal observed is the reference this many frames ahead (1: the frame
+            the step aims for, as PHC observes it; 0: the current frame, the first policies).
         assist: initial virtual-assistant scale (0 = off; see the module docstring).
         assist_kp, assist_kd: pelvis position gains at scale 1 (N/m, N·s/m).
         assist_kp_rot, assist_kd_rot: pelvis orientation gains at scale 1 (N·m/rad, N·m·s/rad).
@@ -77,6 +79,7 @@ class EnvConfig:
     with_prior: bool = True
     threads: int = 2
     feedforward: bool = True
+    goal_lookahead: int = 0
     assist: float = 0.0
     assist_kp: float = 2000.0
     assist_kd: float = 300.0
@@ -159,7 +162,8 @@ class PedestrianEnv:
 
     def _observe(self, sim: BodyState, ids: np.ndarray | slice = slice(None)) -> np.ndarray:
         frames = self.frame[ids]
-        ref = self.pool.state(frames)
+        goal = np.minimum(frames + self.config.goal_lookahead, len(self.pool.hinge) - 1)
+        ref = self.pool.state(goal)
         prior = ref if self.config.with_prior else None
         return compute_observations(sim, ref, self._effective_mask(ids), self.pool.traj_future[frames],
                                     self.terrain, prior)  # fmt: skip

@@ -78,13 +78,15 @@ class Policy:
         self.residual = bool(env["residual_actions"])
         self.action_scale = float(env["action_scale"])
         self.feedforward = bool(env.get("feedforward", False))  # files before the feed-forward change
+        self.goal_lookahead = int(env.get("goal_lookahead", 0))  # files before the option: current frame
         self.assist = float(env.get("assist", 0.0))
         """Virtual-assistant scale the policy was trained with at export (0: unassisted physics)."""
 
     def env_overrides(self) -> dict:
         """The ``EnvConfig`` fields a runner must match to run this policy as trained."""
         return {"with_prior": self.with_prior, "residual_actions": self.residual, "action_scale": self.action_scale,
-                "feedforward": self.feedforward, "assist": self.assist}  # fmt: skip
+                "feedforward": self.feedforward, "goal_lookahead": self.goal_lookahead,
+                "assist": self.assist}  # fmt: skip
 
     @torch.no_grad()
     def __call__(self, obs: np.ndarray) -> np.ndarray:

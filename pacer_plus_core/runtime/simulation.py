@@ -391,7 +391,8 @@ class Simulation:
         prev_rot = np.stack([p.prev_rot for p in peds])
         dt = cv.CONTROL_DT
         sim = BodyState(pos, quat, (pos - prev_pos) / dt, rot.angular_velocity(prev_rot, quat, dt))
-        refs = [p.pool.state(np.array([f])) for p, f in zip(peds, frames, strict=True)]
+        goals = [self._frame(p, self.tick - 1 + cfg.goal_lookahead) for p in peds]  # the motion goal observed
+        refs = [p.pool.state(np.array([f])) for p, f in zip(peds, goals, strict=True)]
         ref = BodyState(*(np.concatenate([getattr(r, k) for r in refs]) for k in ("pos", "rot", "vel", "angvel")))
         mask = np.stack([p.pool.content_mask[f] for p, f in zip(peds, frames, strict=True)])
         future = np.stack([p.pool.traj_future[f] for p, f in zip(peds, frames, strict=True)])

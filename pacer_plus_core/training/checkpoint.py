@@ -82,12 +82,13 @@ def load(directory: Path, modules: dict[str, torch.nn.Module],
     for name, module in modules.items():
         expected = module.state_dict()
         got = {k[len(name) + 1 :]: v for k, v in tensors.items() if k.startswith(f"{name}/")}
-        missing = [k for k in expected if k not in got]
+        optional = tuple(getattr(module, "optional_state_prefixes", ()))
+        missing = [k for k in expected if k not in got and not (optional and k.startswith(optional))]
         wrong = [k for k in expected if k in got and got[k].shape != expected[k].shape]
         if missing or wrong:
             raise CheckpointError(f"{st}: {name} does not match the model (missing {missing[:3]}, "
                                   f"mis-shaped {wrong[:3]})")  # fmt: skip
-        module.load_state_dict(got)
+        module.load_state_dict({**expected, **got})
     for name, opt in (optimizers or {}).items():
         _restore_optimizer(opt, tensors, meta["optimizers"][name], f"opt/{name}")
     if "rng/torch" in tensors:

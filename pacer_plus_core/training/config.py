@@ -31,6 +31,8 @@ class PPOConfig:
         gamma, lam: discount and GAE lambda.
         clip, value_clip: PPO clipping.
         value_coef, bounds_coef, entropy_coef: loss weights.
+        value_norm: the critic learns returns normalised by their running mean and variance (and
+            the value clip acts in those units); off, it learns the raw returns (the first runs).
         max_grad_norm: gradient clipping.
         actor_hidden, critic_hidden, disc_hidden: layer sizes.
         init_log_std: initial action log std.
@@ -57,6 +59,7 @@ class PPOConfig:
     clip: float = 0.2
     value_clip: float = 0.2
     value_coef: float = 1.0
+    value_norm: bool = False
     bounds_coef: float = 10.0
     entropy_coef: float = 0.0
     max_grad_norm: float = 1.0

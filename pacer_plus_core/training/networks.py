@@ -76,7 +76,17 @@ class SplitEncoder(nn.Module):
 
 
 class ActorCritic(nn.Module):
-    """Separate actor and critic MLPs on normalised observations; state-independent log std."""
+    """Separate actor and critic MLPs on normalised observations; state-independent log std.
+
+    The critic predicts *normalised* values: ``value`` de-normalises them with the running mean
+    and variance of the returns in ``critic_norm`` (identity until the trainer updates it, which it
+    does with ``ppo.value_norm``; rl_games' ``normalize_value``, used by PHC and PACER). Without it
+    the values (tens, with rewards near 1 per step and γ = 0.99) have to be reached by the last
+    layer in steps of the clipped value update.
+    """
+
+    optional_state_prefixes = ("critic_norm.",)
+    """State that checkpoints written before it existed may lack (left at the identity)."""
 
     def __init__(self, obs_dim: int, act_dim: int, actor_hidden: tuple[int, ...], critic_hidden: tuple[int, ...],
                  init_log_std: float = -1.0, embed_block: slice | None = None,
@@ -88,15 +98,30 @@ class ActorCritic(nn.Module):
         self.actor = mlp((self.actor_enc.out_dim, *actor_hidden, act_dim), out_gain=0.01)
         self.critic = mlp((self.critic_enc.out_dim, *critic_hidden, 1), out_gain=1.0)
         self.log_std = nn.Parameter(torch.full((act_dim,), init_log_std))
+        self.critic_norm = RunningNorm(1, clip=float("inf"))
 
     def distribution(self, obs: torch.Tensor) -> torch.distributions.Normal:
         """Action distribution for raw observations."""
         mean = self.actor(self.actor_enc(self.norm(obs)))
         return torch.distributions.Normal(mean, self.log_std.exp().expand_as(mean))
 
+    def value_normalized(self, obs: torch.Tensor) -> torch.Tensor:
+        """The critic's output ``(B,)``: values in ``critic_norm``'s units."""
+        return self.critic(self.critic_enc(self.norm(obs))).squeeze(-1)
+
     def value(self, obs: torch.Tensor) -> torch.Tensor:
         """State values ``(B,)``."""
-        return self.critic(self.critic_enc(self.norm(obs))).squeeze(-1)
+        return self.denormalize_value(self.value_normalized(obs))
+
+    def normalize_value(self, v: torch.Tensor) -> torch.Tensor:
+        """Values into the critic's units."""
+        n = self.critic_norm
+        return (v - n.mean.to(v.dtype)) / torch.sqrt(n.var.to(v.dtype) + 1e-8)
+
+    def denormalize_value(self, v: torch.Tensor) -> torch.Tensor:
+        """The critic's units into values."""
+        n = self.critic_norm
+        return v * torch.sqrt(n.var.to(v.dtype) + 1e-8) + n.mean.to(v.dtype)
 
     @torch.no_grad()
     def act(self, obs: torch.Tensor, deterministic: bool = False) -> torch.Tensor:

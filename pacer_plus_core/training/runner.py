@@ -168,6 +168,14 @@ class Trainer:
         obs = batch["obs"].reshape(-1, batch["obs"].shape[-1])
         act, logp_old = batch["act"].reshape(-1, 69), batch["logp"].reshape(-1)
         val_old, adv, ret = batch["val"].reshape(-1), batch["adv"].reshape(-1), batch["ret"].reshape(-1)
+        if p.value_norm:  # the critic learns in normalised units; statistics from this batch's returns
+            self.model.critic_norm.update(ret[:, None])
+            val_old, ret = self.model.normalize_value(val_old), self.model.normalize_value(ret)
+            value_fn = self.model.value_normalized
+        else:
+            value_fn = self.model.value
+        # how much of the return's variance the value function explained when the rollout was taken
+        explained = float(1.0 - torch.var(ret - val_old) / torch.clamp(torch.var(ret), min=1e-8))
         frac = min(self.progress.samples / max(self.cfg.max_samples, 1), 1.0)
         for g in self.opt.param_groups:
             g["lr"] = p.lr + (p.lr_final - p.lr) * frac
@@ -180,7 +188,7 @@ class Trainer:
                 dist = self.model.distribution(obs[idx])
                 a = adv[idx]
                 a = (a - a.mean()) / (a.std() + 1e-8)
-                out = ppo_losses(dist.log_prob(act[idx]).sum(-1), logp_old[idx], a, self.model.value(obs[idx]),
+                out = ppo_losses(dist.log_prob(act[idx]).sum(-1), logp_old[idx], a, value_fn(obs[idx]),
                                  val_old[idx], ret[idx], dist.mean, p.clip, p.value_clip)  # fmt: skip
                 entropy = dist.entropy().sum(-1).mean()
                 loss = out["policy"] + p.value_coef * out["value"] + p.bounds_coef * out["bounds"]
@@ -191,6 +199,7 @@ class Trainer:
                 self.opt.step()
                 stats = {f"loss/{k}": float(v.detach()) for k, v in out.items()}
                 stats["loss/entropy"] = float(entropy.detach())
+        stats["loss/explained_variance"] = explained
         return stats
 
     def iterate(self) -> dict:

@@ -179,3 +179,39 @@ def test_run_refuses_a_bad_scenario_before_simulating(tmp_path, capsys):
     assert "pedestrians[0].mode" in capsys.readouterr().err
     assert not (tmp_path / "out" / "bag").exists()
     assert math.isfinite(cv.CONTROL_HZ)
+
+
+def test_runtime_observes_what_the_training_environment_observes(tmp_path):
+    """The product runs the policy on the observations it was trained on (a stale pose once differed)."""
+    from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
+    from pacer_plus_core.env.sampling import MaskSampler
+
+    torch.manual_seed(1)
+    cfg = load_config("cpu", ["ppo.actor_hidden=64,64", "ppo.critic_hidden=64,64", "env.assist=0",
+                              "env.goal_lookahead=1"])  # fmt: skip
+    model = ActorCritic(observation_size(True), 69, (64, 64), (64, 64), cfg.ppo.init_log_std)
+    policy = Policy(save_policy(model.state_dict(), to_dict(cfg), 0, tmp_path / "p.safetensors"))
+    seen = []
+
+    class Recording:
+        def __getattr__(self, name):
+            return getattr(policy, name)
+
+        def __call__(self, obs):
+            seen.append(obs.copy())
+            return policy(obs)
+
+    sim = Simulation("flat", policy=policy)
+    sim.policy = Recording()
+    sim.add("p", _walk())
+    for _ in range(6):
+        sim.step()
+    p = sim.pedestrians["p"]
+    env_cfg = EnvConfig(num_envs=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
+                        **policy.env_overrides())  # fmt: skip
+    env = PedestrianEnv(env_cfg, pool=p.pool, terrain=sim.terrain)
+    obs = env.reset(frames=np.array([0]))
+    for k in range(6):
+        np.testing.assert_allclose(obs, seen[k], atol=1e-4, err_msg=f"step {k}")
+        obs = env.step(policy(obs)).obs
+    np.testing.assert_allclose(env.body_poses()[0][0], sim.states()[0].pos, atol=1e-6)

@@ -523,6 +523,9 @@ class Simulation:
         def run(chunk):
             for p in chunk:
                 mujoco.mj_step(p.model, p.data, nstep=cv.PHYSICS_SUBSTEPS)
+                # mj_step leaves xpos / xquat at the last substep's start; the policy was trained on
+                # the poses of the state reached (the training batch steps to mjSTAGE_VEL)
+                mujoco.mj_kinematics(p.model, p.data)
 
         if self._pool is None or len(peds) < 2 * self.threads:
             run(peds)

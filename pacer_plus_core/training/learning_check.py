@@ -6,7 +6,8 @@ policy from fixed start frames before and after: mean survival (control steps, o
 ``--eval-steps``), mean imitation reward ``jpos`` over the frames alive and the imitation return
 (``jpos`` summed over the frames alive, per episode). The assist is held at ``env.assist`` (no
 curriculum: ``ppo.assist_decay=0``) and every evaluation runs at it, so the curve measures the
-policy and not the curriculum. Used by the trainer issue's slow test and for
+policy and not the curriculum; with an assist, ``unassisted_survival_steps`` says how much of it
+carries over to no help. Used by the trainer issue's slow test and for
 ``training/LOG.md``; prints one JSON object with the curve.
 
     python -m pacer_plus_core.training.learning_check --iterations 100 --set env.assist=0.4
@@ -44,15 +45,20 @@ def learning_check(iterations: int = 100, overrides: list[str] | tuple[str, ...]
     walk = plan(Trajectory.from_waypoints(np.array([[-6.0, 0.0], [6.0, 0.0]]), speed=1.2), height_fn=terrain)
     env = PedestrianEnv(cfg.env, pool=pool_from_plans([walk]), terrain=terrain)
     starts = np.linspace(0, len(env.pool.hinge) - eval_steps - 3, cfg.env.num_envs).astype(np.int64)
+    def check(trainer: Trainer) -> dict:
+        out = trainer.evaluate(eval_steps, starts, cfg.env.assist)
+        if cfg.env.assist > 0:  # does what was learned with help carry over to no help?
+            out["unassisted_survival_steps"] = trainer.evaluate(eval_steps, starts, 0.0)["survival_steps"]
+        return out
+
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer(cfg, Path(tmp), env=env)
-        curve = [{"iteration": 0, "samples": 0, **trainer.evaluate(eval_steps, starts, cfg.env.assist)}]
+        curve = [{"iteration": 0, "samples": 0, **check(trainer)}]
         t0 = time.perf_counter()
         for it in range(1, iterations + 1):
             trainer.iterate()
             if it % eval_every == 0 or it == iterations:
-                curve.append({"iteration": it, "samples": trainer.progress.samples,
-                              **trainer.evaluate(eval_steps, starts, cfg.env.assist)})  # fmt: skip
+                curve.append({"iteration": it, "samples": trainer.progress.samples, **check(trainer)})
                 if log is not None:
                     log(json.dumps(curve[-1]))
     return {"overrides": EASY + list(overrides), "wall_s": round(time.perf_counter() - t0, 1), "curve": curve}

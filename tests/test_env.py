@@ -90,6 +90,23 @@ def test_reward_is_maximal_at_zero_error():
     np.testing.assert_allclose(empty["motion"], 1.0)  # nothing to track
 
 
+def test_alive_bonus_and_root_relative_positions():
+    rng = np.random.default_rng(4)
+    sim = _state(rng)
+    mask = np.ones((3, 24), dtype=bool)
+    z = np.zeros((3, 69))
+    shifted = BodyState(sim.pos + np.array([0.3, -0.2, 0.05]), sim.rot, sim.vel, sim.angvel)  # the whole body off
+    plain = reward_terms(shifted, sim, sim, mask, sim.pos[:, 0, :2], z, z, np.zeros(3), RewardConfig())
+    local = reward_terms(shifted, sim, sim, mask, sim.pos[:, 0, :2], z, z, np.zeros(3),
+                         RewardConfig(local_pos=True, alive_bonus=0.25))  # fmt: skip
+    assert np.all(plain["jpos"] < 0.01)
+    np.testing.assert_allclose(local["jpos"], 1.0)  # the pose is right; only the root is off
+    cfg = RewardConfig()
+    expected = plain["total"] + cfg.w_motion * cfg.w_pos / (cfg.w_pos + cfg.w_rot + cfg.w_vel + cfg.w_angvel) * (
+        local["jpos"] - plain["jpos"]) + 0.25  # fmt: skip
+    np.testing.assert_allclose(local["total"], expected)
+
+
 def _standing(n=1):
     pos = np.zeros((n, 24, 3))
     pos[..., 2] = 1.0

@@ -25,6 +25,9 @@ class RewardConfig:
             task = r_traj + r_motion, 0.5 AMP, no prior).
         energy_coef: weight of the mean |torque x joint speed| penalty.
         smooth_coef: weight of the mean squared action change penalty.
+        alive_bonus: a constant added to every step's total (0: none, as in the paper).
+        local_pos: ``jpos`` on body positions relative to the root (pelvis) instead of global ones;
+            the trajectory term then carries the global position alone.
     """
 
     traj_scale: float = 2.0
@@ -43,6 +46,8 @@ class RewardConfig:
     w_amp: float = 0.0
     energy_coef: float = 1e-4
     smooth_coef: float = 0.02
+    alive_bonus: float = 0.0
+    local_pos: bool = False
 
 
 def _masked_mean(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -69,7 +74,10 @@ def reward_terms(
     and with no body masked ``motion`` equals 1 (nothing to track) so the total stays comparable.
     """
     m = mask.astype(np.float64)
-    dp = np.sum((ref.pos - sim.pos) ** 2, axis=-1)
+    if cfg.local_pos:
+        dp = np.sum(((ref.pos - ref.pos[:, :1]) - (sim.pos - sim.pos[:, :1])) ** 2, axis=-1)
+    else:
+        dp = np.sum((ref.pos - sim.pos) ** 2, axis=-1)
     ang = rot.quat_angle(ref.rot, sim.rot) ** 2
     dv = np.sum((ref.vel - sim.vel) ** 2, axis=-1)
     dw = np.sum((ref.angvel - sim.angvel) ** 2, axis=-1)
@@ -89,7 +97,7 @@ def reward_terms(
     total_w = cfg.w_pos + cfg.w_rot + cfg.w_vel + cfg.w_angvel
     terms["motion"] = np.where(m.sum(axis=1) > 0, motion / total_w, 1.0)
     terms["total"] = (cfg.w_traj * terms["traj"] + cfg.w_motion * terms["motion"] + cfg.w_prior * terms["prior"]
-                      + cfg.w_amp * terms["amp"] + terms["energy"] + terms["smooth"])  # fmt: skip
+                      + cfg.w_amp * terms["amp"] + terms["energy"] + terms["smooth"] + cfg.alive_bonus)  # fmt: skip
     return terms
 
 

@@ -289,7 +289,7 @@ def test_sumo_co_simulation_mode(town):
         ns = {m.ns for arr in sumo_markers for m in arr.markers}
         assert {"sumo_vehicles", "sumo_persons"} <= ns, ns
         assert h.spin_until(lambda: "ros_bob" in b.ls.person.getIDList(), 3.0)
-        h.spin_until(lambda: False, 1.0)
+        h.spin_until(lambda: len(b.stats.position_errors) >= 3, 5.0)  # a few SUMO steps with bodies in it
         # where SUMO put each body right after each SUMO step versus the pelvis pushed (bob included)
         assert b.stats.errors == [] and len(b.stats.position_errors) >= 3 and max(b.stats.position_errors) <= 0.05
         b.ls.close()  # SUMO goes away

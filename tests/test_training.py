@@ -197,3 +197,15 @@ def test_checkpoints_from_before_value_normalisation_still_load(tiny, tmp_path):
     b.resume()
     assert float(b.model.critic_norm.mean) == 0.0 and float(b.model.critic_norm.var) == 1.0  # identity
     torch.testing.assert_close(b.model.log_std, t.model.log_std, rtol=0, atol=0)
+
+
+def test_shipped_training_configs_load():
+    from pathlib import Path
+
+    files = sorted((Path(__file__).parents[1] / "training" / "configs").glob("*.yaml"))
+    assert files
+    for f in files:
+        cfg = load_config(str(f))
+        assert cfg.name == "cpu" and cfg.max_samples > 0, f
+    bf = load_config(str(files[0].parent / "balance_first.yaml"))
+    assert bf.env.assist == 0.0 and bf.env.masks.probs == (("whole", 1.0),) and bf.ppo.assist_decay == 0.0

@@ -50,6 +50,10 @@ class RunningNorm(nn.Module):
         y = (x - self.mean.to(x.dtype)) / torch.sqrt(self.var.to(x.dtype) + 1e-8)
         return torch.clamp(y, -self.clip, self.clip)
 
+    def denormalize(self, y: torch.Tensor) -> torch.Tensor:
+        """The inverse of ``forward`` (where it did not clip)."""
+        return y * torch.sqrt(self.var.to(y.dtype) + 1e-8) + self.mean.to(y.dtype)
+
 
 class SplitEncoder(nn.Module):
     """Passes most of the observation through and embeds one block (the 20×20 height map) small.
@@ -114,14 +118,12 @@ class ActorCritic(nn.Module):
         return self.denormalize_value(self.value_normalized(obs))
 
     def normalize_value(self, v: torch.Tensor) -> torch.Tensor:
-        """Values into the critic's units."""
-        n = self.critic_norm
-        return (v - n.mean.to(v.dtype)) / torch.sqrt(n.var.to(v.dtype) + 1e-8)
+        """Values ``(B,)`` into the critic's units."""
+        return self.critic_norm(v[:, None]).squeeze(-1)
 
     def denormalize_value(self, v: torch.Tensor) -> torch.Tensor:
-        """The critic's units into values."""
-        n = self.critic_norm
-        return v * torch.sqrt(n.var.to(v.dtype) + 1e-8) + n.mean.to(v.dtype)
+        """The critic's units into values ``(B,)``."""
+        return self.critic_norm.denormalize(v)
 
     @torch.no_grad()
     def act(self, obs: torch.Tensor, deterministic: bool = False) -> torch.Tensor:

@@ -209,3 +209,22 @@ def test_shipped_training_configs_load():
         assert cfg.name == "cpu" and cfg.max_samples > 0, f
     bf = load_config(str(files[0].parent / "balance_first.yaml"))
     assert bf.env.assist == 0.0 and bf.env.masks.probs == (("whole", 1.0),) and bf.ppo.assist_decay == 0.0
+
+
+def test_adaptive_learning_rate_follows_the_update_kl(tiny, tmp_path):
+    cfg, pool, terrain = tiny
+    cfg = override(override(cfg, "ppo.kl_target", 0.008), "ppo.lr", 3e-4)
+    t = Trainer(cfg, tmp_path / "kl", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    stats = t.iterate()
+    assert stats["loss/lr"] == 3e-4 and stats["loss/update_kl"] > 0
+    expected = 3e-4 / 1.5 if stats["loss/update_kl"] > 0.016 else 3e-4 * 1.5 if stats["loss/update_kl"] < 0.004 else 3e-4
+    assert t.progress.lr == pytest.approx(expected)
+    assert t._adapt_lr(1e-4, 1.0) == pytest.approx(1e-4 / 1.5)  # too far: slower
+    assert t._adapt_lr(1e-4, 0.0) == pytest.approx(1.5e-4)  # hardly moved: faster
+    assert t._adapt_lr(1e-4, 0.008) == 1e-4
+    assert t._adapt_lr(cfg.ppo.lr_min, 1.0) == cfg.ppo.lr_min  # bounded
+    t.progress.lr = 2e-4
+    t.save()
+    b = Trainer(cfg, tmp_path / "kl", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    b.resume()
+    assert b.iterate()["loss/lr"] == 2e-4  # the adapted rate survives a resume

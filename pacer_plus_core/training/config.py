@@ -27,7 +27,13 @@ class PPOConfig:
         horizon: steps per environment per iteration.
         epochs: passes over each rollout.
         minibatch: samples per gradient step.
-        lr: Adam learning rate (linearly decayed to ``lr_final`` over ``max_samples``).
+        lr: Adam learning rate (linearly decayed to ``lr_final`` over ``max_samples``, unless
+            ``kl_target`` adapts it).
+        kl_target: adaptive learning rate (after rl_games' ``adaptive`` schedule; PHC / PACER+ use
+            a threshold of 0.008): after each iteration's update the rate is divided by 1.5 when the
+            approximate KL between the updated policy and the one that collected the rollout
+            exceeds twice this, multiplied by 1.5 when it is under half of it, within
+            ``lr_min`` … ``lr_max``. 0: the linear schedule.
         gamma, lam: discount and GAE lambda.
         clip, value_clip: PPO clipping.
         value_coef, bounds_coef, entropy_coef: loss weights.
@@ -54,6 +60,9 @@ class PPOConfig:
     minibatch: int = 2048
     lr: float = 3e-4
     lr_final: float = 1e-4
+    kl_target: float = 0.0
+    lr_min: float = 1e-6
+    lr_max: float = 1e-2
     gamma: float = 0.99
     lam: float = 0.95
     clip: float = 0.2

@@ -43,6 +43,7 @@ class Progress:
     history: list[dict] = field(default_factory=list)
     evals: list[dict] = field(default_factory=list)
     init_from: dict | None = None
+    lr: float | None = None  # the adaptive learning rate (``ppo.kl_target``), None before the first update
 
 
 def _git_revision() -> str:
@@ -176,9 +177,13 @@ class Trainer:
             value_fn = self.model.value
         # how much of the return's variance the value function explained when the rollout was taken
         explained = float(1.0 - torch.var(ret - val_old) / torch.clamp(torch.var(ret), min=1e-8))
-        frac = min(self.progress.samples / max(self.cfg.max_samples, 1), 1.0)
+        if p.kl_target > 0:
+            lr = p.lr if self.progress.lr is None else self.progress.lr
+        else:
+            frac = min(self.progress.samples / max(self.cfg.max_samples, 1), 1.0)
+            lr = p.lr + (p.lr_final - p.lr) * frac
         for g in self.opt.param_groups:
-            g["lr"] = p.lr + (p.lr_final - p.lr) * frac
+            g["lr"] = lr
         total = obs.shape[0]
         stats: dict[str, float] = {}
         for _ in range(p.epochs):
@@ -200,7 +205,23 @@ class Trainer:
                 stats = {f"loss/{k}": float(v.detach()) for k, v in out.items()}
                 stats["loss/entropy"] = float(entropy.detach())
         stats["loss/explained_variance"] = explained
+        with torch.no_grad():  # how far the whole update moved the policy from the one that acted
+            log_ratio = self.model.distribution(obs).log_prob(act).sum(-1) - logp_old
+            stats["loss/update_kl"] = float(((log_ratio.exp() - 1) - log_ratio).mean())
+        stats["loss/lr"] = lr
+        if p.kl_target > 0:
+            self._adapt_lr(lr, stats["loss/update_kl"])
         return stats
+
+    def _adapt_lr(self, lr: float, kl: float) -> float:
+        """The next iteration's learning rate after an update that moved the policy by ``kl``."""
+        p = self.cfg.ppo
+        if kl > 2.0 * p.kl_target:
+            lr = max(lr / 1.5, p.lr_min)
+        elif kl < 0.5 * p.kl_target:
+            lr = min(lr * 1.5, p.lr_max)
+        self.progress.lr = lr
+        return lr
 
     def iterate(self) -> dict:
         """One rollout + update; returns the logged scalars."""

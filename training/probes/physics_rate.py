@@ -1,0 +1,19 @@
+"""Learning check at another physics rate (and optionally hinge armature): patches the constants.
+
+    .venv/bin/python training/probes/physics_rate.py SUBSTEPS [ARMATURE] -- [learning_check args...]
+"""
+import sys
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core.humanoid import mjcf
+
+split = sys.argv.index("--")
+head, rest = sys.argv[1:split], sys.argv[split + 1 :]
+cv.PHYSICS_SUBSTEPS = int(head[0])
+cv.PHYSICS_DT = cv.CONTROL_DT / cv.PHYSICS_SUBSTEPS
+if len(head) > 1:
+    mjcf.ARMATURE = float(head[1])
+sys.argv = [sys.argv[0]] + rest
+from pacer_plus_core.training import learning_check  # noqa: E402
+
+learning_check.main()

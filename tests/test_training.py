@@ -217,7 +217,8 @@ def test_adaptive_learning_rate_follows_the_update_kl(tiny, tmp_path):
     t = Trainer(cfg, tmp_path / "kl", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
     stats = t.iterate()
     assert stats["loss/lr"] == 3e-4 and stats["loss/update_kl"] > 0
-    expected = 3e-4 / 1.5 if stats["loss/update_kl"] > 0.016 else 3e-4 * 1.5 if stats["loss/update_kl"] < 0.004 else 3e-4
+    kl = stats["loss/update_kl"]
+    expected = 3e-4 / 1.5 if kl > 0.016 else 3e-4 * 1.5 if kl < 0.004 else 3e-4
     assert t.progress.lr == pytest.approx(expected)
     assert t._adapt_lr(1e-4, 1.0) == pytest.approx(1e-4 / 1.5)  # too far: slower
     assert t._adapt_lr(1e-4, 0.0) == pytest.approx(1.5e-4)  # hardly moved: faster

@@ -21,12 +21,15 @@ CONTROL_HZ: int = 30
 
 CONTROL_DT: float = 1.0 / CONTROL_HZ
 
-PHYSICS_SUBSTEPS: int = 2
-"""MuJoCo steps per control step; ``PHYSICS_DT = CONTROL_DT / PHYSICS_SUBSTEPS`` (60 Hz, the paper's).
+PHYSICS_SUBSTEPS: int = 4
+"""MuJoCo steps per control step; ``PHYSICS_DT = CONTROL_DT / PHYSICS_SUBSTEPS`` (120 Hz).
 
-Chosen by measurement (README, performance): with the hinge armature of PACER+ (0.02) the feet
-chatter at 60 Hz and only 120 Hz was quiet; with armature 0.04 (``humanoid.body.ARMATURE``) 60 Hz
-is as quiet as 120 Hz was, at half the physics cost of every training and runtime step."""
+Chosen by measurement (README, performance; ``training/LOG.md``, 2026-12-15): at 60 Hz (the
+paper's rate, used until then) the PD alone cannot hold a relaxed standing pose (arms down) — the
+explicitly integrated kp term lags and the body tips forward and falls in ~2.4 s; from 90 Hz it
+stands indefinitely, and the assist-free learning check learns faster at 120 Hz (45 vs 36 steps of
+90 after 300 k samples). Physics costs ~1.5x per control step; 20 physics pedestrians still run
+at ~3.5x realtime. Policy files record the rate they were trained at (``physics_hz``)."""
 
 PHYSICS_DT: float = CONTROL_DT / PHYSICS_SUBSTEPS
 

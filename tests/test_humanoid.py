@@ -147,3 +147,33 @@ def test_standing_body_is_quiet_on_the_ground():
     assert np.linalg.norm(data.xpos[1, :2] - pelvis0[:2]) < 0.08
     assert np.abs(data.xpos[feet] - feet0).max() < 0.005
     assert np.abs(data.qvel).max() < 0.05
+
+
+def test_pd_alone_holds_a_relaxed_standing_pose():
+    """The idle pose (arms down), PD targets held, on the simulator's (height-field) flat ground:
+    upright after 5 s.
+
+    At 60 Hz physics this body tips forward on the height field and falls in ~2.4 s (on a plane it
+    stands) — why the physics runs at 120 Hz (``conventions.PHYSICS_SUBSTEPS``).
+    """
+    from pacer_plus_core.env.scene import scene_model
+    from pacer_plus_core.humanoid.body import design_body
+    from pacer_plus_core.motion import clip as mc
+    from pacer_plus_core.motion.gestures import gesture_clips
+    from pacer_plus_core.terrain import make_terrain
+
+    g = gesture_clips()["stand_idle"]
+    idle = mc.MotionClip("idle", 30.0, g.root_pos[:1].copy(), g.local_rot[:1].copy())
+    root = idle.root_pos[0] - [0.0, 0.0, mc.soles(idle)[..., 2].min()]
+    model = scene_model(design_body(BodyParams()), make_terrain("flat"))
+    data = mujoco.MjData(model)
+    lo, hi = model.actuator_ctrlrange.T
+    hinge = np.clip(mc.hinge_angles(idle)[0], lo, hi)
+    data.qpos[:] = np.concatenate([root, idle.local_rot[0, 0], hinge])
+    data.ctrl[:] = hinge
+    mujoco.mj_forward(model, data)
+    pelvis0 = data.xpos[1].copy()
+    mujoco.mj_step(model, data, nstep=5 * cv.CONTROL_HZ * cv.PHYSICS_SUBSTEPS)
+    assert abs(data.xpos[1, 2] - pelvis0[2]) < 0.02
+    assert np.linalg.norm(data.xpos[1, :2] - pelvis0[:2]) < 0.1
+    assert np.abs(data.qvel).max() < 0.05

@@ -118,7 +118,8 @@ def test_frames_with_changing_pedestrians(tmp_path):
         assert sizes == [24 * (1 + k % 3) for k in range(10)]
 
 
-_RUN = [sys.executable, "-m", "pacer_plus_core.cli", "run", "sidewalk_crowd", "--policy", "none", "--seconds", "60",
+# long enough that the run cannot finish before the signal, however fast the machine is
+_RUN = [sys.executable, "-m", "pacer_plus_core.cli", "run", "sidewalk_crowd", "--policy", "none", "--seconds", "600",
         "--no-progress", "--json"]  # fmt: skip
 
 
@@ -146,7 +147,7 @@ def test_ctrl_c_leaves_a_valid_bag(tmp_path):
         proc.kill()
     assert proc.returncode == 130, err
     summary = json.loads(out)
-    assert summary["interrupted"] and 0 < summary["sim_seconds"] < 60
+    assert summary["interrupted"] and 0 < summary["sim_seconds"] < 600
     with AnyReader([tmp_path / "bag"]) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
     assert counts["/pedestrians/p0/joint_states"] == round(summary["sim_seconds"] * cv.CONTROL_HZ)

@@ -229,3 +229,27 @@ def test_adaptive_learning_rate_follows_the_update_kl(tiny, tmp_path):
     b = Trainer(cfg, tmp_path / "kl", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
     b.resume()
     assert b.iterate()["loss/lr"] == 2e-4  # the adapted rate survives a resume
+
+
+def test_policy_files_record_their_physics_rate(tiny, tmp_path, caplog):
+    from safetensors import safe_open
+    from safetensors.torch import load_file, save_file
+
+    from pacer_plus_core.policy import Policy, PolicyError, physics_hz
+
+    path = _trainer(tiny, tmp_path / "p").export_policy(tmp_path / "policy.safetensors")
+    with caplog.at_level("WARNING"):
+        assert Policy(path).physics_hz == physics_hz() == 120.0
+    assert "Hz physics" not in caplog.text
+    with safe_open(str(path), framework="pt") as f:
+        meta = dict(f.metadata())
+    tensors = load_file(str(path))
+    old = tmp_path / "old.safetensors"  # as written before the rate was recorded: 60 Hz
+    save_file(tensors, str(old), metadata={k: v for k, v in meta.items() if k != "physics_hz"})
+    with caplog.at_level("WARNING"):
+        assert Policy(old).physics_hz == 60.0
+    assert "trained with 60 Hz physics" in caplog.text
+    bad = tmp_path / "bad.safetensors"
+    save_file(tensors, str(bad), metadata=meta | {"physics_hz": "fast"})
+    with pytest.raises(PolicyError, match="physics_hz"):
+        Policy(bad)

@@ -3,13 +3,24 @@
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 
 import numpy as np
 import torch
 from safetensors import SafetensorError, safe_open
 
+from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.layout import observation_layout, observation_size
+
+LOG = logging.getLogger(__name__)
+LEGACY_PHYSICS_HZ = 60.0
+"""The physics rate of policy files written before they recorded theirs."""
+
+
+def physics_hz() -> float:
+    """The physics rate this code simulates at (Hz)."""
+    return 1.0 / cv.PHYSICS_DT
 
 
 def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int, path: str | Path,
@@ -27,7 +38,7 @@ def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int
 
     keep = {k: v for k, v in model_state.items() if not k.startswith("critic")}
     tensors = {k: (v.half() if v.dtype == torch.float32 else v).contiguous() for k, v in keep.items()}
-    meta = {"config": json.dumps(config, default=str), "samples": str(samples)}
+    meta = {"config": json.dumps(config, default=str), "samples": str(samples), "physics_hz": f"{physics_hz():g}"}
     if git_revision:
         meta["git_revision"] = git_revision
     path = Path(path)
@@ -81,6 +92,14 @@ class Policy:
         self.goal_lookahead = int(env.get("goal_lookahead", 0))  # files before the option: current frame
         self.assist = float(env.get("assist", 0.0))
         """Virtual-assistant scale the policy was trained with at export (0: unassisted physics)."""
+        try:
+            self.physics_hz = float(meta.get("physics_hz", LEGACY_PHYSICS_HZ))
+        except ValueError:
+            raise PolicyError(f"{path}: unreadable physics_hz {meta.get('physics_hz')!r}") from None
+        """Physics rate the policy was trained at (Hz)."""
+        if abs(self.physics_hz - physics_hz()) > 1e-6:
+            LOG.warning("%s was trained with %g Hz physics; this code simulates at %g Hz, so it will not "
+                        "behave as it did in training", path, self.physics_hz, physics_hz())
 
     def env_overrides(self) -> dict:
         """The ``EnvConfig`` fields a runner must match to run this policy as trained."""

@@ -147,6 +147,12 @@ def test_periodic_eval_and_warm_start(tiny, tmp_path):
     assert np.isfinite(ev["unassisted_jpos"]) and ev["assist"] <= 0.5
     # the same deterministic evaluation twice gives the same numbers
     assert a.evaluate(12, starts, 0.0) == a.evaluate(12, starts, 0.0)
+    # the best check so far is kept as a policy file
+    best = max(a.progress.evals, key=lambda e: e["unassisted_survival_steps"])
+    assert a.progress.best_eval["unassisted_survival_steps"] == best["unassisted_survival_steps"]
+    assert (tmp_path / "a" / "best_policy.safetensors").is_file()
+    a._keep_best({**best, "unassisted_survival_steps": best["unassisted_survival_steps"] - 1})  # worse: kept
+    assert a.progress.best_eval == best
     b = Trainer(cfg, tmp_path / "b", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
     b.init_from(tmp_path / "a")
     for (name, pa), (_, pb) in zip(a.model.state_dict().items(), b.model.state_dict().items(), strict=True):

@@ -44,6 +44,7 @@ class Progress:
     evals: list[dict] = field(default_factory=list)
     init_from: dict | None = None
     lr: float | None = None  # the adaptive learning rate (``ppo.kl_target``), None before the first update
+    best_eval: dict | None = None  # the periodic check with the longest unassisted survival so far
 
 
 def _git_revision() -> str:
@@ -305,6 +306,21 @@ class Trainer:
                 out[f"eval/{name}_{k}"] = v
         return out
 
+    BEST_POLICY = "best_policy.safetensors"
+
+    def _keep_best(self, entry: dict) -> None:
+        """Export the policy as ``best_policy.safetensors`` when its unassisted survival is the best yet.
+
+        PPO's deterministic score wanders between checks (``training/LOG.md``, 2026-12-15), so the
+        last policy of a run is not necessarily its best.
+        """
+        best = self.progress.best_eval
+        score = entry.get("unassisted_survival_steps")
+        if score is None or (best is not None and score <= best["unassisted_survival_steps"]):
+            return
+        self.export_policy(self.out / self.BEST_POLICY)
+        self.progress.best_eval = dict(entry)
+
     def _assist_curriculum(self, failures_per_sample: float) -> None:
         """Lower the virtual assistant while episodes last (Yu et al. 2018), raise it if they collapse.
 
@@ -411,6 +427,7 @@ class Trainer:
                                                 **{k.removeprefix("eval/"): round(v, 4) for k, v in evals.items()}})
                     progress_print(f"eval at {self.progress.samples} samples: "
                                    + ", ".join(f"{k.removeprefix('eval/')} {v:.3g}" for k, v in evals.items()))
+                    self._keep_best(self.progress.evals[-1])
                 for k, v in stats.items():
                     writer.add_scalar(k, v, self.progress.samples)
                 self.progress.history.append({"samples": self.progress.samples,

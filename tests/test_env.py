@@ -189,7 +189,11 @@ def test_reference_state_initialisation_matches_the_reference(small_pool):
     np.testing.assert_allclose(sim.pos[:, 0], ref.pos[:, 0], atol=1e-6)
     assert np.abs(sim.pos - ref.pos).max() < 0.05  # hinge limits may clip a little
     r = env.step(np.zeros((3, 69)))  # tracking the reference with zero residual: small errors
-    assert np.all(r.rewards["traj"] > 0.8)
+    after = env.frame
+    np.testing.assert_allclose(env._sim_state().pos[:, 0], pool.body.pos[after, 0], atol=0.03)
+    # the trajectory reward is the reference's own (its root may cut a corner of the path)
+    ref_traj = np.exp(-2.0 * np.linalg.norm(pool.body.pos[after, 0, :2] - pool.traj_now[after], axis=-1))
+    np.testing.assert_allclose(r.rewards["traj"], ref_traj, atol=0.05)
 
 
 def test_non_finite_actions_are_rejected(small_pool):
@@ -227,3 +231,20 @@ def test_goal_lookahead_observes_the_frame_the_step_aims_for(small_pool):
         np.testing.assert_allclose(got[:, 0], c * d[:, 0] + s * d[:, 1], atol=1e-5)
         np.testing.assert_allclose(got[:, 1], -s * d[:, 0] + c * d[:, 1], atol=1e-5)
     assert np.abs(obs[0] - obs[1]).max() > 1e-3  # the goal moved on by a frame
+
+
+def test_pool_paths_stay_on_the_terrain():
+    """Beyond the height field there is no ground: every planned frame of the pool is on it."""
+    from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on
+
+    terrain = make_terrain("flat")  # 20 m: unbounded 20 s paths left it for 44 % of their frames
+    pool = build_pool(terrain, n_plans=6, duration=20.0, seed=0)
+    assert terrain.contains(pool.body.pos[:, 0, :2], margin=0.5).all()
+    assert not terrain.contains(np.array([[terrain.origin[0] - 0.1, 0.0]])).any()
+    straight = SamplerConfig(duration=20.0, speed_range=(1.4, 1.4), heading_noise=0.0, sharp_turn_rate=0.0,
+                             speed_change_rate=0.0, stop_rate=0.0)  # fmt: skip
+    with pytest.raises(ValueError, match="larger terrain"):  # 28 m straight: cannot fit in 20 m
+        sample_trajectory_on(np.random.default_rng(0), terrain, straight)
+    big = make_terrain("flat", size=40.0)
+    traj = sample_trajectory_on(np.random.default_rng(0), big, straight)
+    assert big.contains(traj.points, margin=1.0).all()

@@ -17,6 +17,7 @@ reported per step (``assist_force``) so that no number hides it.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -41,6 +42,7 @@ from pacer_plus_core.env.sampling import MaskSampler
 from pacer_plus_core.env.scene import scene_model
 from pacer_plus_core.humanoid.body import BodyParams, design_body
 from pacer_plus_core.terrain import Terrain, TerrainKind, make_terrain
+from pacer_plus_core.trajectory import SamplerConfig
 
 
 @dataclass(frozen=True)
@@ -51,8 +53,12 @@ class EnvConfig:
         num_envs: pedestrians simulated in parallel.
         terrain: terrain family (``mixed`` for training).
         terrain_seed: seed of the terrain.
+        terrain_size: side of the terrain (of each tile for ``mixed``), m; pool paths stay on it.
         seed: seed of everything else (plans, resets, masks).
         pool_plans: planned references in the pool; ``pool_seconds`` their length.
+        pool_content_prob: share of the pool's plans with a gesture composited in.
+        sampler: the random paths the pool's plans follow (its ``duration`` is ``pool_seconds``);
+            e.g. straight paths at one speed for a first curriculum stage.
         residual_actions: PD target = reference hinge angles + ``action_scale`` · action (CPU
             config); otherwise ``action_scale`` · action (paper config).
         action_scale: radians per unit action.
@@ -71,9 +77,12 @@ class EnvConfig:
     num_envs: int = 64
     terrain: TerrainKind = TerrainKind.MIXED
     terrain_seed: int = 0
+    terrain_size: float = 20.0
     seed: int = 0
     pool_plans: int = 16
     pool_seconds: float = 20.0
+    pool_content_prob: float = 0.5
+    sampler: SamplerConfig = field(default_factory=SamplerConfig)
     residual_actions: bool = True
     action_scale: float = 0.5
     with_prior: bool = True
@@ -111,10 +120,12 @@ class PedestrianEnv:
     def __init__(self, config: EnvConfig = EnvConfig(), pool: ReferencePool | None = None,
                  terrain: Terrain | None = None) -> None:  # fmt: skip
         self.config = config
-        self.terrain = terrain or make_terrain(config.terrain, seed=config.terrain_seed)
+        self.terrain = terrain or make_terrain(config.terrain, seed=config.terrain_seed, size=config.terrain_size)
         self.spec = design_body(config.body)
         self.model = scene_model(self.spec, self.terrain)
-        self.pool = pool or build_pool(self.terrain, config.pool_plans, config.pool_seconds, seed=config.seed)
+        self.pool = pool or build_pool(self.terrain, config.pool_plans, config.pool_seconds, seed=config.seed,
+                                       content_prob=config.pool_content_prob,
+                                       sampler=dataclasses.replace(config.sampler, duration=config.pool_seconds))
         n = config.num_envs
         self.batch = Batch(self.model, n, nthread=config.threads, persistent=True)
         self._qpos, self._qvel, self._ctrl = (self.batch.bind(k) for k in ("qpos", "qvel", "ctrl"))

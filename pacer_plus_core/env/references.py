@@ -22,7 +22,7 @@ from pacer_plus_core.motion.gestures import gesture_clips
 from pacer_plus_core.motion.skeleton import forward_kinematics
 from pacer_plus_core.planner import plan
 from pacer_plus_core.terrain import Terrain
-from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory
+from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on
 
 
 @dataclass(frozen=True)
@@ -92,15 +92,21 @@ def build_pool(
     content_prob: float = 0.5,
     sampler: SamplerConfig | None = None,
 ) -> ReferencePool:
-    """Plan ``n_plans`` pedestrians on ``terrain`` (seeded)."""
+    """Plan ``n_plans`` pedestrians on ``terrain`` (seeded), every path on the terrain.
+
+    Paths that would leave the height field are drawn again (``sample_trajectory_on``): beyond its
+    border the simulation has no ground, only the planner's clamped height function.
+
+    Raises:
+        ValueError: no path of this length fits on the terrain.
+    """
     rng = np.random.default_rng(seed)
     gestures = [g for g in gesture_clips().values() if g.name != "stand_idle"]
     cfg = sampler or SamplerConfig(duration=duration)
     fields: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "rot", "hinge", "cmask", "now", "future")}
     starts = [0]
     for _ in range(n_plans):
-        start = terrain.sample_walkable(rng, 1)[0]
-        traj = sample_trajectory(rng, cfg, start=(float(start[0]), float(start[1])))
+        traj = sample_trajectory_on(rng, terrain, cfg)
         content = gestures[rng.integers(len(gestures))] if rng.random() < content_prob else None
         t0 = float(traj.times[0])
         c_start = t0 + rng.uniform(0.5, max(duration - 5.0, 1.0))

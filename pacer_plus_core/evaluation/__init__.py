@@ -24,7 +24,7 @@ from pacer_plus_core.metrics import distribution, tracking
 from pacer_plus_core.metrics import foot as foot_metrics
 from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
 from pacer_plus_core.terrain import TerrainKind, make_terrain
-from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory
+from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory_on
 
 PARTS = ("whole", "upper", "left_arm", "right_arm")
 
@@ -101,13 +101,20 @@ def load_suite(name_or_path: str) -> list[Case]:
 
 
 def _trajectory(case: Case, terrain) -> Trajectory:
+    """The case's path; it must stay on the terrain (beyond the border there is no ground).
+
+    A seeded path that would leave it is drawn again from the same generator (paths that fit are
+    the ones earlier versions drew); waypoints that leave it are an error of the case.
+    """
     if case.waypoints is not None:
-        return Trajectory.from_waypoints(np.array(case.waypoints), speed=case.speed)
+        traj = Trajectory.from_waypoints(np.array(case.waypoints), speed=case.speed)
+        if not terrain.contains(traj.points).all():
+            raise ValueError(f"case {case.name!r}: waypoints leave the {terrain.size[0]:g} m terrain")
+        return traj
     rng = np.random.default_rng(case.trajectory_seed or 0)
     lo = max(0.3, case.speed - 0.3)
     cfg = SamplerConfig(duration=case.duration, speed_range=(lo, case.speed + 0.3), stop_rate=0.0)
-    start = terrain.sample_walkable(rng, 1)[0]
-    return sample_trajectory(rng, cfg, start=(float(start[0]), float(start[1])))
+    return sample_trajectory_on(rng, terrain, cfg)
 
 
 def _mask(case: Case) -> np.ndarray:

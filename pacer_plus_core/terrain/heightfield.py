@@ -69,6 +69,16 @@ class Terrain:
         """Same as ``height_at``: a terrain is a height function."""
         return self.height_at(xy)
 
+    def contains(self, xy: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """Whether world points ``(..., 2)`` lie on the height field, ``margin`` m inside its border.
+
+        Beyond the border the simulation has no ground (``height_at`` only clamps).
+        """
+        xy = np.asarray(xy, dtype=np.float64)
+        lo = np.asarray(self.origin) + margin
+        hi = np.asarray(self.origin) + np.asarray(self.size) - margin
+        return np.all((xy >= lo) & (xy <= hi), axis=-1)
+
     def sample_walkable(self, rng: np.random.Generator, n: int, margin: float = 3.0) -> np.ndarray:
         """``(n, 2)`` random walkable world points at least ``margin`` m from the border."""
         rows, cols = np.nonzero(self.walkable)

@@ -68,3 +68,32 @@ def sample_trajectory(rng: np.random.Generator, config: SamplerConfig = SamplerC
         points.append(pos.copy())
         times.append(t)
     return Trajectory(np.array(times), np.array(points))
+
+
+EDGE_MARGIN = 1.0
+"""Metres a sampled path keeps from the border of the terrain (``sample_trajectory_on``)."""
+PATH_TRIES = 200
+
+
+def sample_trajectory_on(rng: np.random.Generator, terrain, config: SamplerConfig = SamplerConfig(),
+                         margin: float = EDGE_MARGIN, tail: float = 1.0) -> Trajectory:  # fmt: skip
+    """A random trajectory from a walkable point of ``terrain`` that stays on it.
+
+    Draws start and path again until the path, and ``tail`` seconds past its end (planners run a
+    little longer), keeps ``margin`` m inside the terrain's border.
+
+    Args:
+        terrain: a ``terrain.Terrain`` (``sample_walkable`` and ``contains``).
+
+    Raises:
+        ValueError: nothing fits in ``PATH_TRIES`` draws.
+    """
+    for _ in range(PATH_TRIES):
+        start = terrain.sample_walkable(rng, 1)[0]
+        traj = sample_trajectory(rng, config, start=(float(start[0]), float(start[1])))
+        times = np.linspace(traj.times[0], traj.times[-1] + tail, 400)
+        if terrain.contains(traj.position(times), margin).all():
+            return traj
+    size = " x ".join(f"{v:g}" for v in terrain.size)
+    raise ValueError(f"no sampled path of {config.duration:g} s at up to {config.speed_range[1]:g} m/s stays on the "
+                     f"{size} m terrain in {PATH_TRIES} draws; use a larger terrain or shorter paths")

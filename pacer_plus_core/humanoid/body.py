@@ -72,7 +72,8 @@ GAIN_REFERENCE_HEIGHT = 1.72
 ARMATURE = 0.04
 """Hinge armature (kg m^2). PACER+ and PHC use 0.02; at 0.02 the light toes and hands (kp 500 and
 300) are past the explicit-stability limit of the kp term at 60 Hz and the feet chatter until the
-body falls; 0.04 keeps 60 Hz physics quiet (README, performance)."""
+body falls; 0.04 keeps 60 Hz physics quiet (README, performance). The physics now runs at 120 Hz for
+another reason (``conventions.PHYSICS_SUBSTEPS``)."""
 
 
 def _group(body: str) -> GainGroup:

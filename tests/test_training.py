@@ -259,3 +259,15 @@ def test_policy_files_record_their_physics_rate(tiny, tmp_path, caplog):
     save_file(tensors, str(bad), metadata=meta | {"physics_hz": "fast"})
     with pytest.raises(PolicyError, match="physics_hz"):
         Policy(bad)
+
+
+def test_learning_check_keeps_its_checkpoint_for_a_warm_start(tmp_path):
+    from pacer_plus_core.training.learning_check import learning_check
+
+    small = ["env.num_envs=4", "ppo.horizon=8", "ppo.minibatch=16", "ppo.actor_hidden=32,32",
+             "ppo.critic_hidden=32,32", "threads=1", "env.threads=1"]  # fmt: skip
+    out = learning_check(iterations=1, overrides=small, eval_every=1, eval_steps=4, out=tmp_path / "lc")
+    assert out["curve"][-1]["samples"] == 32
+    cfg = load_config("cpu", small)
+    t = Trainer(cfg, tmp_path / "warm")
+    assert t.init_from(tmp_path / "lc")["progress"]["samples"] == 32

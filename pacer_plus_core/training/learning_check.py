@@ -38,8 +38,14 @@ WHOLE_BODY = MaskSampler(probs=(("whole", 1.0),), switch_range=(1e6, 1e6 + 1))
 
 
 def learning_check(iterations: int = 100, overrides: list[str] | tuple[str, ...] = (), eval_every: int = 50,
-                   eval_steps: int = 90, log=None) -> dict:  # fmt: skip
-    """Train on the easy task and return ``{"overrides", "wall_s", "curve": [...]}``."""
+                   eval_steps: int = 90, log=None, out: Path | None = None) -> dict:  # fmt: skip
+    """Train on the easy task and return ``{"overrides", "wall_s", "curve": [...]}``.
+
+    Args:
+        out: keep the trainer's checkpoint (and training record) here at every evaluation, so that a
+            ``pacer-plus train --init OUT`` run can start from the check's policy; a temporary
+            directory otherwise.
+    """
     cfg = override(load_config("cpu", EASY + list(overrides)), "env.masks", WHOLE_BODY)
     terrain = make_terrain("flat")
     walk = plan(Trajectory.from_waypoints(np.array([[-6.0, 0.0], [6.0, 0.0]]), speed=1.2), height_fn=terrain)
@@ -52,13 +58,15 @@ def learning_check(iterations: int = 100, overrides: list[str] | tuple[str, ...]
         return out
 
     with tempfile.TemporaryDirectory() as tmp:
-        trainer = Trainer(cfg, Path(tmp), env=env)
+        trainer = Trainer(cfg, Path(out or tmp), env=env)
         curve = [{"iteration": 0, "samples": 0, **check(trainer)}]
         t0 = time.perf_counter()
         for it in range(1, iterations + 1):
             trainer.iterate()
             if it % eval_every == 0 or it == iterations:
                 curve.append({"iteration": it, "samples": trainer.progress.samples, **check(trainer)})
+                if out is not None:
+                    trainer.save()
                 if log is not None:
                     log(json.dumps(curve[-1]))
     return {"overrides": EASY + list(overrides), "wall_s": round(time.perf_counter() - t0, 1), "curve": curve}
@@ -71,9 +79,10 @@ def main() -> None:
     ap.add_argument("--eval-every", type=int, default=50)
     ap.add_argument("--eval-steps", type=int, default=90)
     ap.add_argument("--set", action="append", default=[], help="extra dotted overrides")
+    ap.add_argument("--out", type=Path, help="keep the trainer checkpoint here (for pacer-plus train --init)")
     args = ap.parse_args()
     print(json.dumps(learning_check(args.iterations, args.set, args.eval_every, args.eval_steps,
-                                    log=lambda s: print(s, flush=True))))  # fmt: skip
+                                    log=lambda s: print(s, flush=True), out=args.out)))  # fmt: skip
 
 
 if __name__ == "__main__":

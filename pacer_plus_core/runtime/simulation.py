@@ -459,9 +459,9 @@ class Simulation:
             elif now - p.fallen_at >= self.recover_after:
                 f = self._frame(p)
                 self._init_physics(p, f)
-                p.prev_pos = p.pos - p.pool.body.vel[f] * cv.CONTROL_DT
-                p.prev_rot = p.rot.copy()
-                p.fallen_at, p.recovered_at = None, now
+                p.prev_pos = p.pos - p.pool.body.vel[f] * cv.CONTROL_DT  # velocities start from the
+                p.prev_rot = rot.quat_mul(rot.quat_from_axis_angle(-p.pool.body.angvel[f] * cv.CONTROL_DT), p.rot)
+                p.fallen_at, p.recovered_at = None, now  # reference's, as at activation and in training
         self.timing["observations"] += (t1 - t0) + (t3 - t2) + (_time.perf_counter() - t4)
         self.timing["inference"] += t2 - t1
         self.timing["physics"] += t4 - t3

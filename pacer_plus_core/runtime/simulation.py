@@ -302,10 +302,18 @@ class Simulation:
         f = self._frame(p)
         p.pos, p.rot = p.pool.body.pos[f].copy(), p.pool.body.rot[f].copy()
         p.hinge, p.hinge_vel = p.pool.hinge[f].copy(), p.pool.hinge_vel[f].copy()
-        p.prev_pos = p.pos - p.pool.body.vel[f] * cv.CONTROL_DT
-        p.prev_rot = rot.quat_mul(rot.quat_from_axis_angle(-p.pool.body.angvel[f] * cv.CONTROL_DT), p.rot)
+        self._start_from_reference_velocities(p, f)
         if self._physics(p):
             self._init_physics(p, f)
+
+    @staticmethod
+    def _start_from_reference_velocities(p: _Pedestrian, f: int) -> None:
+        """Previous poses that make the first finite-difference velocities the reference's at ``f``.
+
+        The training environment's reset starts the same way.
+        """
+        p.prev_pos = p.pos - p.pool.body.vel[f] * cv.CONTROL_DT
+        p.prev_rot = rot.quat_mul(rot.quat_from_axis_angle(-p.pool.body.angvel[f] * cv.CONTROL_DT), p.rot)
 
     def _init_physics(self, p: _Pedestrian, f: int) -> None:
         shared, lo, hi, _ = self._model(p.body)
@@ -459,9 +467,8 @@ class Simulation:
             elif now - p.fallen_at >= self.recover_after:
                 f = self._frame(p)
                 self._init_physics(p, f)
-                p.prev_pos = p.pos - p.pool.body.vel[f] * cv.CONTROL_DT  # velocities start from the
-                p.prev_rot = rot.quat_mul(rot.quat_from_axis_angle(-p.pool.body.angvel[f] * cv.CONTROL_DT), p.rot)
-                p.fallen_at, p.recovered_at = None, now  # reference's, as at activation and in training
+                self._start_from_reference_velocities(p, f)
+                p.fallen_at, p.recovered_at = None, now
         self.timing["observations"] += (t1 - t0) + (t3 - t2) + (_time.perf_counter() - t4)
         self.timing["inference"] += t2 - t1
         self.timing["physics"] += t4 - t3

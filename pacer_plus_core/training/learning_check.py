@@ -52,10 +52,10 @@ def learning_check(iterations: int = 100, overrides: list[str] | tuple[str, ...]
     env = PedestrianEnv(cfg.env, pool=pool_from_plans([walk]), terrain=terrain)
     starts = np.linspace(0, len(env.pool.hinge) - eval_steps - 3, cfg.env.num_envs).astype(np.int64)
     def check(trainer: Trainer) -> dict:
-        out = trainer.evaluate(eval_steps, starts, cfg.env.assist)
+        scores = trainer.evaluate(eval_steps, starts, cfg.env.assist)
         if cfg.env.assist > 0:  # does what was learned with help carry over to no help?
-            out["unassisted_survival_steps"] = trainer.evaluate(eval_steps, starts, 0.0)["survival_steps"]
-        return out
+            scores["unassisted_survival_steps"] = trainer.evaluate(eval_steps, starts, 0.0)["survival_steps"]
+        return scores
 
     with tempfile.TemporaryDirectory() as tmp:
         trainer = Trainer(cfg, Path(out or tmp), env=env)

@@ -2,7 +2,8 @@
 
 Runs the policy (mean actions) from random starts in the pool of a training config and, for every
 episode that ends by the tracked-joint stop, takes how fast the reference path turned over the
-second before the end; prints its distribution beside the same for all frames visited.
+second before the end; prints its distribution beside the same for all frames visited, and the
+stops per 1,000 steps by reference speed.
 
     python training/probes/turn_failures.py CONFIG POLICY [STEPS]
 """

@@ -73,7 +73,8 @@ def main():
     hv = np.histogram(np.concatenate(speed_visited), bins)[0]
     hs = np.histogram(np.array(speed_stop), bins)[0]
     print("reference speed (m/s) bin: tracking stops per 1,000 steps visited:",
-          {f"{a:.1f}-{b:.1f}": round(1000 * s_ / max(v, 1), 1) for a, b, s_, v in zip(bins, bins[1:], hs, hv)})
+          {f"{a:.1f}-{b:.1f}": round(float(1000 * s_ / max(v, 1)), 1)
+           for a, b, s_, v in zip(bins[:-1], bins[1:], hs, hv, strict=True)})
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@ import pytest
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.env.layout import height_map_points, observation_layout, observation_size
-from pacer_plus_core.env.observations import BodyState, compute_observations
+from pacer_plus_core.env.observations import BodyState, compute_observations, previous_poses
 from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
 from pacer_plus_core.env.references import build_pool
 from pacer_plus_core.env.rewards import RewardConfig, Termination, TerminationConfig, reward_terms, terminations
@@ -248,3 +248,13 @@ def test_pool_paths_stay_on_the_terrain():
     big = make_terrain("flat", size=40.0)
     traj = sample_trajectory_on(np.random.default_rng(0), big, straight)
     assert big.contains(traj.points, margin=1.0).all()
+
+
+def test_previous_poses_invert_the_finite_difference_velocities():
+    rng = np.random.default_rng(0)
+    pos = rng.normal(size=(3, 24, 3))
+    quat = rot.quat_from_axis_angle(rng.normal(size=(3, 24, 3)))
+    vel, angvel = rng.normal(size=(3, 24, 3)), rng.normal(size=(3, 24, 3))
+    prev_pos, prev_rot = previous_poses(pos, quat, vel, angvel)
+    np.testing.assert_allclose((pos - prev_pos) / cv.CONTROL_DT, vel, atol=1e-9)
+    np.testing.assert_allclose(rot.angular_velocity(prev_rot, quat, cv.CONTROL_DT), angvel, atol=1e-6)

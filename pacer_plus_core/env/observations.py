@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.env.layout import height_map_points, observation_layout, observation_size
 from pacer_plus_core.terrain import Terrain
@@ -29,6 +30,17 @@ class BodyState:
     rot: np.ndarray
     vel: np.ndarray
     angvel: np.ndarray
+
+
+def previous_poses(pos: np.ndarray, quat: np.ndarray, vel: np.ndarray, angvel: np.ndarray,
+                   dt: float = cv.CONTROL_DT) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """Poses one step of ``dt`` back whose finite differences to ``pos, quat`` are ``vel``, ``angvel``.
+
+    The inverse of the finite-difference velocities (world frame, ``rotations.angular_velocity``)
+    both the environment and the runtime observe: training resets and the runtime's activation and
+    recovery start from the reference's velocities this way.
+    """
+    return pos - vel * dt, rot.quat_mul(rot.quat_from_axis_angle(-angvel * dt), quat)
 
 
 def rotation_difference(ref: np.ndarray, sim: np.ndarray) -> np.ndarray:

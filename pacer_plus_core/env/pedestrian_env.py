@@ -29,7 +29,7 @@ from mujoco.batch import Batch
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.env import control
-from pacer_plus_core.env.observations import BodyState, compute_observations
+from pacer_plus_core.env.observations import BodyState, compute_observations, previous_poses
 from pacer_plus_core.env.references import ReferencePool, build_pool
 from pacer_plus_core.env.rewards import (
     RewardConfig,
@@ -198,9 +198,8 @@ class PedestrianEnv:
         self._ctrl[ids] = np.clip(pool.hinge[f], self._lo, self._hi)
         self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_VEL)
         # finite-difference velocities start from the reference's
-        self._prev_pos[ids] = self._xpos[ids, 1:] - pool.body.vel[f] * cv.CONTROL_DT
-        w = -pool.body.angvel[f] * cv.CONTROL_DT
-        self._prev_rot[ids] = rot.quat_mul(rot.quat_from_axis_angle(w), self._xquat[ids, 1:])
+        self._prev_pos[ids], self._prev_rot[ids] = previous_poses(self._xpos[ids, 1:], self._xquat[ids, 1:],
+                                                                  pool.body.vel[f], pool.body.angvel[f])  # fmt: skip
         self.steps[ids] = 0
         self.mask[ids] = cfg.masks.draw(self.rng, len(ids))
         self.mask_switch[ids] = cfg.masks.next_switch(self.rng, len(ids))

@@ -32,7 +32,7 @@ import numpy as np
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.env import control
-from pacer_plus_core.env.observations import BodyState, compute_observations
+from pacer_plus_core.env.observations import BodyState, compute_observations, previous_poses
 from pacer_plus_core.env.pedestrian_env import EnvConfig
 from pacer_plus_core.env.references import ReferencePool, pool_from_plans
 from pacer_plus_core.env.rewards import FALL_BODIES, TerminationConfig
@@ -310,10 +310,9 @@ class Simulation:
     def _start_from_reference_velocities(p: _Pedestrian, f: int) -> None:
         """Previous poses that make the first finite-difference velocities the reference's at ``f``.
 
-        The training environment's reset starts the same way.
+        The training environment's reset starts the same way (``observations.previous_poses``).
         """
-        p.prev_pos = p.pos - p.pool.body.vel[f] * cv.CONTROL_DT
-        p.prev_rot = rot.quat_mul(rot.quat_from_axis_angle(-p.pool.body.angvel[f] * cv.CONTROL_DT), p.rot)
+        p.prev_pos, p.prev_rot = previous_poses(p.pos, p.rot, p.pool.body.vel[f], p.pool.body.angvel[f])
 
     def _init_physics(self, p: _Pedestrian, f: int) -> None:
         shared, lo, hi, _ = self._model(p.body)

@@ -159,6 +159,12 @@ def test_periodic_eval_and_warm_start(tiny, tmp_path):
         torch.testing.assert_close(pa, pb, rtol=0, atol=0, msg=name)
     assert b.progress.samples == 0 and b.progress.assist == a.progress.assist
     assert b.progress.init_from["samples"] == 64
+    # a warm start may lower the exploration noise it takes over (``ppo.warm_log_std``, from --set)
+    cfg_c = override(cfg, "ppo.warm_log_std", "-2.5")
+    c = Trainer(cfg_c, tmp_path / "c", env=PedestrianEnv(cfg_c.env, pool=pool, terrain=terrain))
+    c.init_from(tmp_path / "a")
+    torch.testing.assert_close(c.model.log_std, torch.full_like(c.model.log_std, -2.5))
+    torch.testing.assert_close(c.model.actor.state_dict(), a.model.actor.state_dict())
 
 
 def test_resume_keeps_yaml_mask_mix(tmp_path):

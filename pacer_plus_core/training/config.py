@@ -42,6 +42,9 @@ class PPOConfig:
         max_grad_norm: gradient clipping.
         actor_hidden, critic_hidden, disc_hidden: layer sizes.
         init_log_std: initial action log std.
+        warm_log_std: on a warm start (``--init``), replace the checkpoint's action log std with
+            this (None: keep it). Lower exploration noise for fine-tuning (``training/LOG.md``,
+            session 7).
         height_map_embed: embed the 400 height-map values into this many (0: feed them raw).
         amp: train a discriminator and feed its style reward to the environment.
         disc_lr, disc_batch, disc_steps, replay_size, gp_weight: discriminator settings (steps
@@ -76,6 +79,7 @@ class PPOConfig:
     critic_hidden: tuple[int, ...] = (256, 256)
     disc_hidden: tuple[int, ...] = (256, 128)
     init_log_std: float = -1.2
+    warm_log_std: float | None = None
     height_map_embed: int = 0
     amp: bool = True
     disc_lr: float = 1e-4
@@ -154,7 +158,7 @@ def _parse_value(current, text: str):
         return int(float(text))
     if isinstance(current, float):
         return float(text)
-    return type(current)(text) if current is not None else text
+    return type(current)(text) if current is not None else yaml.safe_load(text)
 
 
 def override(cfg, key: str, value):

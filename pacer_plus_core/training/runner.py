@@ -390,9 +390,12 @@ class Trainer:
         """Warm start from another run's checkpoint; returns its metadata.
 
         Takes the networks (with their normalisers) and the assist level; optimisers and counters
-        start fresh.
+        start fresh. ``ppo.warm_log_std``, when set, replaces the action log std taken.
         """
         meta = checkpoint.load(Path(directory), self._modules())
+        if self.cfg.ppo.warm_log_std is not None:
+            with torch.no_grad():
+                self.model.log_std.fill_(float(self.cfg.ppo.warm_log_std))
         self.progress.assist = float(meta["progress"].get("assist", self.progress.assist))
         self.env.assist_scale = self.progress.assist
         self.progress.init_from = {"run": str(directory), "samples": int(meta["progress"]["samples"])}

@@ -35,7 +35,7 @@ def test_random_trajectories_are_followed_without_pops(db):
 
 
 def test_skating_on_the_benchmark_trajectories(db):
-    """The issue's check: 20 seeded 20 s paths, planned skating <= 1.5x the source clips' (1.46 measured)."""
+    """The issue's check: 20 seeded 20 s paths, planned skating <= 1.5x the source clips' (1.44 measured)."""
     planned = source = 0.0
     errs = []
     for seed in range(20):
@@ -143,3 +143,27 @@ def test_feet_land_on_a_curb(db):
     lowest = rel.min(axis=1)
     assert np.percentile(lowest, 50) == pytest.approx(0.0, abs=0.015)  # standing on whatever is under it
     assert np.percentile(lowest, 5) > -0.03  # no foot sinks into the curb
+
+
+def test_planted_feet_keep_their_heading_on_a_curve(db):
+    """The root turns on a curve; a planted foot must not pivot with it (the hip twists instead)."""
+    from pacer_plus_core import rotations as rot
+
+    a = np.linspace(0.0, 1.5 * np.pi, 40)
+    traj = Trajectory.from_waypoints(np.stack([4.0 * np.sin(a), 4.0 - 4.0 * np.cos(a)], axis=1), speed=1.2)
+    r = plan(traj, database=db)
+    pos, grot = forward_kinematics(r.reference.local_rot, r.reference.root_pos)
+    feet = [cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"]]
+    yaw = rot.heading_angle(grot[:, feet])
+    turn = np.abs((np.diff(yaw, axis=0) + np.pi) % (2 * np.pi) - np.pi)
+    planted = db.contacts[r.playback.index].any(axis=-1)
+    both = planted[1:] & planted[:-1]
+    root_turn = np.abs(np.diff(np.unwrap(rot.heading_angle(r.reference.local_rot[:, 0]))))
+    assert both.sum() > 100 and root_turn[both.any(axis=1)].mean() > 0.005  # the body does turn in stance
+    assert turn[both].max() < 1e-3
+    # the ankles stay on their pins, and the knees still point over the feet (no twisted shank)
+    knee_dir = pos[:, [cv.BODY_INDEX["L_Toe"], cv.BODY_INDEX["R_Toe"]], :2] - pos[:, feet, :2]
+    shank = rot.quat_apply(grot[:, [cv.BODY_INDEX["L_Knee"], cv.BODY_INDEX["R_Knee"]]], np.array([1.0, 0.0, 0.0]))
+    norms = np.linalg.norm(knee_dir, axis=-1) * np.linalg.norm(shank[..., :2], axis=-1)
+    cos = np.sum(knee_dir * shank[..., :2], axis=-1) / norms
+    assert np.median(cos[1:][both]) > 0.9

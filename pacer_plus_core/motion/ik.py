@@ -67,6 +67,8 @@ def leg_ik(
             of reach are pulled in along the hip-target line.
         skeleton: the body.
         foot_rotations: optional ``(T, 2, 4)`` world rotations for the feet (default: as animated).
+            The toe turns with its foot, and the leg twists about the hip-ankle line by the foot's
+            extra yaw, so the knee keeps pointing over the foot (the ankle stays on its target).
 
     Returns:
         New ``(T, 24, 4)`` local rotations.
@@ -88,6 +90,16 @@ def leg_ik(
         glob[:, h] = rot.quat_mul(q_hip, glob[:, h])
         glob[:, k] = rot.quat_mul(q_hip, rot.quat_mul(q_knee, glob[:, k]))
         if foot_rotations is not None:
+            extra = rot.quat_mul(foot_rotations[:, side], rot.quat_conjugate(glob[:, a]))
+            line = target - pos[:, h]
+            line /= np.linalg.norm(line, axis=-1, keepdims=True)
+            # the vertical part of the foot's extra turn, about the hip-target line
+            twist = rot.quat_to_axis_angle(extra)[:, 2:3] * line[:, 2:3] * line
+            q_twist = rot.quat_from_axis_angle(twist)
+            glob[:, h] = rot.quat_mul(q_twist, glob[:, h])
+            glob[:, k] = rot.quat_mul(q_twist, glob[:, k])
+            toe = cv.BODY_INDEX[ankle_n.replace("Ankle", "Toe")]
+            glob[:, toe] = rot.quat_mul(extra, glob[:, toe])
             glob[:, a] = foot_rotations[:, side]
         # otherwise glob[:, a] (the foot) keeps its animated world orientation
     return global_to_local(glob)

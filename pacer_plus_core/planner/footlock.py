@@ -4,7 +4,9 @@ Motion matching blends poses at transitions and corrects the root toward the pat
 drag a planted foot along the ground. Here each foot that the source clip marks as planted is
 pinned where it touched down (released smoothly when it lifts, or re-pinned if the pose drifts too
 far), its height is put on the terrain under it, and leg IK (``motion.ik.leg_ik``) bends hip and
-knee to reach the target.
+knee to reach the target. A planted foot also keeps the heading it touched down with: the
+planner turns the body on curves by rotating the root, which would otherwise pivot the stance
+foot about its ankle (the toes sweep over the ground); the leg twists at the hip instead.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
 from pacer_plus_core.motion.ik import leg_ik
 from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics, sole_positions
 
@@ -69,8 +72,7 @@ def lock_targets(
             if kind is None:
                 pin = None
                 if release > 0:
-                    u = 1.0 - release / (cfg.release_frames + 1)
-                    targets[t, foot] = a + offset * (1.0 - u * u * (3 - 2 * u))
+                    targets[t, foot] = a + offset * _ease(release, cfg.release_frames)
                     release -= 1
                 continue
             joint = a if kind == "ankle" else toe
@@ -82,6 +84,42 @@ def lock_targets(
             offset = targets[t, foot] - a
             release = cfg.release_frames
     return targets
+
+
+def _ease(release: int, frames: int) -> float:
+    """Weight left of a released offset, ``release`` frames before it is gone (smoothstep)."""
+    u = 1.0 - release / (frames + 1)
+    return 1.0 - u * u * (3 - 2 * u)
+
+
+def lock_yaws(yaws: np.ndarray, planted: np.ndarray, cfg: FootLockConfig = FootLockConfig()) -> np.ndarray:
+    """Heading corrections ``(T, 2)`` (rad, to add) that hold a planted foot's heading.
+
+    From touch-down (heel or ball) to lift-off each foot keeps the heading it was shown with at
+    touch-down; after lift-off the correction eases out over ``release_frames``.
+
+    Args:
+        yaws: ``(T, 2)`` animated foot headings.
+        planted: ``(T, 2)`` any part of the foot planted.
+        cfg: settings.
+    """
+    out = np.zeros_like(yaws)
+    for foot in (0, 1):
+        pin, offset, release = None, 0.0, 0
+        for t in range(len(yaws)):
+            y = float(yaws[t, foot])
+            if not planted[t, foot]:
+                pin = None
+                if release > 0:
+                    out[t, foot] = offset * _ease(release, cfg.release_frames)
+                    release -= 1
+                continue
+            if pin is None:
+                pin = y + (offset * _ease(release, cfg.release_frames) if release else 0.0)
+            offset = float((pin - y + np.pi) % (2 * np.pi) - np.pi)
+            out[t, foot] = offset
+            release = cfg.release_frames
+    return out
 
 
 def place_feet(
@@ -132,5 +170,7 @@ def place_feet(
         return leg_ik(local_rot, root, ankles), root
     toes = pos[:, list(_TOES)] + (ankles - pos[:, list(_ANKLES)])  # same terrain lift as the ankle
     targets = lock_targets(ankles, toes, contacts, cfg)
-    return leg_ik(local_rot, root, targets), root
+    feet = grot[:, list(_ANKLES)]
+    turn = lock_yaws(rot.heading_angle(feet), contacts.any(axis=-1), cfg)
+    return leg_ik(local_rot, root, targets, foot_rotations=rot.quat_mul(rot.quat_from_heading(turn), feet)), root
 

@@ -35,7 +35,7 @@ def test_random_trajectories_are_followed_without_pops(db):
 
 
 def test_skating_on_the_benchmark_trajectories(db):
-    """The issue's check: 20 seeded 20 s paths, planned skating <= 1.5x the source clips' (1.44 measured)."""
+    """The issue's check: 20 seeded 20 s paths, planned skating <= 1.5x the source clips' (1.46 measured)."""
     planned = source = 0.0
     errs = []
     for seed in range(20):
@@ -146,12 +146,13 @@ def test_feet_land_on_a_curb(db):
 
 
 def test_planted_feet_keep_their_heading_on_a_curve(db):
-    """The root turns on a curve; a planted foot must not pivot with it (the hip twists instead)."""
+    """With ``hold_foot_heading`` a planted foot does not pivot with the turning root (the hip twists)."""
     from pacer_plus_core import rotations as rot
+    from pacer_plus_core.planner.planner import PlannerConfig
 
     a = np.linspace(0.0, 1.5 * np.pi, 40)
     traj = Trajectory.from_waypoints(np.stack([4.0 * np.sin(a), 4.0 - 4.0 * np.cos(a)], axis=1), speed=1.2)
-    r = plan(traj, database=db)
+    r = plan(traj, database=db, config=PlannerConfig(hold_foot_heading=True))
     pos, grot = forward_kinematics(r.reference.local_rot, r.reference.root_pos)
     feet = [cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"]]
     yaw = rot.heading_angle(grot[:, feet])

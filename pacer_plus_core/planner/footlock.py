@@ -4,9 +4,10 @@ Motion matching blends poses at transitions and corrects the root toward the pat
 drag a planted foot along the ground. Here each foot that the source clip marks as planted is
 pinned where it touched down (released smoothly when it lifts, or re-pinned if the pose drifts too
 far), its height is put on the terrain under it, and leg IK (``motion.ik.leg_ik``) bends hip and
-knee to reach the target. A planted foot also keeps the heading it touched down with: the
-planner turns the body on curves by rotating the root, which would otherwise pivot the stance
-foot about its ankle (the toes sweep over the ground); the leg twists at the hip instead.
+knee to reach the target. Optionally (``FootLockConfig.hold_heading``) a planted foot also keeps
+the heading it touched down with: the planner turns the body on curves by rotating the root,
+which otherwise pivots the stance foot about its ankle (the toes sweep over the ground); the leg
+twists at the hip instead.
 """
 
 from __future__ import annotations
@@ -31,6 +32,10 @@ class FootLockConfig:
     Attributes:
         release_frames: frames over which a released foot eases back to the animated path.
         max_drift: re-pin a planted foot when the animation has moved this far from the pin (m).
+        hold_heading: a planted foot keeps its touch-down heading (``lock_yaws``). Off by default:
+            it removes the stance pivot (up to 0.08 rad per frame on curves) but every policy so
+            far was trained on the pivoting references, and with it the best one fell earlier on
+            the suite's walks (``training/LOG.md``, session 7).
 
     Chosen with ``benchmarks/bench_planner.py`` (skating ratio to the source clips on seeds 0–19 /
     100–119): 6 frames / 0.12 m 1.55 / 1.59; 12 / 0.12 1.49; 6 / 0.25 1.53; **12 / 0.25 1.46 / 1.47**;
@@ -40,6 +45,7 @@ class FootLockConfig:
 
     release_frames: int = 12
     max_drift: float = 0.25
+    hold_heading: bool = False
 
 
 def lock_targets(
@@ -170,6 +176,8 @@ def place_feet(
         return leg_ik(local_rot, root, ankles), root
     toes = pos[:, list(_TOES)] + (ankles - pos[:, list(_ANKLES)])  # same terrain lift as the ankle
     targets = lock_targets(ankles, toes, contacts, cfg)
+    if not cfg.hold_heading:
+        return leg_ik(local_rot, root, targets), root
     feet = grot[:, list(_ANKLES)]
     turn = lock_yaws(rot.heading_angle(feet), contacts.any(axis=-1), cfg)
     return leg_ik(local_rot, root, targets, foot_rotations=rot.quat_mul(rot.quat_from_heading(turn), feet)), root

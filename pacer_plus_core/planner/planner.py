@@ -24,7 +24,7 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics, sole_positions
 from pacer_plus_core.planner.database import HORIZONS, MotionDatabase, default_database
-from pacer_plus_core.planner.footlock import place_feet
+from pacer_plus_core.planner.footlock import FootLockConfig, place_feet
 from pacer_plus_core.trajectory import Trajectory
 
 HeightFn = Callable[[np.ndarray], np.ndarray]
@@ -49,6 +49,8 @@ class PlannerConfig:
         lookahead: the path point this far ahead (s) defines the heading to steer toward.
         styles: database clip styles.
         foot_lock: pin planted feet with leg IK (removes transition and correction sliding).
+        hold_foot_heading: planted feet also keep their touch-down heading
+            (``footlock.FootLockConfig.hold_heading``).
     """
 
     search_every: int = 10
@@ -63,6 +65,7 @@ class PlannerConfig:
     lookahead: float = 0.6
     styles: tuple[str, ...] = ("walk", "turn", "jog", "run", "idle")
     foot_lock: bool = True
+    hold_foot_heading: bool = False
 
 
 def _wrap(a: float) -> float:
@@ -246,7 +249,8 @@ def plan_locomotion(
         src = sole_positions(*forward_kinematics(db.local_rot[play.index], db.root_pos[play.index]))[..., 2]
         feet = default_skeleton().sole_foot
         clearance = np.stack([src[:, feet == f].min(axis=1) for f in (0, 1)], axis=1)
-        local, root = place_feet(local, root, db.contacts[play.index], height_fn, clearance=clearance)
+        lock = FootLockConfig(hold_heading=config.hold_foot_heading)
+        local, root = place_feet(local, root, db.contacts[play.index], height_fn, lock, clearance=clearance)
     elif height_fn is not None:
         local, root = place_feet(local, root, None, height_fn)
     return local, root, play

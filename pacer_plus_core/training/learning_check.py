@@ -16,6 +16,7 @@ carries over to no help. Used by the trainer issue's slow test and for
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import tempfile
 import time
@@ -57,8 +58,8 @@ def learning_check(iterations: int = 100, overrides: list[str] | tuple[str, ...]
             scores["unassisted_survival_steps"] = trainer.evaluate(eval_steps, starts, 0.0)["survival_steps"]
         return scores
 
-    with tempfile.TemporaryDirectory() as tmp:
-        trainer = Trainer(cfg, Path(out or tmp), env=env)
+    with tempfile.TemporaryDirectory() if out is None else contextlib.nullcontext(out) as where:
+        trainer = Trainer(cfg, Path(where), env=env)
         curve = [{"iteration": 0, "samples": 0, **check(trainer)}]
         t0 = time.perf_counter()
         for it in range(1, iterations + 1):

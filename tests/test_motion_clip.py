@@ -117,3 +117,34 @@ def test_contacts_and_velocities_of_a_standing_clip():
     pos, grot = mc.fk(c)
     np.testing.assert_allclose(mc.linear_velocity(pos, 30), 0.0, atol=1e-12)
     np.testing.assert_allclose(mc.angular_velocity(grot, 30), 0.0, atol=1e-12)
+
+
+def test_smooth_pops_spreads_a_pelvis_seam_and_keeps_the_legs():
+    from pacer_plus_core.motion.skeleton import forward_kinematics
+
+    t = 30
+    pitch = np.concatenate([np.linspace(0.0, -0.05, 15), np.linspace(0.07, 0.03, 15)])  # a 0.12 rad seam
+    local = np.tile(rot.quat_identity((1, 24)), (t, 1, 1))
+    local[:, 0] = rot.quat_from_axis_angle(np.stack([np.zeros(t), pitch, np.zeros(t)], axis=1))
+    hip = cv.BODY_INDEX["L_Hip"]
+    local[:, hip] = rot.quat_from_axis_angle(np.stack([np.zeros(t), -pitch, np.zeros(t)], axis=1))  # leg stays still
+    clip = MotionClip("seam", 30.0, np.tile([0.0, 0.0, 0.95], (t, 1)), local)
+    out = mc.smooth_pops(clip)
+    step = rot.quat_angle(out.local_rot[1:, 0], out.local_rot[:-1, 0])
+    assert rot.quat_angle(local[15, 0], local[14, 0]) > 0.1 and step.max() < 0.04
+    _, before = forward_kinematics(clip.local_rot, clip.root_pos)
+    _, after = forward_kinematics(out.local_rot, out.root_pos)
+    np.testing.assert_allclose(rot.quat_angle(before[:, hip], after[:, hip]), 0.0, atol=1e-6)
+    smooth = clip.replace(local_rot=rot.quat_from_axis_angle(np.stack([np.zeros(t), np.linspace(0, 0.2, t),
+                                                                       np.zeros(t)], axis=1))[:, None].repeat(24, 1))
+    assert mc.smooth_pops(smooth) is smooth  # nothing to do: the same clip back
+
+
+def test_the_shipped_walk_has_no_trunk_pop():
+    from pacer_plus_core.motion.library import get_clip
+
+    walk = get_clip("dm_walk")
+    _, grot = mc.fk(walk)
+    trunk = [cv.BODY_INDEX[n] for n in mc.TRUNK]
+    w = np.linalg.norm(mc.angular_velocity(grot[:, trunk], walk.fps), axis=-1)
+    assert w.max() < 2.5  # 7.2 rad/s at the source's mid-cycle seam before smooth_pops

@@ -279,6 +279,58 @@ def trim(clip: MotionClip, start: float = 0.0, end: float | None = None) -> Moti
     return clip.replace(root_pos=clip.root_pos[i0:i1], local_rot=clip.local_rot[i0:i1], mask=mask, loop=False)
 
 
+TRUNK = ("Pelvis", "Torso", "Spine", "Chest", "Neck", "Head")
+
+
+def smooth_pops(clip: MotionClip, joints: tuple[str, ...] = TRUNK, min_step: float = 0.03, ratio: float = 4.0,
+                half_window: int = 4, skeleton: Skeleton | None = None) -> MotionClip:  # fmt: skip
+    """Spread single-frame rotation jumps of the source (seams, pops) over neighbouring frames.
+
+    Only ``joints`` are examined (default the pelvis and spine chain, whose real motion is slow;
+    limbs legitimately speed up from one frame to the next at foot strike or in a gesture). A
+    joint's step from frame t to t+1 is a pop when it turns more than ``min_step`` rad and more
+    than ``ratio`` times the mean of its two neighbouring steps (DeepMimic's ``humanoid3d_walk`` turns the pelvis
+    and each spine joint ~0.04 rad in one frame at mid-cycle, 7-10x its neighbours). The excess
+    over the mean neighbouring step is taken out and eased back in over ``half_window`` frames on
+    each side (half before, half after), so the pose path stays continuous. Bodies outside
+    ``joints`` whose parent is smoothed keep their world rotation (a leg does not inherit the
+    pelvis's correction). Returns the clip unchanged when there is no pop.
+    """
+    q = clip.local_rot.copy()
+    n = len(q)
+    if n < 4:
+        return clip
+    step = rot.quat_mul(q[1:], rot.quat_conjugate(q[:-1]))  # (T-1, J, 4), world-side for the root
+    angle = rot.quat_angle(q[1:], q[:-1])  # (T-1, J)
+    changed = False
+    which = np.array([cv.BODY_INDEX[name] for name in joints], dtype=np.int64)
+    for t in range(1, n - 2):
+        a = angle[t, which]
+        pops = which[(a > min_step) & (a > ratio * 0.5 * (angle[t - 1, which] + angle[t + 1, which]))]
+        for j in pops:
+            typical = rot.quat_slerp(step[t - 1, j], step[t + 1, j], 0.5)
+            excess = rot.quat_mul(step[t, j], rot.quat_conjugate(typical))  # q[t+1] = excess ⊗ typical ⊗ q[t]
+            ident = rot.quat_identity()
+            for k in range(max(0, t - half_window + 1), min(n, t + half_window + 1)):
+                # frames up to t take on a growing share of the jump, frames after t give up theirs
+                u = (k - (t - half_window)) / (2 * half_window)  # 1/(2w) ... 1
+                share = u if k <= t else u - 1.0
+                part = rot.quat_slerp(ident, excess, abs(share))
+                q[k, j] = rot.quat_mul(part if share > 0 else rot.quat_conjugate(part), q[k, j])
+            changed = True
+    if not changed:
+        return clip
+    q = rot.quat_normalize(q)
+    skel = skeleton or default_skeleton()
+    _, before = forward_kinematics(clip.local_rot, clip.root_pos, skel)
+    _, after = forward_kinematics(q, clip.root_pos, skel)
+    for j in range(1, cv.NUM_BODIES):
+        p = cv.PARENTS[j]
+        if j not in which and p in which:
+            q[:, j] = rot.quat_mul(rot.quat_conjugate(after[:, p]), before[:, j])
+    return clip.replace(local_rot=q)
+
+
 def loop(clip: MotionClip, cycles: int) -> MotionClip:
     """Repeat a cyclic clip ``cycles`` times; each cycle starts where the previous ended.
 

@@ -60,6 +60,12 @@ def test_policy_case_runs_in_mujoco(random_policy):
     assert row["traj_error_m"] >= 0.0 and isinstance(row["success"], bool)
     # a rollout that stopped early says why; one that ran to the end does not
     assert (row["ended_by"] in ("fall", "tracking", "trajectory")) == (row["frames"] < row["frames_planned"])
+    # the diagnostic stop rule: only a fall ends the case, so it runs at least as long
+    up = run_case(Case(name="p", waypoints=((0, 0), (3, 0)), speed=1.0, duration=2.0), Policy(random_policy),
+                  stops="falls")  # fmt: skip
+    assert up["ended_by"] in ("fall", None) and up["frames"] >= row["frames"]
+    with pytest.raises(ValueError, match="stops"):
+        run_case(Case(name="p", waypoints=((0, 0), (3, 0))), Policy(random_policy), stops="never")
 
 
 def test_tampered_or_missing_policy(random_policy, tmp_path):

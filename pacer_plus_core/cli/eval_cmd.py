@@ -17,6 +17,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="score the planner's reference alone (a baseline and the upper bound of tracking)")
     p.add_argument("--suite", default="standard", help="standard or a YAML suite file")
     p.add_argument("--cases", help="comma-separated case names to run (default all)")
+    p.add_argument("--stops", choices=("suite", "falls"), default="suite",
+                   help="suite: the standard stop rules (default); falls: only a fall ends a case, a diagnostic "
+                   "of how long a policy stays up (success is then no fall and PHC's 0.5 m mean rule)")
     p.add_argument("--out", type=Path, help="write report.json and table.md here")
     p.add_argument("--json", action="store_true", help="print the JSON report")
     p.set_defaults(run=run)
@@ -37,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     if (args.policy is None) == (not args.kinematic):
         raise ValueError("give --policy FILE or --kinematic (no trained policy ships yet)")
     policy = Policy(args.policy) if args.policy else None
-    full = run_suite(cases, policy)
+    full = run_suite(cases, policy, args.stops)
     report = strip_series(full)
     table = markdown_table(report)
     if args.out:

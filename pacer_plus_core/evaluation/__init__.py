@@ -151,8 +151,21 @@ def _metrics(pos, rot, ref_pos, root_xy, target_xy, mask, alive, fps, soles_rel)
     return out
 
 
-def run_case(case: Case, policy=None) -> dict:
-    """Plan the case and score it: the policy in MuJoCo, or the kinematic planner when None."""
+STOPS = ("suite", "falls")
+"""``run_case`` stop rules: the suite's (a fall, a tracked body 0.3 m from the reference, the root
+0.5 m from the path: the environment's default ``TerminationConfig``) or falls only, a diagnostic
+that shows how long a policy stays up when tracking errors do not end the case."""
+
+
+def run_case(case: Case, policy=None, stops: str = "suite") -> dict:
+    """Plan the case and score it: the policy in MuJoCo, or the kinematic planner when None.
+
+    Args:
+        stops: ``suite`` (the standard rules) or ``falls`` (tracking and trajectory bounds off;
+            success is then no fall plus PHC's rule, mean tracked error <= 0.5 m in every frame).
+    """
+    if stops not in STOPS:
+        raise ValueError(f"stops must be one of {', '.join(STOPS)}, got {stops!r}")
     from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
     from pacer_plus_core.env.references import pool_from_plans
     from pacer_plus_core.env.rewards import Termination
@@ -177,7 +190,10 @@ def run_case(case: Case, policy=None) -> dict:
         steps = ref.num_frames - 1
         cfg = EnvConfig(num_envs=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
                         **policy.env_overrides())  # fmt: skip
-        cfg = dataclasses.replace(cfg, termination=dataclasses.replace(cfg.termination, episode_steps=steps + 1))
+        term = dataclasses.replace(cfg.termination, episode_steps=steps + 1)
+        if stops == "falls":
+            term = dataclasses.replace(term, max_joint_error=float("inf"), max_traj_error=float("inf"))
+        cfg = dataclasses.replace(cfg, termination=term)
         env = PedestrianEnv(cfg, pool=pool_from_plans([result]), terrain=terrain)
         env.mask[:] = mask
         obs = env.reset(frames=np.array([0]))
@@ -259,7 +275,8 @@ def aggregate(rows: list[dict]) -> dict:
     errors = [r for r in rows if "error" in r]
     rows = [r for r in rows if "error" not in r]
     agg = {"success_rate": float(np.mean([r["success"] for r in rows])) if rows else None, "cases": len(rows),
-           "errors": len(errors)}  # fmt: skip
+           "errors": len(errors),
+           "frames_mean": float(np.mean([r["frames"] for r in rows])) if rows else None}  # fmt: skip
     for k in ("traj_error_m", "fs_mm", "fl_mm", "penetration_mm", "vel_err", "acc_err", "jitter", "assist_force_n"):
         agg[k] = mean(k)
     for k in ("mpjpe_mm", "gmpjpe_mm"):
@@ -268,16 +285,17 @@ def aggregate(rows: list[dict]) -> dict:
     return agg
 
 
-def run_suite(cases: list[Case], policy=None) -> dict:
-    """Every case's metrics (``cases``) and the aggregate (``aggregate``)."""
+def run_suite(cases: list[Case], policy=None, stops: str = "suite") -> dict:
+    """Every case's metrics (``cases``) and the aggregate (``aggregate``); ``stops`` as in ``run_case``."""
     rows = []
     for c in cases:
         try:
-            rows.append(run_case(c, policy))
+            rows.append(run_case(c, policy, stops))
         except (ValueError, OSError) as exc:  # a bad case is reported, the others still run
             rows.append({"case": c.name, "error": str(exc)})
     report = {"cases": rows, "aggregate": aggregate(rows),
-              "policy": "kinematic planner (no policy)" if policy is None else f"{policy.samples} samples"}  # fmt: skip
+              "policy": "kinematic planner (no policy)" if policy is None else f"{policy.samples} samples",
+              "stops": stops}  # fmt: skip
     return report
 
 
@@ -343,6 +361,11 @@ def markdown_table(report: dict) -> str:
         cells = [r["case"], str(r["success"]), f(r["traj_error_m"]), mp, f(r["fs_mm"]), f(r["fl_mm"]), end]
         lines.append("| " + " | ".join(cells) + " |")
     mp = "/".join(f(a["mpjpe_mm"][p]) for p in PARTS)
-    cells = ["**all**", f(a["success_rate"]), f(a["traj_error_m"]), mp, f(a["fs_mm"]), f(a["fl_mm"]), ""]
+    frames = "" if a.get("frames_mean") is None else f"mean {a['frames_mean']:.1f}"
+    cells = ["**all**", f(a["success_rate"]), f(a["traj_error_m"]), mp, f(a["fs_mm"]), f(a["fl_mm"]), frames]
     lines.append("| " + " | ".join(cells) + " |")
+    if report.get("stops") == "falls":
+        lines.append("")
+        lines.append("Stops: falls only (tracking and trajectory bounds off; success = no fall and PHC's 0.5 m mean "
+                     "rule). Not the standard suite's result.")  # fmt: skip
     return "\n".join(lines)

@@ -289,8 +289,8 @@ def smooth_pops(clip: MotionClip, joints: tuple[str, ...] = TRUNK, min_step: flo
     Only ``joints`` are examined (default the pelvis and spine chain, whose real motion is slow;
     limbs legitimately speed up from one frame to the next at foot strike or in a gesture). A
     joint's step from frame t to t+1 is a pop when it turns more than ``min_step`` rad and more
-    than ``ratio`` times the mean of its two neighbouring steps (DeepMimic's ``humanoid3d_walk`` turns the pelvis
-    and each spine joint ~0.04 rad in one frame at mid-cycle, 7-10x its neighbours). The excess
+    than ``ratio`` times the mean of its two neighbouring steps (DeepMimic's ``humanoid3d_walk``
+    turns the pelvis 0.12 rad in one frame at mid-cycle, ~5x the mean of its neighbours). The excess
     over the mean neighbouring step is taken out and eased back in over ``half_window`` frames on
     each side (half before, half after), so the pose path stays continuous. Bodies outside
     ``joints`` whose parent is smoothed keep their world rotation (a leg does not inherit the

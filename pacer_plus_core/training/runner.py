@@ -55,6 +55,18 @@ def _git_revision() -> str:
         return "unknown"
 
 
+def eval_starts(pool, count: int, steps: int) -> np.ndarray:
+    """``count`` fixed start frames spread over a pool's plans, each with ``steps`` frames left."""
+    starts, ends = pool.starts[:-1], pool.starts[1:]
+    room = ends - starts - steps - 3
+    plans = np.flatnonzero(room > 0)
+    if len(plans) == 0:
+        raise ValueError(f"no plan in the pool is longer than {steps} frames")
+    pick = plans[np.arange(count) % len(plans)]
+    offsets = (np.arange(count) // len(plans) + 0.5) / max(1, int(np.ceil(count / len(plans))))
+    return (starts[pick] + offsets * room[pick]).astype(np.int64)
+
+
 class Trainer:
     """PPO (+ AMP) on the pedestrian environment."""
 
@@ -284,15 +296,8 @@ class Trainer:
                 "imitation_return": float(np.nansum(jpos, axis=0).mean())}  # fmt: skip
 
     def eval_starts(self, count: int, steps: int) -> np.ndarray:
-        """``count`` fixed start frames spread over the pool's plans, each with ``steps`` frames left."""
-        starts, ends = self.env.pool.starts[:-1], self.env.pool.starts[1:]
-        room = ends - starts - steps - 3
-        plans = np.flatnonzero(room > 0)
-        if len(plans) == 0:
-            raise ValueError(f"no plan in the pool is longer than {steps} frames")
-        pick = plans[np.arange(count) % len(plans)]
-        offsets = (np.arange(count) // len(plans) + 0.5) / max(1, int(np.ceil(count / len(plans))))
-        return (starts[pick] + offsets * room[pick]).astype(np.int64)
+        """The periodic check's start frames in this run's pool (``eval_starts``)."""
+        return eval_starts(self.env.pool, count, steps)
 
     def _periodic_eval(self) -> dict[str, float]:
         """Survival with the current assist and unassisted (``TrainConfig.eval_every`` iterations)."""

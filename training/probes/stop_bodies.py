@@ -18,6 +18,7 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.policy import Policy
 from pacer_plus_core.training.config import load_config, override
+from pacer_plus_core.training.runner import eval_starts
 
 
 def main():
@@ -29,12 +30,7 @@ def main():
     env_cfg = dataclasses.replace(env_cfg, termination=dataclasses.replace(env_cfg.termination, max_joint_error=10.0))
     env = PedestrianEnv(env_cfg)
     env.assist_scale = 0.0
-    starts, ends = env.pool.starts[:-1], env.pool.starts[1:]  # as Trainer.eval_starts
-    room = ends - starts - steps - 3
-    plans = np.flatnonzero(room > 0)
-    pick = plans[np.arange(count) % len(plans)]
-    offsets = (np.arange(count) // len(plans) + 0.5) / max(1, int(np.ceil(count / len(plans))))
-    obs = env.reset(frames=(starts[pick] + offsets * room[pick]).astype(np.int64))
+    obs = env.reset(frames=eval_starts(env.pool, count, steps))
     first = np.full(count, -1)
     who, kind = [""] * count, [""] * count
     fall = np.full(count, -1)

@@ -11,6 +11,9 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.env.observations import BodyState
 
+FEET = tuple(cv.BODY_INDEX[n] for n in ("L_Ankle", "L_Toe", "R_Ankle", "R_Toe"))
+"""The bodies of the ``feet`` reward term."""
+
 
 @dataclass(frozen=True)
 class RewardConfig:
@@ -28,6 +31,10 @@ class RewardConfig:
         alive_bonus: a constant added to every step's total (0: none, as in the paper).
         local_pos: ``jpos`` on body positions relative to the root (pelvis) instead of global ones;
             the trajectory term then carries the global position alone.
+        k_feet, w_feet: ``feet`` = exp(-k_feet * mean squared error of the ankles and toes relative
+            to the root), on every step whatever the mask (the gait's phase: the suite's walks fail
+            when the feet drift out of step with the reference's footfalls); weight in the total
+            (0: off, the earlier policies' reward).
     """
 
     traj_scale: float = 2.0
@@ -48,6 +55,8 @@ class RewardConfig:
     smooth_coef: float = 0.02
     alive_bonus: float = 0.0
     local_pos: bool = False
+    k_feet: float = 40.0
+    w_feet: float = 0.0
 
 
 def _masked_mean(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -92,12 +101,18 @@ def reward_terms(
         "smooth": -cfg.smooth_coef * np.mean((actions - prev_actions) ** 2, axis=1),
         "amp": np.zeros(len(mask)) if amp is None else amp,
     }
+    if cfg.w_feet:
+        f = list(FEET)
+        rel = (ref.pos[:, f] - ref.pos[:, :1]) - (sim.pos[:, f] - sim.pos[:, :1])
+        terms["feet"] = np.exp(-cfg.k_feet * np.mean(np.sum(rel**2, axis=-1), axis=1))
     motion = cfg.w_pos * terms["jpos"] + cfg.w_rot * terms["jrot"] + cfg.w_vel * terms["jvel"]
     motion = motion + cfg.w_angvel * terms["javel"]
     total_w = cfg.w_pos + cfg.w_rot + cfg.w_vel + cfg.w_angvel
     terms["motion"] = np.where(m.sum(axis=1) > 0, motion / total_w, 1.0)
     terms["total"] = (cfg.w_traj * terms["traj"] + cfg.w_motion * terms["motion"] + cfg.w_prior * terms["prior"]
                       + cfg.w_amp * terms["amp"] + terms["energy"] + terms["smooth"] + cfg.alive_bonus)  # fmt: skip
+    if cfg.w_feet:
+        terms["total"] = terms["total"] + cfg.w_feet * terms["feet"]
     return terms
 
 

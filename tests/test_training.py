@@ -121,6 +121,37 @@ def test_export_policy_is_small_fp16(tiny, tmp_path):
     assert tensors["actor.0.weight"].dtype == torch.float16 and "norm.mean" in tensors
 
 
+def test_export_from_a_checkpoint_alone_equals_the_trainers_export(tiny, tmp_path):
+    from safetensors import safe_open
+    from safetensors.torch import load_file
+
+    from pacer_plus_core.training.runner import export_checkpoint
+
+    t = _trainer(tiny, tmp_path / "run")
+    t.iterate()
+    t.save()
+    snap = tmp_path / "snap"  # only the two checkpoint files, no environment state
+    snap.mkdir()
+    for name in ("checkpoint.json", "checkpoint.safetensors"):
+        (snap / name).write_bytes((tmp_path / "run" / name).read_bytes())
+    a = load_file(str(t.export_policy(tmp_path / "a.safetensors")))
+    b_path = export_checkpoint(snap, tmp_path / "b.safetensors")
+    b = load_file(str(b_path))
+    assert a.keys() == b.keys()
+    for k in a:
+        torch.testing.assert_close(a[k], b[k], rtol=0, atol=0, msg=k)
+    assert safe_open(str(b_path), "pt").metadata()["samples"] == str(t.progress.samples)
+    with pytest.raises(CheckpointError, match="cannot read"):
+        export_checkpoint(tmp_path / "missing", tmp_path / "c.safetensors")
+    from pacer_plus_core.cli import main
+
+    assert main(["train", "--resume", str(snap), "--export", str(tmp_path / "d.safetensors"), "--export-only"]) == 0
+    d_path = tmp_path / "d.safetensors"
+    assert safe_open(str(d_path), "pt").metadata() == safe_open(str(b_path), "pt").metadata()
+    for k, v in load_file(str(d_path)).items():
+        torch.testing.assert_close(v, b[k], rtol=0, atol=0, msg=k)
+
+
 @pytest.mark.slow
 def test_policy_learns_the_easy_task():
     """~100k samples (~2 min alone on 2 cores): survival and imitation return rise clearly."""

@@ -23,6 +23,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a setting, e.g. --set ppo.lr=1e-4 --set env.num_envs=32")
     p.add_argument("--export", type=Path, help="also write the fp16 policy file here at the end")
+    p.add_argument("--export-only", action="store_true",
+                   help="with --resume DIR and --export FILE: write the policy file of DIR's checkpoint and exit "
+                   "(no training; checkpoint.json and checkpoint.safetensors are enough)")
     p.add_argument("--json", action="store_true", help="print the JSON summary")
     p.set_defaults(run=run)  # fmt: skip
 
@@ -34,6 +37,14 @@ def run(args: argparse.Namespace) -> int:
     from pacer_plus_core.training.config import apply_overrides, load_config, override
     from pacer_plus_core.training.runner import Trainer
 
+    if args.export_only:
+        from pacer_plus_core.training.runner import export_checkpoint
+
+        if args.resume is None or args.export is None:
+            raise ValueError("--export-only needs --resume DIR and --export FILE")
+        path = export_checkpoint(args.resume, args.export)
+        print(json.dumps({"policy": str(path)}) if args.json else f"policy {path}")
+        return 0
     if args.resume is None and args.out is None:
         raise ValueError("give --out DIR for a new run or --resume DIR to continue one")
     out = args.resume or args.out

@@ -67,6 +67,34 @@ def eval_starts(pool, count: int, steps: int) -> np.ndarray:
     return (starts[pick] + offsets * room[pick]).astype(np.int64)
 
 
+def export_checkpoint(directory: Path, path: Path) -> Path:
+    """The shipped policy file of a run directory's checkpoint, without building an environment.
+
+    Reads only ``checkpoint.json`` and ``checkpoint.safetensors`` (a snapshot of those two files is
+    enough, unlike ``--resume``, which also needs the environment state).
+
+    Raises:
+        checkpoint.CheckpointError: the files are missing or hold no model.
+    """
+    from safetensors import SafetensorError
+    from safetensors.torch import load_file
+
+    from pacer_plus_core.policy import save_policy
+
+    directory = Path(directory)
+    try:
+        meta = json.loads((directory / "checkpoint.json").read_text())
+        tensors = load_file(str(directory / "checkpoint.safetensors"))
+    except (OSError, ValueError, SafetensorError) as exc:
+        raise checkpoint.CheckpointError(f"{directory}: cannot read the checkpoint ({exc})") from exc
+    model = {k.removeprefix("model/"): v for k, v in tensors.items() if k.startswith("model/")}
+    if not model:
+        raise checkpoint.CheckpointError(f"{directory}: the checkpoint holds no model tensors")
+    cfg = dict(meta["config"])
+    cfg["env"] = {**cfg["env"], "assist": float(meta["progress"].get("assist", cfg["env"].get("assist", 0.0)))}
+    return save_policy(model, cfg, int(meta["progress"]["samples"]), path, meta.get("git_revision"))
+
+
 class Trainer:
     """PPO (+ AMP) on the pedestrian environment."""
 

@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -214,6 +216,33 @@ def test_reference_state_initialisation_matches_the_reference(small_pool):
     # the trajectory reward is the reference's own (its root may cut a corner of the path)
     ref_traj = np.exp(-2.0 * np.linalg.norm(pool.body.pos[after, 0, :2] - pool.traj_now[after], axis=-1))
     np.testing.assert_allclose(r.rewards["traj"], ref_traj, atol=0.05)
+
+
+def test_pushes_move_the_pelvis_for_their_duration_and_end(small_pool):
+    terrain, pool = small_pool
+    frames = pool.starts[:2] + 30
+    base = PedestrianEnv(EnvConfig(num_envs=2, seed=3), pool=pool, terrain=terrain)
+    pushed = PedestrianEnv(EnvConfig(num_envs=2, seed=3, push_rate=1e6, push_force=(300.0, 300.0), push_seconds=0.2),
+                           pool=pool, terrain=terrain)  # fmt: skip
+    for env in (base, pushed):
+        env.reset(frames=frames)
+    z = np.zeros((2, 69))
+    for _ in range(3):
+        base.step(z)
+        pushed.step(z)
+    np.testing.assert_allclose(np.linalg.norm(pushed.push, axis=1), 300.0)
+    np.testing.assert_allclose(pushed.push[:, 2], 0.0)  # horizontal
+    np.testing.assert_allclose(pushed._xfrc[:, 1, :3], pushed.push)
+    direction = pushed.push[:, :2] / 300.0
+    moved = np.sum((pushed._sim_state().pos[:, 0, :2] - base._sim_state().pos[:, 0, :2]) * direction, axis=1)
+    assert np.all(moved > 0.01)  # pushed the way the force points
+    state = pushed.get_state()
+    np.testing.assert_array_equal(state["envpush"], pushed.push)
+    pushed.config = dataclasses.replace(pushed.config, push_rate=1e-12)  # no new pushes from here
+    for _ in range(4):  # a push acts for 6 steps (0.2 s); this one has acted for 3
+        assert pushed.push.any()
+        pushed.step(z)
+    assert not pushed.push.any() and not pushed._xfrc.any()
 
 
 def test_non_finite_actions_are_rejected(small_pool):

@@ -72,6 +72,10 @@ class EnvConfig:
         assist_kp, assist_kd: pelvis position gains at scale 1 (N/m, N·s/m).
         assist_kp_rot, assist_kd_rot: pelvis orientation gains at scale 1 (N·m/rad, N·m·s/rad).
         assist_max_force, assist_max_torque: caps at scale 1 (N, N·m).
+        push_rate: random horizontal pushes on the pelvis per second per pedestrian (training-time
+            perturbation to learn recovery steps; 0: none). Not part of a policy file, so the
+            evaluation and the runtime never push.
+        push_force: range of a push's force (N), drawn uniformly; ``push_seconds`` its duration.
     """
 
     num_envs: int = 64
@@ -96,6 +100,9 @@ class EnvConfig:
     assist_kd_rot: float = 60.0
     assist_max_force: float = 700.0
     assist_max_torque: float = 300.0
+    push_rate: float = 0.0
+    push_force: tuple[float, float] = (50.0, 150.0)
+    push_seconds: float = 0.2
     reward: RewardConfig = field(default_factory=RewardConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)
     masks: MaskSampler = field(default_factory=MaskSampler)
@@ -137,6 +144,9 @@ class PedestrianEnv:
         """Current virtual-assistant scale (the trainer's curriculum lowers it)."""
         self.assist_force = np.zeros(n)
         """Norm of the assist force applied in the last step per environment (N)."""
+        self.push = np.zeros((n, 3))
+        """The random push on each pelvis this step (N, world frame; ``push_rate``)."""
+        self.push_left = np.zeros(n, dtype=np.int64)
         self._lo, self._hi = self.model.actuator_ctrlrange[:, 0].copy(), self.model.actuator_ctrlrange[:, 1].copy()
         self.rng = np.random.default_rng(config.seed)
         self.frame = np.zeros(n, dtype=np.int64)  # global pool frame of each env
@@ -204,6 +214,8 @@ class PedestrianEnv:
         self.mask[ids] = cfg.masks.draw(self.rng, len(ids))
         self.mask_switch[ids] = cfg.masks.next_switch(self.rng, len(ids))
         self.prev_actions[ids] = 0.0
+        self.push[ids] = 0.0
+        self.push_left[ids] = 0
         self.timing["resets"] += time.perf_counter() - t0
 
     def reset(self, frames: np.ndarray | None = None) -> np.ndarray:
@@ -230,6 +242,7 @@ class PedestrianEnv:
         self._prev_pos[:] = self._xpos[:, 1:]
         self._prev_rot[:] = self._xquat[:, 1:]
         self._ctrl[:] = targets
+        self._draw_pushes()
         self._apply_assist()
         self.batch.step(nstep=cv.PHYSICS_SUBSTEPS, stage=mujoco.mjtStage.mjSTAGE_VEL)
         t1 = time.perf_counter()
@@ -273,13 +286,29 @@ class PedestrianEnv:
         return StepResult(obs, terms, (reason != Termination.NONE) & (reason != Termination.TIMEOUT),
                           reason == Termination.TIMEOUT, reason, final_obs)  # fmt: skip
 
+    def _draw_pushes(self) -> None:
+        """Start, continue or end the random pelvis pushes (``push_rate``)."""
+        cfg = self.config
+        if cfg.push_rate <= 0.0:
+            return
+        self.push_left = np.maximum(self.push_left - 1, 0)
+        self.push[self.push_left == 0] = 0.0
+        start = (self.push_left == 0) & (self.rng.random(self.num_envs) < cfg.push_rate * cv.CONTROL_DT)
+        if start.any():
+            k = int(start.sum())
+            angle = self.rng.uniform(-np.pi, np.pi, k)
+            size = self.rng.uniform(*cfg.push_force, k)
+            self.push[start] = np.stack([np.cos(angle), np.sin(angle), np.zeros(k)], 1) * size[:, None]
+            self.push_left[start] = max(1, round(cfg.push_seconds * cv.CONTROL_HZ))
+
     def _apply_assist(self) -> None:
-        """Set the pelvis assist wrench toward the next reference frame (zero when off)."""
+        """Set the pelvis wrench: the assist toward the next reference frame (zero when off) plus any push."""
         cfg = self.config
         s = self.assist_scale
         if s <= 0.0:
-            if self.assist_force.any():
+            if self.assist_force.any() or self.push.any() or self._xfrc[:, 1].any():
                 self._xfrc[:] = 0.0
+                self._xfrc[:, 1, :3] = self.push
                 self.assist_force[:] = 0.0
             return
         f1 = self.frame + 1
@@ -289,12 +318,13 @@ class PedestrianEnv:
         force, torque = control.assist_wrench(s, cfg, self._xpos[:, 1], self._qvel[:, :3], quat,
                                               rot.quat_apply(quat, self._qvel[:, 3:6]), ref_pos, ref_vel, ref_rot,
                                               ref_w)  # fmt: skip
-        self._xfrc[:, 1, :3] = force
+        self._xfrc[:, 1, :3] = force + self.push
         self._xfrc[:, 1, 3:] = torque
         self.assist_force[:] = np.linalg.norm(force, axis=1)
 
     # -- saving and restoring --------------------------------------------------------------------
-    _STATE_FIELDS = ("frame", "steps", "mask", "mask_switch", "prev_actions", "_prev_pos", "_prev_rot")
+    _STATE_FIELDS = ("frame", "steps", "mask", "mask_switch", "prev_actions", "_prev_pos", "_prev_rot", "push",
+                     "push_left")
     _SIM_FIELDS = ("qpos", "qvel", "ctrl", "qacc_warmstart", "time")
 
     def get_state(self) -> dict[str, np.ndarray]:
@@ -308,6 +338,8 @@ class PedestrianEnv:
         for k in self._SIM_FIELDS:
             self.batch.bind(k)[:] = state[f"sim_{k}"]
         for k in self._STATE_FIELDS:
+            if k in ("push", "push_left") and f"env{k}" not in state:
+                continue  # saved before pushes existed: none under way
             getattr(self, k)[...] = state[f"env{k}"]
         self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
 

@@ -4,7 +4,7 @@ import pytest
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.motion.gestures import gesture_clips
 from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
-from pacer_plus_core.planner import evaluate_plan, plan
+from pacer_plus_core.planner import PlannerConfig, evaluate_plan, plan
 from pacer_plus_core.planner.database import default_database
 from pacer_plus_core.trajectory import SamplerConfig, Trajectory, TrajectoryError, sample_trajectory
 
@@ -143,6 +143,27 @@ def test_feet_land_on_a_curb(db):
     lowest = rel.min(axis=1)
     assert np.percentile(lowest, 50) == pytest.approx(0.0, abs=0.015)  # standing on whatever is under it
     assert np.percentile(lowest, 5) > -0.03  # no foot sinks into the curb
+
+
+@pytest.mark.parametrize("speed", [0.7, 1.6])
+def test_swing_feet_clear_a_curb_edge(db, speed):
+    """Feet stand on the highest terrain under their soles: no toe inside the curb, no ankle jump."""
+
+    def curb(xy):
+        return np.where(np.asarray(xy)[..., 0] > 4.0, 0.15, 0.0)
+
+    traj = Trajectory.from_waypoints([[0, 0], [8, 0]], speed=speed)
+    out = {}
+    for footprint in (True, False):
+        r = plan(traj, height_fn=curb, database=db, config=PlannerConfig(footprint_support=footprint))
+        pos, grot = forward_kinematics(r.reference.local_rot, r.reference.root_pos)
+        soles = sole_positions(pos, grot)
+        ankles = pos[:, [cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"]], 2]
+        out[footprint] = (-(soles[..., 2] - curb(soles[..., :2])).min(), np.abs(np.diff(ankles, axis=0)).max())
+    deepest, jump = out[True]
+    assert deepest < 0.03  # measured 7-26 mm (heel strikes); under the ankle only: 92-102 mm inside the curb
+    assert jump < 0.08  # m per frame; under the ankle only the swing ankle jumped the curb's 0.15 m at once
+    assert out[False][0] > 0.06 and out[False][1] > 0.12  # the old placement, for contrast
 
 
 def test_planted_feet_keep_their_heading_on_a_curve(db):

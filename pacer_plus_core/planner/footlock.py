@@ -36,6 +36,11 @@ class FootLockConfig:
             it removes the stance pivot (up to 0.08 rad per frame on curves) but every policy so
             far was trained on the pivoting references, and with it the best one fell earlier on
             the suite's walks (``training/LOG.md``, session 7).
+        footprint: a foot's height is put on the highest terrain under any of its sole points (and
+            its ankle), not only under the ankle; swing feet rise to it over ``ramp_frames`` before
+            and after (planted feet are not ramped). Without it a toe crossing a curb edge sat up to
+            10 cm inside the curb and a swing ankle jumped the curb's height in one frame.
+        ramp_frames: frames over which a swing foot's support height is ramped (linearly).
 
     Chosen with ``benchmarks/bench_planner.py`` (skating ratio to the source clips on seeds 0–19 /
     100–119): 6 frames / 0.12 m 1.55 / 1.59; 12 / 0.12 1.49; 6 / 0.25 1.53; **12 / 0.25 1.46 / 1.47**;
@@ -46,6 +51,8 @@ class FootLockConfig:
     release_frames: int = 12
     max_drift: float = 0.25
     hold_heading: bool = False
+    footprint: bool = True
+    ramp_frames: int = 5
 
 
 def lock_targets(
@@ -128,6 +135,30 @@ def lock_yaws(yaws: np.ndarray, planted: np.ndarray, cfg: FootLockConfig = FootL
     return out
 
 
+def support_heights(pos: np.ndarray, grot: np.ndarray, ankles: np.ndarray, height_fn, planted: np.ndarray | None,
+                    ramp_frames: int) -> np.ndarray:  # fmt: skip
+    """``(T, 2)`` terrain height each foot stands on: the highest under its sole points or ankle.
+
+    Swing frames take the largest of the neighbouring frames' heights tapered linearly over
+    ``ramp_frames`` (so a swing foot rises before its toe reaches a step and comes down after its
+    heel leaves one); ``planted`` ``(T, 2)`` frames keep their own height (a foot that lands after
+    stepping down is not left floating).
+    """
+    skel = default_skeleton()
+    soles = sole_positions(pos, grot)
+    t, k = soles.shape[:2]
+    h = np.asarray(height_fn(soles[..., :2].reshape(-1, 2)), dtype=np.float64).reshape(t, k)
+    under = np.asarray(height_fn(ankles[..., :2].reshape(-1, 2)), dtype=np.float64).reshape(t, 2)
+    raw = np.stack([np.maximum(h[:, skel.sole_foot == f].max(axis=1), under[:, f]) for f in (0, 1)], axis=1)
+    out = raw.copy()
+    for step in range(1, min(ramp_frames, t - 1) + 1):
+        w = 1.0 - step / (ramp_frames + 1)
+        ahead = np.concatenate([raw[step:], np.repeat(raw[-1:], step, axis=0)])
+        behind = np.concatenate([np.repeat(raw[:1], step, axis=0), raw[:-step]])
+        out = np.maximum(out, np.maximum(raw + w * (ahead - raw), raw + w * (behind - raw)))
+    return out if planted is None else np.where(planted, raw, out)
+
+
 def place_feet(
     local_rot: np.ndarray,
     root_pos: np.ndarray,
@@ -169,8 +200,12 @@ def place_feet(
         lowest = np.stack([soles[:, skel.sole_foot == f].min(axis=1) for f in (0, 1)], axis=1)
         ankles[..., 2] += np.maximum(clearance - lowest, 0.0)
     if height_fn is not None:
-        # an ankle keeps its height above the ground, now measured from the terrain under it
-        under = np.asarray(height_fn(ankles[..., :2]), dtype=np.float64)
+        # an ankle keeps its height above the ground, now measured from the terrain under the foot
+        if cfg.footprint:
+            planted = None if contacts is None else contacts.any(axis=-1)
+            under = support_heights(pos, grot, ankles, height_fn, planted, cfg.ramp_frames)
+        else:
+            under = np.asarray(height_fn(ankles[..., :2]), dtype=np.float64)
         ankles[..., 2] += under - ground_root[:, None]
     if contacts is None:
         return leg_ik(local_rot, root, ankles), root

@@ -51,6 +51,9 @@ class PlannerConfig:
         foot_lock: pin planted feet with leg IK (removes transition and correction sliding).
         hold_foot_heading: planted feet also keep their touch-down heading
             (``footlock.FootLockConfig.hold_heading``).
+        footprint_support: feet stand on the highest terrain under their soles, swing feet ramp up
+            to steps before reaching them (``footlock.FootLockConfig.footprint``); off: the terrain
+            under the ankle only (the references before session 8).
     """
 
     search_every: int = 10
@@ -66,6 +69,7 @@ class PlannerConfig:
     styles: tuple[str, ...] = ("walk", "turn", "jog", "run", "idle")
     foot_lock: bool = True
     hold_foot_heading: bool = False
+    footprint_support: bool = True
 
 
 def _wrap(a: float) -> float:
@@ -249,8 +253,8 @@ def plan_locomotion(
         src = sole_positions(*forward_kinematics(db.local_rot[play.index], db.root_pos[play.index]))[..., 2]
         feet = default_skeleton().sole_foot
         clearance = np.stack([src[:, feet == f].min(axis=1) for f in (0, 1)], axis=1)
-        lock = FootLockConfig(hold_heading=config.hold_foot_heading)
+        lock = FootLockConfig(hold_heading=config.hold_foot_heading, footprint=config.footprint_support)
         local, root = place_feet(local, root, db.contacts[play.index], height_fn, lock, clearance=clearance)
     elif height_fn is not None:
-        local, root = place_feet(local, root, None, height_fn)
+        local, root = place_feet(local, root, None, height_fn, FootLockConfig(footprint=config.footprint_support))
     return local, root, play

@@ -152,6 +152,36 @@ def test_export_from_a_checkpoint_alone_equals_the_trainers_export(tiny, tmp_pat
         torch.testing.assert_close(v, b[k], rtol=0, atol=0, msg=k)
 
 
+def test_average_policies_is_the_mean_of_the_files(tiny, tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    from safetensors import safe_open
+    from safetensors.torch import load_file
+
+    from pacer_plus_core.policy import Policy
+
+    spec = importlib.util.spec_from_file_location(
+        "average_policies", Path(__file__).parents[1] / "training" / "average_policies.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    t = _trainer(tiny, tmp_path / "run")
+    files = []
+    for i in range(2):
+        t.iterate()
+        files.append(t.export_policy(tmp_path / f"p{i}.safetensors"))
+    out = mod.average(files, tmp_path / "mean.safetensors")
+    a, b, m = (load_file(str(f)) for f in (*files, out))
+    assert not torch.equal(a["actor.0.weight"], b["actor.0.weight"])
+    for k in m:
+        torch.testing.assert_close(m[k].double(), ((a[k].double() + b[k].double()) / 2).to(m[k].dtype).double(),
+                                   rtol=0, atol=1e-3, msg=k)  # fmt: skip
+    assert "averaged_from" in safe_open(str(out), "pt").metadata()
+    Policy(out)  # loads like any policy file
+    with pytest.raises(ValueError, match="at least two"):
+        mod.average(files[:1], tmp_path / "x.safetensors")
+
+
 @pytest.mark.slow
 def test_policy_learns_the_easy_task():
     """~100k samples (~2 min alone on 2 cores): survival and imitation return rise clearly."""

@@ -3,8 +3,8 @@
 Motion matching blends poses at transitions and corrects the root toward the path; both would
 drag a planted foot along the ground. Here each foot that the source clip marks as planted is
 pinned where it touched down (released smoothly when it lifts, or re-pinned if the pose drifts too
-far), its height is put on the terrain under it, and leg IK (``motion.ik.leg_ik``) bends hip and
-knee to reach the target. Optionally (``FootLockConfig.hold_heading``) a planted foot also keeps
+far), its height is put on the highest terrain under its soles, and leg IK (``motion.ik.leg_ik``)
+bends hip and knee to reach the target. Optionally (``FootLockConfig.hold_heading``) a planted foot also keeps
 the heading it touched down with: the planner turns the body on curves by rotating the root,
 which otherwise pivots the stance foot about its ankle (the toes sweep over the ground); the leg
 twists at the hip instead.

@@ -1,5 +1,6 @@
 import json
 
+import numpy as np
 import pytest
 import torch
 from safetensors.torch import save_file
@@ -100,3 +101,24 @@ def test_evaluation_is_deterministic(random_policy):
     policy = Policy(random_policy)
     a, b = strip_series(run_suite(cases, policy)), strip_series(run_suite(cases, policy))
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+
+
+def test_repeats_perturb_the_start_and_are_reported_per_run(random_policy):
+    from pacer_plus_core.evaluation import markdown_table, run_suite, strip_series
+
+    case = Case(name="a", trajectory_seed=3, speed=1.1, duration=2.0)
+    policy = Policy(random_policy)
+    first = run_case(case, policy, stops="falls")
+    again = run_case(case, policy, stops="falls", repeat=0)
+    other = run_case(case, policy, stops="falls", repeat=1)
+    np.testing.assert_array_equal(first["_series"]["pos"], again["_series"]["pos"])  # repeat 0 is the case itself
+    n = min(len(first["_series"]["pos"]), len(other["_series"]["pos"]))
+    assert not np.array_equal(first["_series"]["pos"][1:n], other["_series"]["pos"][1:n])
+    np.testing.assert_allclose(first["_series"]["pos"][0], other["_series"]["pos"][0])  # the same start pose
+    report = strip_series(run_suite([case], policy, stops="falls", repeats=3))
+    assert [r["repeat"] for r in report["cases"]] == [0, 1, 2] and report["aggregate"]["cases"] == 3
+    assert report["aggregate"]["frames_mean"] == pytest.approx(np.mean([r["frames"] for r in report["cases"]]))
+    assert "a #2" in markdown_table(report)
+    assert "repeat" not in strip_series(run_suite([case], policy, stops="falls"))["cases"][0]
+    with pytest.raises(ValueError, match="repeats"):
+        run_suite([case], None, repeats=2)

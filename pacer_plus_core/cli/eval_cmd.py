@@ -20,6 +20,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--stops", choices=("suite", "falls"), default="suite",
                    help="suite: the standard stop rules (default); falls: only a fall ends a case, a diagnostic "
                    "of how long a policy stays up (success is then no fall and PHC's 0.5 m mean rule)")
+    p.add_argument("--repeats", type=int, default=1,
+                   help="with --policy: run each case N times, repeats after the first starting with hinge "
+                   "velocities perturbed by 0.01 rad/s (seeded); a 20 s rollout is chaotic, so single rollouts "
+                   "rank policies noisily; the aggregate is over all runs, each row has its repeat (default 1)")
     p.add_argument("--out", type=Path, help="write report.json and table.md here")
     p.add_argument("--json", action="store_true", help="print the JSON report")
     p.set_defaults(run=run)
@@ -40,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     if (args.policy is None) == (not args.kinematic):
         raise ValueError("give --policy FILE or --kinematic (no trained policy ships yet)")
     policy = Policy(args.policy) if args.policy else None
-    full = run_suite(cases, policy, args.stops)
+    full = run_suite(cases, policy, args.stops, args.repeats)
     report = strip_series(full)
     table = markdown_table(report)
     if args.out:

@@ -228,6 +228,15 @@ class PedestrianEnv:
         self._reset_ids(np.arange(self.num_envs), None if frames is None else np.asarray(frames, dtype=np.int64))
         return self._observe(self._sim_state())
 
+    def perturb_velocities(self, std: float, rng: np.random.Generator) -> None:
+        """Add ``N(0, std)`` rad/s to every hinge velocity.
+
+        The observation is unchanged: it reads poses, and the velocities it shows are finite
+        differences of them; the next step starts from the perturbed velocities.
+        """
+        self._qvel[:, 6:] += rng.normal(0.0, std, size=self._qvel[:, 6:].shape)
+        self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
+
     # -- stepping ------------------------------------------------------------------------------
     def step(self, actions: np.ndarray) -> StepResult:
         """Apply PD targets from ``actions (N, 69)`` for one 30 Hz control step."""

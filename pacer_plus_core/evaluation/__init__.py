@@ -157,12 +157,20 @@ STOPS = ("suite", "falls")
 that shows how long a policy stays up when tracking errors do not end the case."""
 
 
-def run_case(case: Case, policy=None, stops: str = "suite") -> dict:
+REPEAT_HINGE_VEL_STD = 0.01
+"""rad/s: the start's hinge-velocity perturbation of a repeat (``run_case(repeat=k)``, k > 0)."""
+
+
+def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0) -> dict:
     """Plan the case and score it: the policy in MuJoCo, or the kinematic planner when None.
 
     Args:
         stops: ``suite`` (the standard rules) or ``falls`` (tracking and trajectory bounds off;
             success is then no fall plus PHC's rule, mean tracked error <= 0.5 m in every frame).
+        repeat: 0 is the case itself; k > 0 starts the policy's rollout with every hinge velocity
+            perturbed by ``REPEAT_HINGE_VEL_STD`` (seed k), physically nothing, but a 20 s rollout
+            is chaotic (a 1e-6 change of the weights moves a case's fall by tens of frames), so
+            repeats show the spread behind a single rollout's number.
     """
     if stops not in STOPS:
         raise ValueError(f"stops must be one of {', '.join(STOPS)}, got {stops!r}")
@@ -198,6 +206,8 @@ def run_case(case: Case, policy=None, stops: str = "suite") -> dict:
         env.mask[:] = mask
         obs = env.reset(frames=np.array([0]))
         env.mask[:] = mask
+        if repeat:
+            env.perturb_velocities(REPEAT_HINGE_VEL_STD, np.random.default_rng(repeat))
         pos0, rot0 = env.body_poses()
         pos_l, rot_l, alive = [pos0[0]], [rot0[0]], True
         assist_l = [0.0]
@@ -285,14 +295,24 @@ def aggregate(rows: list[dict]) -> dict:
     return agg
 
 
-def run_suite(cases: list[Case], policy=None, stops: str = "suite") -> dict:
-    """Every case's metrics (``cases``) and the aggregate (``aggregate``); ``stops`` as in ``run_case``."""
+def run_suite(cases: list[Case], policy=None, stops: str = "suite", repeats: int = 1) -> dict:
+    """Every case's metrics (``cases``) and the aggregate (``aggregate``); ``stops`` as in ``run_case``.
+
+    With ``repeats`` > 1 (a policy only) each case runs that many times (``run_case(repeat=k)``),
+    each row carries its ``repeat``, and the aggregate is over all rows.
+    """
+    if repeats < 1 or (repeats > 1 and policy is None):
+        raise ValueError("repeats must be >= 1, and > 1 only with a policy (the planner is deterministic)")
     rows = []
     for c in cases:
-        try:
-            rows.append(run_case(c, policy, stops))
-        except (ValueError, OSError) as exc:  # a bad case is reported, the others still run
-            rows.append({"case": c.name, "error": str(exc)})
+        for k in range(repeats):
+            try:
+                row = run_case(c, policy, stops, repeat=k)
+            except (ValueError, OSError) as exc:  # a bad case is reported, the others still run
+                row = {"case": c.name, "error": str(exc)}
+            rows.append(row | ({"repeat": k} if repeats > 1 else {}))
+            if "error" in row:
+                break
     report = {"cases": rows, "aggregate": aggregate(rows),
               "policy": "kinematic planner (no policy)" if policy is None else f"{policy.samples} samples",
               "stops": stops}  # fmt: skip
@@ -358,7 +378,8 @@ def markdown_table(report: dict) -> str:
             continue
         mp = "/".join(f(r["mpjpe_mm"][p]) for p in PARTS)
         end = f"{r['frames']}/{r['frames_planned']}" + (f" ({r['ended_by']})" if r.get("ended_by") else "")
-        cells = [r["case"], str(r["success"]), f(r["traj_error_m"]), mp, f(r["fs_mm"]), f(r["fl_mm"]), end]
+        name = r["case"] + (f" #{r['repeat']}" if "repeat" in r else "")
+        cells = [name, str(r["success"]), f(r["traj_error_m"]), mp, f(r["fs_mm"]), f(r["fl_mm"]), end]
         lines.append("| " + " | ".join(cells) + " |")
     mp = "/".join(f(a["mpjpe_mm"][p]) for p in PARTS)
     frames = "" if a.get("frames_mean") is None else f"mean {a['frames_mean']:.1f}"

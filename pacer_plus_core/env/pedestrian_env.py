@@ -315,7 +315,7 @@ class PedestrianEnv:
         cfg = self.config
         s = self.assist_scale
         if s <= 0.0:
-            if self.assist_force.any() or self.push.any() or self._xfrc[:, 1].any():
+            if self.push.any() or self._xfrc[:, 1].any():  # a push to apply, or an old wrench to clear
                 self._xfrc[:] = 0.0
                 self._xfrc[:, 1, :3] = self.push
                 self.assist_force[:] = 0.0

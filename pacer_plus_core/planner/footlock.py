@@ -135,17 +135,17 @@ def lock_yaws(yaws: np.ndarray, planted: np.ndarray, cfg: FootLockConfig = FootL
     return out
 
 
-def support_heights(pos: np.ndarray, grot: np.ndarray, ankles: np.ndarray, height_fn, planted: np.ndarray | None,
+def support_heights(soles: np.ndarray, ankles: np.ndarray, height_fn, planted: np.ndarray | None,
                     ramp_frames: int) -> np.ndarray:  # fmt: skip
     """``(T, 2)`` terrain height each foot stands on: the highest under its sole points or ankle.
 
-    Swing frames take the largest of the neighbouring frames' heights tapered linearly over
-    ``ramp_frames`` (so a swing foot rises before its toe reaches a step and comes down after its
-    heel leaves one); ``planted`` ``(T, 2)`` frames keep their own height (a foot that lands after
-    stepping down is not left floating).
+    ``soles`` ``(T, K, 3)`` are the animated sole points (``sole_positions``). Swing frames take
+    the largest of the neighbouring frames' heights tapered linearly over ``ramp_frames`` (so a
+    swing foot rises before its toe reaches a step and comes down after its heel leaves one);
+    ``planted`` ``(T, 2)`` frames keep their own height (a foot that lands after stepping down is
+    not left floating).
     """
     skel = default_skeleton()
-    soles = sole_positions(pos, grot)
     t, k = soles.shape[:2]
     h = np.asarray(height_fn(soles[..., :2].reshape(-1, 2)), dtype=np.float64).reshape(t, k)
     under = np.asarray(height_fn(ankles[..., :2].reshape(-1, 2)), dtype=np.float64).reshape(t, 2)
@@ -194,16 +194,17 @@ def place_feet(
         root[:, 2] += ground_root
     pos, grot = forward_kinematics(local_rot, root)
     ankles = pos[:, list(_ANKLES)].copy()
+    soles = sole_positions(pos, grot)  # where the animated feet are, before any lift
     if clearance is not None:
         skel = default_skeleton()
-        soles = sole_positions(pos, grot)[..., 2] - ground_root[:, None]
-        lowest = np.stack([soles[:, skel.sole_foot == f].min(axis=1) for f in (0, 1)], axis=1)
+        heights = soles[..., 2] - ground_root[:, None]
+        lowest = np.stack([heights[:, skel.sole_foot == f].min(axis=1) for f in (0, 1)], axis=1)
         ankles[..., 2] += np.maximum(clearance - lowest, 0.0)
     if height_fn is not None:
         # an ankle keeps its height above the ground, now measured from the terrain under the foot
         if cfg.footprint:
             planted = None if contacts is None else contacts.any(axis=-1)
-            under = support_heights(pos, grot, ankles, height_fn, planted, cfg.ramp_frames)
+            under = support_heights(soles, ankles, height_fn, planted, cfg.ramp_frames)
         else:
             under = np.asarray(height_fn(ankles[..., :2]), dtype=np.float64)
         ankles[..., 2] += under - ground_root[:, None]

@@ -161,7 +161,7 @@ def test_swing_feet_clear_a_curb_edge(db, speed):
         ankles = pos[:, [cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"]], 2]
         out[footprint] = (-(soles[..., 2] - curb(soles[..., :2])).min(), np.abs(np.diff(ankles, axis=0)).max())
     deepest, jump = out[True]
-    assert deepest < 0.03  # measured 7-26 mm (heel strikes); under the ankle only: 92-102 mm inside the curb
+    assert deepest < 0.03  # measured 3-29 mm (a trailing leg at full reach); under the ankle only: 92-102 mm
     assert jump < 0.08  # m per frame; under the ankle only the swing ankle jumped the curb's 0.15 m at once
     assert out[False][0] > 0.06 and out[False][1] > 0.12  # the old placement, for contrast
 
@@ -189,3 +189,48 @@ def test_planted_feet_keep_their_heading_on_a_curve(db):
     norms = np.linalg.norm(knee_dir, axis=-1) * np.linalg.norm(shank[..., :2], axis=-1)
     cos = np.sum(knee_dir * shank[..., :2], axis=-1) / norms
     assert np.median(cos[1:][both]) > 0.9
+
+
+def _smoothed_speeds(r, traj):
+    root = np.linalg.norm(np.diff(r.reference.root_pos[:, :2], axis=0), axis=1) * r.reference.fps
+    path = np.linalg.norm(np.diff(traj.position(r.times), axis=0), axis=1) * r.reference.fps
+    k = np.ones(9) / 9
+    return np.convolve(root, k, mode="valid"), np.convolve(path, k, mode="valid")
+
+
+def test_speed_gate_keeps_the_reference_on_the_paths_pace(db):
+    """A walk clip's own pause is not played on a path that keeps walking (the root stopped, then lunged)."""
+    from pacer_plus_core.evaluation import _trajectory, load_suite
+    from pacer_plus_core.terrain import make_terrain
+
+    case = next(c for c in load_suite("standard") if c.name == "flat_upper_phone")  # ~1.3 m/s throughout
+    traj = _trajectory(case, make_terrain("flat"))
+    slowest = {}
+    for gate in (0.0, PlannerConfig().speed_gate):
+        r = plan(traj, database=db, duration=20.0, config=PlannerConfig(speed_gate=gate))
+        root, path = _smoothed_speeds(r, traj)
+        moving = path > 0.5
+        slowest[gate] = float((root[moving] / path[moving]).min())
+    assert slowest[0.0] < 0.15  # measured 0.08: the library's long walk 3 stops for ~0.5 s at frame 40
+    assert slowest[PlannerConfig().speed_gate] > 0.3  # measured 0.39 (a brake after overshooting, not a stop)
+
+
+def test_path_stops_are_still_followed(db):
+    """The gate compares with the path's own pace: where the path stops, the reference stops."""
+    traj = Trajectory(np.array([0.0, 4.0, 7.0, 11.0]), np.array([[0.0, 0.0], [4.8, 0.0], [4.8, 0.0], [9.6, 0.0]]))
+    r = plan(traj, database=db)
+    root, _ = _smoothed_speeds(r, traj)
+    t = r.times[5:-4]
+    assert np.median(root[(t > 5.2) & (t < 6.5)]) < 0.15  # standing during the stop
+    assert np.median(root[(t > 1.0) & (t < 3.5)]) > 0.9 and np.median(root[(t > 8.0) & (t < 10.5)]) > 0.9
+    err = np.linalg.norm(r.reference.root_pos[:, :2] - traj.position(r.times), axis=1)
+    assert err.max() < 0.5
+
+
+def test_no_sole_sinks_into_flat_ground(db):
+    """After the legs are solved, soles more than 5 mm inside the ground are lifted out (heel strikes)."""
+    traj = sample_trajectory(np.random.default_rng(3), SamplerConfig(duration=12.0))
+    flat = lambda xy: np.zeros(np.shape(xy)[:-1])  # noqa: E731
+    r = plan(traj, database=db, height_fn=flat)
+    soles = sole_positions(*forward_kinematics(r.reference.local_rot, r.reference.root_pos))
+    assert soles[..., 2].min() > -0.008

@@ -228,6 +228,44 @@ def test_periodic_eval_and_warm_start(tiny, tmp_path):
     torch.testing.assert_close(c.model.actor.state_dict(), a.model.actor.state_dict())
 
 
+def test_warm_start_from_a_policy_file(tiny, tmp_path):
+    """``--init FILE.safetensors``: the actor from the file, a fresh critic that trains alone first."""
+    from pacer_plus_core.policy import PolicyError
+
+    cfg, pool, terrain = tiny
+    cfg = override(cfg, "ppo.critic_warmup", "2")
+    a = Trainer(cfg, tmp_path / "a", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    a.train(max_samples=32, progress_print=lambda s: None)
+    path = a.export_policy(tmp_path / "a.safetensors")
+    b = Trainer(cfg, tmp_path / "b", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    critic_before = {k: v.clone() for k, v in b.model.state_dict().items() if k.startswith("critic")}
+    b.init_from(path)
+    for name, value in a.model.state_dict().items():
+        if name.startswith("critic"):  # not in the file: b keeps its own fresh critic
+            continue
+        stored = value.half().to(value.dtype) if value.dtype == torch.float32 else value  # fp16 in the file
+        torch.testing.assert_close(b.model.state_dict()[name], stored, rtol=0, atol=0, msg=name)
+    assert b.progress.init_from == {"policy": str(path), "samples": a.progress.samples}
+    assert b.progress.critic_warmup_left == 2
+    actor = {k: v.clone() for k, v in b.model.state_dict().items() if not k.startswith("critic") and k != "norm.count"}
+    b.iterate()
+    after = b.model.state_dict()
+    assert b.progress.critic_warmup_left == 1
+    for name in ("actor.0.weight", "log_std"):  # the warm-up leaves the actor alone ...
+        torch.testing.assert_close(after[name], actor[name], rtol=0, atol=0)
+    assert not torch.equal(after["critic.0.weight"], critic_before["critic.0.weight"])  # ... and fits the critic
+    b.iterate()
+    b.iterate()  # warm-up over: the actor learns again
+    assert b.progress.critic_warmup_left == 0 and not torch.equal(b.model.actor[0].weight, actor["actor.0.weight"])
+    # a file that does not fit the config's networks, or is no policy at all, is refused clearly
+    wide = override(cfg, "ppo.actor_hidden", "64,32")
+    c = Trainer(wide, tmp_path / "c", env=PedestrianEnv(wide.env, pool=pool, terrain=terrain))
+    with pytest.raises(ValueError, match="actor_hidden"):
+        c.init_from(path)
+    (tmp_path / "junk.safetensors").write_bytes(b"not a policy")
+    with pytest.raises(PolicyError, match="unreadable"):
+        b.init_from(tmp_path / "junk.safetensors")
+
 def test_resume_keeps_yaml_mask_mix(tmp_path):
     from pacer_plus_core.cli.train_cmd import _flatten_overrides
     from pacer_plus_core.training.config import to_dict

@@ -16,9 +16,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--config", default="cpu", help="cpu, paper, or a YAML file (default cpu)")
     p.add_argument("--out", type=Path, help="run directory (checkpoints, TensorBoard logs, record)")
     p.add_argument("--resume", type=Path, help="continue the run in this directory")
-    p.add_argument("--init", type=Path, metavar="RUN_DIR",
+    p.add_argument("--init", type=Path, metavar="RUN_DIR|POLICY",
                    help="new run warm-started from another run's checkpoint (networks and assist level; "
-                   "fresh optimiser and counters)")
+                   "fresh optimiser and counters) or from a policy file (.safetensors: the actor; the critic "
+                   "starts fresh and trains alone for ppo.critic_warmup iterations)")
     p.add_argument("--max-samples", type=int, help="stop after this many environment steps in total")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a setting, e.g. --set ppo.lr=1e-4 --set env.num_envs=32")

@@ -24,6 +24,9 @@ from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics
 HORIZONS = (10, 20, 30)
 """Future sample offsets (frames at 30 fps)."""
 
+PACE_HORIZONS = (3, 10, 20, 30)
+"""Offsets (frames) over which ``MotionDatabase.future_dist`` measures how far a frame's root travels."""
+
 DEFAULT_STYLES = ("walk", "turn", "jog", "run", "idle")
 """Clip styles in the default database; ``stealthy`` and ``zombie`` can be added."""
 
@@ -61,6 +64,8 @@ class MotionDatabase:
         names: source clip names by segment.
         tree: KD-tree over the searchable frames' features.
         tree_index: database frame of each tree row.
+        future_dist: ``(F, len(PACE_HORIZONS))`` how far (m) the clip's root travels over the next
+            ``PACE_HORIZONS`` frames (clamped at the clip's end).
     """
 
     local_rot: np.ndarray
@@ -76,6 +81,7 @@ class MotionDatabase:
     names: tuple[str, ...]
     tree: cKDTree
     tree_index: np.ndarray
+    future_dist: np.ndarray
 
     @property
     def num_frames(self) -> int:
@@ -86,6 +92,19 @@ class MotionDatabase:
         """Database frame nearest to a raw feature vector, and its (normalised) distance."""
         dist, row = self.tree.query(feature / self.scale)
         return int(self.tree_index[row]), float(dist)
+
+    def query_within(self, feature: np.ndarray, lo: np.ndarray, hi: np.ndarray, k: int = 64) -> tuple[int, float]:
+        """Like ``query``, among the ``k`` nearest frames whose ``future_dist`` lies in ``[lo, hi]`` (per horizon).
+
+        When none of the ``k`` does, the one that misses the band by the fewest metres.
+        """
+        dist, rows = self.tree.query(feature / self.scale, k=min(k, len(self.tree_index)))
+        frames = self.tree_index[np.atleast_1d(rows)]
+        dist = np.atleast_1d(dist)
+        fd = self.future_dist[frames]
+        miss = (np.maximum(lo - fd, 0.0) + np.maximum(fd - hi, 0.0)).sum(axis=1)
+        pick = int(np.argmin(miss))  # the nearest of those that miss least (argmin takes the first)
+        return int(frames[pick]), float(dist[pick])
 
     def distance(self, feature: np.ndarray, frame: int) -> float:
         """Normalised feature distance from a raw feature vector to one database frame."""
@@ -175,7 +194,16 @@ def build_database(clips: list[MotionClip]) -> MotionDatabase:
         names=tuple(c.name for c in prepared),
         tree=cKDTree(features[searchable]),
         tree_index=np.flatnonzero(searchable),
+        future_dist=np.concatenate([_travel(c.root_pos) for c in prepared]),
     )  # fmt: skip
+
+
+def _travel(root_pos: np.ndarray) -> np.ndarray:
+    """``(T, len(PACE_HORIZONS))`` ground distance from each frame's root to its root that many frames later."""
+    t = len(root_pos)
+    out = [np.linalg.norm(root_pos[np.minimum(np.arange(t) + h, t - 1), :2] - root_pos[:, :2], axis=1)
+           for h in PACE_HORIZONS]  # fmt: skip
+    return np.stack(out, axis=1)
 
 
 def _idle_clip() -> MotionClip:

@@ -41,6 +41,11 @@ class FootLockConfig:
             and after (planted feet are not ramped). Without it a toe crossing a curb edge sat up to
             10 cm inside the curb and a swing ankle jumped the curb's height in one frame.
         ramp_frames: frames over which a swing foot's support height is ramped (linearly).
+        max_penetration: with ``footprint``, after the legs are solved a foot whose sole is still
+            more than this far (m) inside the terrain is lifted by the difference (held over
+            ``ramp_frames`` on either side, tapered) and the legs solved again. It catches a foot
+            planted across a curb edge that pivots into the curb at toe-off (51 mm at 0.7 m/s
+            before).
 
     Chosen with ``benchmarks/bench_planner.py`` (skating ratio to the source clips on seeds 0–19 /
     100–119): 6 frames / 0.12 m 1.55 / 1.59; 12 / 0.12 1.49; 6 / 0.25 1.53; **12 / 0.25 1.46 / 1.47**;
@@ -53,6 +58,7 @@ class FootLockConfig:
     hold_heading: bool = False
     footprint: bool = True
     ramp_frames: int = 5
+    max_penetration: float = 0.005
 
 
 def lock_targets(
@@ -209,12 +215,42 @@ def place_feet(
             under = np.asarray(height_fn(ankles[..., :2]), dtype=np.float64)
         ankles[..., 2] += under - ground_root[:, None]
     if contacts is None:
-        return leg_ik(local_rot, root, ankles), root
-    toes = pos[:, list(_TOES)] + (ankles - pos[:, list(_ANKLES)])  # same terrain lift as the ankle
-    targets = lock_targets(ankles, toes, contacts, cfg)
-    if not cfg.hold_heading:
-        return leg_ik(local_rot, root, targets), root
-    feet = grot[:, list(_ANKLES)]
-    turn = lock_yaws(rot.heading_angle(feet), contacts.any(axis=-1), cfg)
-    return leg_ik(local_rot, root, targets, foot_rotations=rot.quat_mul(rot.quat_from_heading(turn), feet)), root
+        targets, feet = ankles, None
+    else:
+        toes = pos[:, list(_TOES)] + (ankles - pos[:, list(_ANKLES)])  # same terrain lift as the ankle
+        targets = lock_targets(ankles, toes, contacts, cfg)
+        feet = None
+        if cfg.hold_heading:
+            animated = grot[:, list(_ANKLES)]
+            turn = lock_yaws(rot.heading_angle(animated), contacts.any(axis=-1), cfg)
+            feet = rot.quat_mul(rot.quat_from_heading(turn), animated)
+    out = leg_ik(local_rot, root, targets, foot_rotations=feet)
+    if height_fn is not None and cfg.footprint:
+        lift = sole_lift(out, root, height_fn, cfg.max_penetration, cfg.ramp_frames)
+        if lift.any():
+            targets = targets.copy()
+            targets[..., 2] += lift
+            out = leg_ik(local_rot, root, targets, foot_rotations=feet)
+    return out, root
+
+
+def sole_lift(local_rot: np.ndarray, root_pos: np.ndarray, height_fn, tolerance: float, frames: int) -> np.ndarray:
+    """``(T, 2)`` lift (m) that takes each foot's sole out of the terrain where it is more than ``tolerance`` in.
+
+    Each frame's depth is held over ``frames`` frames before and after, tapered linearly, so the
+    lifted foot moves smoothly.
+    """
+    skel = default_skeleton()
+    soles = sole_positions(*forward_kinematics(local_rot, root_pos))
+    t, k = soles.shape[:2]
+    depth = np.asarray(height_fn(soles[..., :2].reshape(-1, 2)), dtype=np.float64).reshape(t, k) - soles[..., 2]
+    raw = np.stack([depth[:, skel.sole_foot == f].max(axis=1) for f in (0, 1)], axis=1)
+    raw = np.where(raw > tolerance, raw, 0.0)
+    out = raw.copy()
+    for step in range(1, min(frames, t - 1) + 1):
+        w = 1.0 - step / (frames + 1)
+        ahead = np.concatenate([raw[step:], np.zeros((step, 2))])
+        behind = np.concatenate([np.zeros((step, 2)), raw[:-step]])
+        out = np.maximum(out, w * np.maximum(ahead, behind))
+    return out
 

@@ -23,7 +23,7 @@ import numpy as np
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics, sole_positions
-from pacer_plus_core.planner.database import HORIZONS, MotionDatabase, default_database
+from pacer_plus_core.planner.database import HORIZONS, PACE_HORIZONS, MotionDatabase, default_database
 from pacer_plus_core.planner.footlock import FootLockConfig, place_feet
 from pacer_plus_core.trajectory import Trajectory
 
@@ -54,6 +54,17 @@ class PlannerConfig:
         footprint_support: feet stand on the highest terrain under their soles, swing feet ramp up
             to steps before reaching them (``footlock.FootLockConfig.footprint``); off: the terrain
             under the ankle only (the references before session 8).
+        speed_gate: the played frame's root must travel, over each of ``PACE_HORIZONS`` (0.1, 1/3,
+            2/3 and 1 s), between ``speed_gate`` times and ``1 / speed_gate`` times the distance the
+            path itself covers in that time plus the root's lag behind the path (made up within a
+            third of a second at most), ± ``speed_gate_slack`` m at 1 s and proportionally less at
+            the shorter horizons; a frame outside that band is searched away from at once, and
+            searches only take frames inside it. Without it a walk clip's own pause (the library's
+            long walks stop now and then) was played on a constant-speed path, and the root then
+            lunged after the path (``training/LOG.md``, session 9). 0: off.
+        speed_gate_slack: see above (m).
+        speed_gate_keep: the frame being played is only searched away from when it leaves the band
+            of ``speed_gate * speed_gate_keep`` (hysteresis: fewer transitions).
     """
 
     search_every: int = 10
@@ -70,6 +81,9 @@ class PlannerConfig:
     foot_lock: bool = True
     hold_foot_heading: bool = False
     footprint_support: bool = True
+    speed_gate: float = 0.6
+    speed_gate_slack: float = 0.15
+    speed_gate_keep: float = 0.7
 
 
 def _wrap(a: float) -> float:
@@ -85,12 +99,14 @@ class _PathSamples:
     heading: np.ndarray  # (T,) path heading
     future: np.ndarray  # (T, H, 2) positions at the feature horizons
     future_heading: np.ndarray  # (T, H)
+    pace: np.ndarray  # (T, P, 2) positions at the pace horizons (``PACE_HORIZONS``)
 
     @staticmethod
     def of(traj: Trajectory, times: np.ndarray, lookahead: float) -> _PathSamples:
         horizons = times[:, None] + np.array(HORIZONS) / cv.CONTROL_HZ
+        pace = times[:, None] + np.array(PACE_HORIZONS) / cv.CONTROL_HZ
         return _PathSamples(traj.position(times), traj.position(times + lookahead), traj.heading(times),
-                            traj.position(horizons), traj.heading(horizons))  # fmt: skip
+                            traj.position(horizons), traj.heading(horizons), traj.position(pace))  # fmt: skip
 
 
 def _query(db: MotionDatabase, i: int, path: _PathSamples, f: int, p: np.ndarray, theta: float) -> np.ndarray:
@@ -160,19 +176,33 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
     offset_id = np.empty(n_frames, dtype=np.int64)
     offsets = [rot.quat_identity((cv.NUM_BODIES,))]
     z_offsets = [0.0]
-    last_jump = 0.0
+    last_jump, last_jump_f = 0.0, 0
     max_turn = cfg.max_turn_rate * dt
+    slack = cfg.speed_gate_slack * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]  # m, per pace horizon
+    catch_up = np.minimum(np.array(PACE_HORIZONS) / HORIZONS[0], 1.0)  # fraction of the lag made up by each horizon
     for f in range(n_frames):
         t = start_time + f * dt
         if f > 0:
             step_ok = bool(db.has_next[i])
             jumped = False
-            if not step_ok or f % cfg.search_every == 0:
+            off_pace = False
+            if cfg.speed_gate > 0:
+                # the path's own displacement over each horizon plus the lag made up over a second
+                want = np.hypot(path.pace[f, :, 0] - path.now[f, 0] + catch_up * (path.now[f, 0] - p[0]),
+                                path.pace[f, :, 1] - path.now[f, 1] + catch_up * (path.now[f, 1] - p[1]))  # fmt: skip
+                lo = cfg.speed_gate * want - slack
+                hi = want / cfg.speed_gate + slack
+                if step_ok and f - last_jump_f >= cfg.min_jump:  # keeping a frame takes a wider band than choosing one
+                    g = cfg.speed_gate * cfg.speed_gate_keep
+                    nxt = db.future_dist[i + 1]
+                    off_pace = not bool(((nxt >= g * want - slack) & (nxt <= want / g + slack)).all())
+            if not step_ok or off_pace or f % cfg.search_every == 0:
                 q = _query(db, i + 1 if step_ok else i, path, f, p, theta)
-                j, best = db.query(q)
+                j, best = db.query_within(q, lo, hi) if cfg.speed_gate > 0 else db.query(q)
                 same = db.segment[j] == db.segment[i] and abs(j - (i + 1)) < cfg.min_jump
-                # keep playing unless the best match is clearly better: fewer blends, less sliding
-                worth = not step_ok or best < db.distance(q, i + 1) - cfg.switch_margin
+                # keep playing unless the best match is clearly better (fewer blends, less sliding)
+                # or the frame played is off the path's pace
+                worth = not step_ok or off_pace or best < db.distance(q, i + 1) - cfg.switch_margin
                 if worth and not same:
                     # inertialise: the output just shown becomes (offset ⊗ new pose), offset decays
                     w = _decay(cfg.blend_halflife, np.full(cv.NUM_BODIES, since[f - 1]))
@@ -180,7 +210,7 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
                     offsets.append(rot.quat_mul(shown, rot.quat_conjugate(_detilt(db, j))))
                     z_prev = db.root_pos[i, 2] + z_offsets[offset_id[f - 1]] * float(w[0])
                     z_offsets.append(z_prev - db.root_pos[j, 2])
-                    last_jump = t
+                    last_jump, last_jump_f = t, f
                     i, jumped = j, True
             if not jumped:
                 i += 1

@@ -45,6 +45,10 @@ class PPOConfig:
         warm_log_std: on a warm start (``--init``), replace the checkpoint's action log std with
             this (None: keep it). Lower exploration noise for fine-tuning (``training/LOG.md``,
             session 7).
+        critic_warmup: on a warm start from a policy file (``--init FILE.safetensors``, which carries
+            no critic), this many first iterations update only the fresh critic, at
+            ``critic_warmup_lr``, so that the actor's first steps follow a fitted value function.
+        critic_warmup_lr: the critic's learning rate during that warm-up.
         height_map_embed: embed the 400 height-map values into this many (0: feed them raw).
         amp: train a discriminator and feed its style reward to the environment.
         disc_lr, disc_batch, disc_steps, replay_size, gp_weight: discriminator settings (steps
@@ -80,6 +84,8 @@ class PPOConfig:
     disc_hidden: tuple[int, ...] = (256, 128)
     init_log_std: float = -1.2
     warm_log_std: float | None = None
+    critic_warmup: int = 100
+    critic_warmup_lr: float = 3e-4
     height_map_embed: int = 0
     amp: bool = True
     disc_lr: float = 1e-4

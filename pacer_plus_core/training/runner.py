@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from safetensors import safe_open
 
 from pacer_plus_core.env.layout import observation_layout, observation_size
 from pacer_plus_core.env.observations import BodyState
@@ -45,6 +46,7 @@ class Progress:
     init_from: dict | None = None
     lr: float | None = None  # the adaptive learning rate (``ppo.kl_target``), None before the first update
     best_eval: dict | None = None  # the periodic check with the longest unassisted survival so far
+    critic_warmup_left: int = 0  # iterations that still update only the critic (warm start from a policy file)
 
 
 def _git_revision() -> str:
@@ -218,7 +220,10 @@ class Trainer:
             value_fn = self.model.value
         # how much of the return's variance the value function explained when the rollout was taken
         explained = float(1.0 - torch.var(ret - val_old) / torch.clamp(torch.var(ret), min=1e-8))
-        if p.kl_target > 0:
+        warmup = self.progress.critic_warmup_left > 0
+        if warmup:
+            lr = p.critic_warmup_lr
+        elif p.kl_target > 0:
             lr = p.lr if self.progress.lr is None else self.progress.lr
         else:
             frac = min(self.progress.samples / max(self.cfg.max_samples, 1), 1.0)
@@ -237,8 +242,11 @@ class Trainer:
                 out = ppo_losses(dist.log_prob(act[idx]).sum(-1), logp_old[idx], a, value_fn(obs[idx]),
                                  val_old[idx], ret[idx], dist.mean, p.clip, p.value_clip)  # fmt: skip
                 entropy = dist.entropy().sum(-1).mean()
-                loss = out["policy"] + p.value_coef * out["value"] + p.bounds_coef * out["bounds"]
-                loss = loss - p.entropy_coef * entropy
+                if warmup:  # only the critic: the actor's parameters get no gradient
+                    loss = p.value_coef * out["value"]
+                else:
+                    loss = out["policy"] + p.value_coef * out["value"] + p.bounds_coef * out["bounds"]
+                    loss = loss - p.entropy_coef * entropy
                 self.opt.zero_grad()
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(self.model.parameters(), p.max_grad_norm)
@@ -250,7 +258,10 @@ class Trainer:
             log_ratio = self.model.distribution(obs).log_prob(act).sum(-1) - logp_old
             stats["loss/update_kl"] = float(((log_ratio.exp() - 1) - log_ratio).mean())
         stats["loss/lr"] = lr
-        if p.kl_target > 0:
+        stats["loss/critic_warmup"] = float(warmup)
+        if warmup:
+            self.progress.critic_warmup_left -= 1
+        elif p.kl_target > 0:
             self._adapt_lr(lr, stats["loss/update_kl"])
         return stats
 
@@ -419,20 +430,57 @@ class Trainer:
             self.replay.size, self.replay.head = meta["replay"]["size"], meta["replay"]["head"]
             self.replay.rng.bit_generator.state = meta["rng"]["replay"]
 
-    def init_from(self, directory: Path) -> dict:
-        """Warm start from another run's checkpoint; returns its metadata.
+    def init_from(self, source: Path) -> dict:
+        """Warm start from another run's checkpoint directory or from a policy file; returns its metadata.
 
-        Takes the networks (with their normalisers) and the assist level; optimisers and counters
-        start fresh. ``ppo.warm_log_std``, when set, replaces the action log std taken.
+        From a run directory: the networks (with their normalisers) and the assist level. From a
+        policy file (``policy.safetensors``, e.g. the one committed under ``training/runs/``, when
+        the run's git-ignored checkpoint is gone): the actor, its log std and the observation
+        normaliser; the critic starts fresh and the first ``ppo.critic_warmup`` iterations train
+        only it. Optimisers and counters start fresh either way. ``ppo.warm_log_std``, when set,
+        replaces the action log std taken.
+
+        Raises:
+            ValueError: a policy file whose networks or action settings differ from this config's
+                (``policy.PolicyError`` for a missing or unreadable one).
         """
-        meta = checkpoint.load(Path(directory), self._modules())
+        source = Path(source)
+        if source.is_file():
+            meta = self._init_from_policy(source)
+        else:
+            meta = checkpoint.load(source, self._modules())
+            self.progress.init_from = {"run": str(source), "samples": int(meta["progress"]["samples"])}
         if self.cfg.ppo.warm_log_std is not None:
             with torch.no_grad():
                 self.model.log_std.fill_(float(self.cfg.ppo.warm_log_std))
         self.progress.assist = float(meta["progress"].get("assist", self.progress.assist))
         self.env.assist_scale = self.progress.assist
-        self.progress.init_from = {"run": str(directory), "samples": int(meta["progress"]["samples"])}
         return meta
+
+    def _init_from_policy(self, path: Path) -> dict:
+        from pacer_plus_core.policy import Policy
+
+        policy = Policy(path)
+        env = self.cfg.env
+        ours = {"with_prior": env.with_prior, "residual_actions": env.residual_actions,
+                "action_scale": env.action_scale, "feedforward": env.feedforward,
+                "goal_lookahead": env.goal_lookahead}  # fmt: skip
+        differ = {k: (v, ours[k]) for k, v in policy.env_overrides().items() if k in ours and v != ours[k]}
+        if differ:
+            raise ValueError(f"{path}: trained with other action/observation settings than this config "
+                             f"(file, config): {differ}")  # fmt: skip
+        with safe_open(str(path), framework="pt") as f:  # as stored (the normaliser is kept in fp64)
+            theirs = {k: f.get_tensor(k) for k in f.keys()}  # noqa: SIM118
+        own = self.model.state_dict()
+        keys = [k for k in own if not k.startswith("critic")]
+        bad = [k for k in keys if theirs.get(k) is None or theirs[k].shape != own[k].shape]
+        if bad:
+            raise ValueError(f"{path}: its actor does not fit this config's networks ({bad[:3]}); "
+                             f"set ppo.actor_hidden to the file's {policy.config['ppo']['actor_hidden']}")  # fmt: skip
+        self.model.load_state_dict({**own, **{k: theirs[k].to(own[k].dtype) for k in keys}})
+        self.progress.critic_warmup_left = int(self.cfg.ppo.critic_warmup)
+        self.progress.init_from = {"policy": str(path), "samples": policy.samples}
+        return {"progress": {"samples": policy.samples, "assist": policy.assist}, "config": policy.config}
 
     def export_policy(self, path: Path) -> Path:
         """The shipped policy file (``policy.save_policy``) of the current model."""

@@ -225,12 +225,14 @@ def place_feet(
             turn = lock_yaws(rot.heading_angle(animated), contacts.any(axis=-1), cfg)
             feet = rot.quat_mul(rot.quat_from_heading(turn), animated)
     out = leg_ik(local_rot, root, targets, foot_rotations=feet)
-    if height_fn is not None and cfg.footprint:
-        lift = sole_lift(out, root, height_fn, cfg.max_penetration, cfg.ramp_frames)
-        if lift.any():
-            targets = targets.copy()
-            targets[..., 2] += lift
-            out = leg_ik(local_rot, root, targets, foot_rotations=feet)
+    if cfg.footprint:
+        ground = height_fn if height_fn is not None else (lambda xy: np.zeros(np.shape(xy)[:-1]))
+        lift = sole_lift(out, root, ground, cfg.max_penetration, cfg.ramp_frames)
+        rows = np.flatnonzero(lift.any(axis=1))
+        if len(rows):  # solve again only the frames that move
+            lifted = targets[rows].copy()
+            lifted[..., 2] += lift[rows]
+            out[rows] = leg_ik(local_rot[rows], root[rows], lifted, foot_rotations=None if feet is None else feet[rows])
     return out, root
 
 

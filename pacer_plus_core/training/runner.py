@@ -461,11 +461,9 @@ class Trainer:
         from pacer_plus_core.policy import Policy
 
         policy = Policy(path)
-        env = self.cfg.env
-        ours = {"with_prior": env.with_prior, "residual_actions": env.residual_actions,
-                "action_scale": env.action_scale, "feedforward": env.feedforward,
-                "goal_lookahead": env.goal_lookahead}  # fmt: skip
-        differ = {k: (v, ours[k]) for k, v in policy.env_overrides().items() if k in ours and v != ours[k]}
+        # the EnvConfig fields the policy must run with (the assist is taken over, not compared)
+        trained = {k: v for k, v in policy.env_overrides().items() if k != "assist"}
+        differ = {k: (v, getattr(self.cfg.env, k)) for k, v in trained.items() if v != getattr(self.cfg.env, k)}
         if differ:
             raise ValueError(f"{path}: trained with other action/observation settings than this config "
                              f"(file, config): {differ}")  # fmt: skip

@@ -266,6 +266,46 @@ def test_warm_start_from_a_policy_file(tiny, tmp_path):
     with pytest.raises(PolicyError, match="unreadable"):
         b.init_from(tmp_path / "junk.safetensors")
 
+def test_weight_average_is_checked_exported_and_resumed(tiny, tmp_path):
+    """``ppo.ema_decay``: an average of the weights that moves by (1 - decay) per actor update."""
+    from pacer_plus_core.policy import Policy
+    from pacer_plus_core.training.runner import export_checkpoint
+
+    cfg, pool, terrain = tiny
+    cfg = override(cfg, "ppo.ema_decay", "0.5")
+    a = Trainer(cfg, tmp_path / "a", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    start = a.model.actor[0].weight.detach().clone()
+    torch.testing.assert_close(a.ema.actor[0].weight, start)
+    a.iterate()
+    after_one = a.model.actor[0].weight.detach().clone()
+    assert not torch.equal(after_one, start)
+    torch.testing.assert_close(a.ema.actor[0].weight, 0.5 * start + 0.5 * after_one)
+    torch.testing.assert_close(a.ema.norm.mean, a.model.norm.mean)  # the normaliser is copied
+    assert a.acting_model is a.ema
+    a.save()
+    # the exported file is the average; --export-raw gives the current weights
+    avg = Policy(export_checkpoint(tmp_path / "a", tmp_path / "avg.safetensors"))
+    raw = Policy(export_checkpoint(tmp_path / "a", tmp_path / "raw.safetensors", raw=True))
+    obs = np.random.default_rng(0).normal(size=(4, a.obs.shape[1])).astype(np.float32)
+    with torch.no_grad():
+        want_avg = a.ema.act(torch.from_numpy(obs), deterministic=True).numpy()
+        want_raw = a.model.act(torch.from_numpy(obs), deterministic=True).numpy()
+    np.testing.assert_allclose(avg(obs), want_avg, atol=2e-2)
+    np.testing.assert_allclose(raw(obs), want_raw, atol=2e-2)
+    assert np.abs(avg(obs) - raw(obs)).max() > 1e-3
+    # a resume restores the average; a run without it starts its average at the weights resumed
+    b = Trainer(cfg, tmp_path / "a", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    b.resume()
+    torch.testing.assert_close(b.ema.actor[0].weight, a.ema.actor[0].weight, rtol=0, atol=0)
+    plain = override(cfg, "ppo.ema_decay", "0")
+    c = Trainer(plain, tmp_path / "c", env=PedestrianEnv(plain.env, pool=pool, terrain=terrain))
+    c.iterate()
+    c.save()
+    d = Trainer(cfg, tmp_path / "c", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    d.resume()
+    torch.testing.assert_close(d.ema.actor[0].weight, c.model.actor[0].weight, rtol=0, atol=0)
+
+
 def test_resume_keeps_yaml_mask_mix(tmp_path):
     from pacer_plus_core.cli.train_cmd import _flatten_overrides
     from pacer_plus_core.training.config import to_dict

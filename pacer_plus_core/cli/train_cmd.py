@@ -27,6 +27,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--export-only", action="store_true",
                    help="with --resume DIR and --export FILE: write the policy file of DIR's checkpoint and exit "
                    "(no training; checkpoint.json and checkpoint.safetensors are enough)")
+    p.add_argument("--export-raw", action="store_true",
+                   help="with --export-only: write the current weights, not the run's weight average "
+                   "(ppo.ema_decay)")
     p.add_argument("--json", action="store_true", help="print the JSON summary")
     p.set_defaults(run=run)  # fmt: skip
 
@@ -43,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
 
         if args.resume is None or args.export is None:
             raise ValueError("--export-only needs --resume DIR and --export FILE")
-        path = export_checkpoint(args.resume, args.export)
+        path = export_checkpoint(args.resume, args.export, raw=args.export_raw)
         print(json.dumps({"policy": str(path)}) if args.json else f"policy {path}")
         return 0
     if args.resume is None and args.out is None:

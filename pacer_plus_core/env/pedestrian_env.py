@@ -76,6 +76,12 @@ class EnvConfig:
             perturbation to learn recovery steps; 0: none). Not part of a policy file, so the
             evaluation and the runtime never push.
         push_force: range of a push's force (N), drawn uniformly; ``push_seconds`` its duration.
+        hard_start_share: share of the automatic resets that start where episodes have recently
+            failed (hard-negative starts, as PHC samples the sequences it fails on more often): a
+            start frame is drawn with weight = failures per visit over the ``hard_start_window``
+            frames after it, counted from this environment's own steps and forgotten with a half
+            life of ``HARD_START_HALF_LIFE`` samples. The rest start uniformly (0: all uniform).
+            Training only, like the pushes.
     """
 
     num_envs: int = 64
@@ -103,10 +109,16 @@ class EnvConfig:
     push_rate: float = 0.0
     push_force: tuple[float, float] = (50.0, 150.0)
     push_seconds: float = 0.2
+    hard_start_share: float = 0.0
+    hard_start_window: int = 60
     reward: RewardConfig = field(default_factory=RewardConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)
     masks: MaskSampler = field(default_factory=MaskSampler)
     body: BodyParams = field(default_factory=BodyParams)
+
+
+HARD_START_HALF_LIFE = 200_000
+"""Samples after which the failure and visit counts behind hard-negative starts weigh half."""
 
 
 @dataclass(frozen=True)
@@ -156,6 +168,10 @@ class PedestrianEnv:
         self.prev_actions = np.zeros((n, cv.NUM_DOF))
         self._prev_pos = np.zeros((n, cv.NUM_BODIES, 3))
         self._prev_rot = np.zeros((n, cv.NUM_BODIES, 4))
+        self.fail_count = np.zeros(int(self.pool.starts[-1]))
+        """Failures (terminations other than time-outs) at each pool frame, decayed (hard starts)."""
+        self.visit_count = np.zeros(int(self.pool.starts[-1]))
+        """Steps that reached each pool frame, decayed the same way."""
         self.timing = {"physics": 0.0, "observations": 0.0, "rewards": 0.0, "resets": 0.0}
         self.amp_reward_fn: Callable[[BodyState, BodyState], np.ndarray] | None = None
         """AMP style-reward hook: ``(previous, current) body states -> (N,)`` reward, set by the
@@ -199,6 +215,12 @@ class PedestrianEnv:
             lengths = pool.starts[plans + 1] - pool.starts[plans]
             span = np.maximum(lengths - cfg.termination.episode_steps - 2, 1)
             frames = pool.starts[plans] + (self.rng.random(len(ids)) * span).astype(np.int64)
+            if cfg.hard_start_share > 0:
+                hard = self.rng.random(len(ids)) < cfg.hard_start_share
+                if hard.any():
+                    weights = self.hard_start_weights()
+                    if weights.sum() > 0:
+                        frames[hard] = self.rng.choice(len(weights), size=int(hard.sum()), p=weights / weights.sum())
         self.frame[ids] = frames
         f = self.frame[ids]
         qpos, qvel = control.reference_qpos_qvel(pool, f, self._lo, self._hi)
@@ -217,6 +239,24 @@ class PedestrianEnv:
         self.push[ids] = 0.0
         self.push_left[ids] = 0
         self.timing["resets"] += time.perf_counter() - t0
+
+    def hard_start_weights(self) -> np.ndarray:
+        """Per pool frame, the weight of starting there for a hard-negative start.
+
+        Failures per visit over the ``hard_start_window`` frames that follow (0 where nothing was
+        visited yet), and 0 for frames without a whole episode left in their plan.
+        """
+        cfg, pool = self.config, self.pool
+        w, n = cfg.hard_start_window, int(pool.starts[-1])
+        fails = np.concatenate([[0.0], np.cumsum(self.fail_count)])
+        visits = np.concatenate([[0.0], np.cumsum(self.visit_count)])
+        lo = np.arange(n)
+        hi = np.minimum(lo + w, n)
+        rate = (fails[hi] - fails[lo]) / np.maximum(visits[hi] - visits[lo], 1.0)
+        plan = np.searchsorted(pool.starts, lo, side="right") - 1
+        span = np.maximum(pool.starts[plan + 1] - pool.starts[plan] - cfg.termination.episode_steps - 2, 1)
+        rate[lo - pool.starts[plan] >= span] = 0.0
+        return rate
 
     def reset(self, frames: np.ndarray | None = None) -> np.ndarray:
         """Reset every environment (reference-state initialisation); returns observations.
@@ -276,6 +316,13 @@ class PedestrianEnv:
         terms = reward_terms(sim, ref, ref, mask, traj_now, actions, self.prev_actions, power, cfg.reward, amp)
         ground = self.terrain.height_at(sim.pos[..., :2])
         reason = terminations(sim, ref, mask, traj_now, ground, self.steps, cfg.termination)
+        if cfg.hard_start_share > 0:  # the counts behind hard-negative starts
+            keep = 0.5 ** (self.num_envs / HARD_START_HALF_LIFE)
+            self.fail_count *= keep
+            self.visit_count *= keep
+            np.add.at(self.visit_count, self.frame, 1.0)
+            failed = (reason != Termination.NONE) & (reason != Termination.TIMEOUT)
+            np.add.at(self.fail_count, self.frame[failed], 1.0)
         self.prev_actions = actions
         t2 = time.perf_counter()
         self.timing["rewards"] += t2 - t1
@@ -333,7 +380,7 @@ class PedestrianEnv:
 
     # -- saving and restoring --------------------------------------------------------------------
     _STATE_FIELDS = ("frame", "steps", "mask", "mask_switch", "prev_actions", "_prev_pos", "_prev_rot", "push",
-                     "push_left")
+                     "push_left", "fail_count", "visit_count")
     _SIM_FIELDS = ("qpos", "qvel", "ctrl", "qacc_warmstart", "time")
 
     def get_state(self) -> dict[str, np.ndarray]:
@@ -347,8 +394,8 @@ class PedestrianEnv:
         for k in self._SIM_FIELDS:
             self.batch.bind(k)[:] = state[f"sim_{k}"]
         for k in self._STATE_FIELDS:
-            if k in ("push", "push_left") and f"env{k}" not in state:
-                continue  # saved before pushes existed: none under way
+            if k in ("push", "push_left", "fail_count", "visit_count") and f"env{k}" not in state:
+                continue  # saved before pushes / hard starts existed: none under way, nothing counted
             getattr(self, k)[...] = state[f"env{k}"]
         self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
 

@@ -49,6 +49,11 @@ class PPOConfig:
             no critic), this many first iterations update only the fresh critic, at
             ``critic_warmup_lr``, so that the actor's first steps follow a fitted value function.
         critic_warmup_lr: the critic's learning rate during that warm-up.
+        ema_decay: keep an exponential moving average of the network weights, updated after every
+            actor update with this decay per iteration (0: off; 0.995 averages over ~200
+            iterations). The average is what the periodic check scores and what the run exports:
+            averaged snapshots scored 10-20 frames above the snapshots themselves
+            (``training/LOG.md``, sessions 8-9). Normaliser statistics are copied, not averaged.
         height_map_embed: embed the 400 height-map values into this many (0: feed them raw).
         amp: train a discriminator and feed its style reward to the environment.
         disc_lr, disc_batch, disc_steps, replay_size, gp_weight: discriminator settings (steps
@@ -86,6 +91,7 @@ class PPOConfig:
     warm_log_std: float | None = None
     critic_warmup: int = 100
     critic_warmup_lr: float = 3e-4
+    ema_decay: float = 0.0
     height_map_embed: int = 0
     amp: bool = True
     disc_lr: float = 1e-4

@@ -9,6 +9,7 @@ and on SIGINT/SIGTERM; ``export_policy`` writes the small fp16 policy file that 
 
 from __future__ import annotations
 
+import copy
 import json
 import signal
 import subprocess
@@ -69,11 +70,12 @@ def eval_starts(pool, count: int, steps: int) -> np.ndarray:
     return (starts[pick] + offsets * room[pick]).astype(np.int64)
 
 
-def export_checkpoint(directory: Path, path: Path) -> Path:
+def export_checkpoint(directory: Path, path: Path, raw: bool = False) -> Path:
     """The shipped policy file of a run directory's checkpoint, without building an environment.
 
     Reads only ``checkpoint.json`` and ``checkpoint.safetensors`` (a snapshot of those two files is
-    enough, unlike ``--resume``, which also needs the environment state).
+    enough, unlike ``--resume``, which also needs the environment state). A run with
+    ``ppo.ema_decay`` exports its weight average unless ``raw`` (the current iterate).
 
     Raises:
         checkpoint.CheckpointError: the files are missing or hold no model.
@@ -89,7 +91,8 @@ def export_checkpoint(directory: Path, path: Path) -> Path:
         tensors = load_file(str(directory / "checkpoint.safetensors"))
     except (OSError, ValueError, SafetensorError) as exc:
         raise checkpoint.CheckpointError(f"{directory}: cannot read the checkpoint ({exc})") from exc
-    model = {k.removeprefix("model/"): v for k, v in tensors.items() if k.startswith("model/")}
+    prefix = "model/" if raw or not any(k.startswith("ema/") for k in tensors) else "ema/"
+    model = {k.removeprefix(prefix): v for k, v in tensors.items() if k.startswith(prefix)}
     if not model:
         raise checkpoint.CheckpointError(f"{directory}: the checkpoint holds no model tensors")
     cfg = dict(meta["config"])
@@ -112,6 +115,8 @@ class Trainer:
         self.model = ActorCritic(obs_dim, 69, p.actor_hidden, p.critic_hidden, p.init_log_std, block,
                                  p.height_map_embed or 32)  # fmt: skip
         self.opt = torch.optim.Adam(self.model.parameters(), lr=p.lr)
+        # the weight average that is checked and exported (``ppo.ema_decay``)
+        self.ema = copy.deepcopy(self.model).requires_grad_(False) if p.ema_decay > 0 else None
         self.progress = Progress(assist=cfg.env.assist, failure_rate=1.0 / max(p.assist_target_steps, 1))
         try:
             self._assist_kinds = [int(Termination[k.upper()]) for k in p.assist_failures]
@@ -261,9 +266,27 @@ class Trainer:
         stats["loss/critic_warmup"] = float(warmup)
         if warmup:
             self.progress.critic_warmup_left -= 1
-        elif p.kl_target > 0:
-            self._adapt_lr(lr, stats["loss/update_kl"])
+        else:
+            self._update_ema()
+            if p.kl_target > 0:
+                self._adapt_lr(lr, stats["loss/update_kl"])
         return stats
+
+    def _update_ema(self) -> None:
+        """Move the weight average toward the current weights (parameters); copy the buffers."""
+        if self.ema is None:
+            return
+        d = self.cfg.ppo.ema_decay
+        with torch.no_grad():
+            for avg, cur in zip(self.ema.parameters(), self.model.parameters(), strict=True):
+                avg.mul_(d).add_(cur, alpha=1.0 - d)
+            for avg, cur in zip(self.ema.buffers(), self.model.buffers(), strict=True):
+                avg.copy_(cur)
+
+    @property
+    def acting_model(self) -> ActorCritic:
+        """The weights the periodic check scores and ``export_policy`` writes (the average if kept)."""
+        return self.ema if self.ema is not None else self.model
 
     def _adapt_lr(self, lr: float, kl: float) -> float:
         """The next iteration's learning rate after an update that moved the policy by ``kl``."""
@@ -323,7 +346,7 @@ class Trainer:
         jpos = []
         for _ in range(steps):
             with torch.no_grad():
-                act = self.model.act(torch.from_numpy(obs.astype(np.float32)), deterministic=True).numpy()
+                act = self.acting_model.act(torch.from_numpy(obs.astype(np.float32)), deterministic=True).numpy()
             r = env.step(act)
             alive &= ~(r.terminated | r.truncated)
             survived += alive
@@ -388,7 +411,8 @@ class Trainer:
 
     # -- checkpoints ------------------------------------------------------------------------------
     def _modules(self) -> dict[str, torch.nn.Module]:
-        return {"model": self.model} | ({"disc": self.disc} if self.disc is not None else {})
+        return ({"model": self.model} | ({"disc": self.disc} if self.disc is not None else {})
+                | ({"ema": self.ema} if self.ema is not None else {}))  # fmt: skip
 
     def _optimizers(self) -> dict[str, torch.optim.Optimizer]:
         return {"opt": self.opt} | ({"disc_opt": self.disc_opt} if self.disc_opt is not None else {})
@@ -413,7 +437,12 @@ class Trainer:
 
     def resume(self) -> None:
         """Restore everything ``save`` wrote."""
-        meta = checkpoint.load(self.out, self._modules(), self._optimizers())
+        modules = self._modules()
+        if self.ema is not None and not self._checkpoint_has(self.out, "ema/"):
+            modules.pop("ema")  # a run resumed with ema_decay newly set: the average starts here
+        meta = checkpoint.load(self.out, modules, self._optimizers())
+        if self.ema is not None and "ema" not in modules:
+            self.ema.load_state_dict(self.model.state_dict())
         prog = meta["progress"]
         self.progress = Progress(**prog)
         self.env.assist_scale = self.progress.assist
@@ -429,6 +458,14 @@ class Trainer:
             self.replay.data[: len(replay)] = replay
             self.replay.size, self.replay.head = meta["replay"]["size"], meta["replay"]["head"]
             self.replay.rng.bit_generator.state = meta["rng"]["replay"]
+
+    @staticmethod
+    def _checkpoint_has(directory: Path, prefix: str) -> bool:
+        try:
+            with safe_open(str(Path(directory) / "checkpoint.safetensors"), framework="pt") as f:
+                return any(k.startswith(prefix) for k in f.keys())  # noqa: SIM118
+        except (OSError, ValueError):
+            return False  # checkpoint.load reports the unreadable file
 
     def init_from(self, source: Path) -> dict:
         """Warm start from another run's checkpoint directory or from a policy file; returns its metadata.
@@ -448,11 +485,14 @@ class Trainer:
         if source.is_file():
             meta = self._init_from_policy(source)
         else:
-            meta = checkpoint.load(source, self._modules())
+            modules = {k: v for k, v in self._modules().items() if k != "ema"}
+            meta = checkpoint.load(source, modules)
             self.progress.init_from = {"run": str(source), "samples": int(meta["progress"]["samples"])}
         if self.cfg.ppo.warm_log_std is not None:
             with torch.no_grad():
                 self.model.log_std.fill_(float(self.cfg.ppo.warm_log_std))
+        if self.ema is not None:  # the average starts at the warm start's weights
+            self.ema.load_state_dict(self.model.state_dict())
         self.progress.assist = float(meta["progress"].get("assist", self.progress.assist))
         self.env.assist_scale = self.progress.assist
         return meta
@@ -486,7 +526,8 @@ class Trainer:
         from pacer_plus_core.training.config import override
 
         cfg = override(self.cfg, "env.assist", self.progress.assist)  # the assist the policy was trained to
-        return save_policy(self.model.state_dict(), to_dict(cfg), self.progress.samples, path, _git_revision())
+        return save_policy(self.acting_model.state_dict(), to_dict(cfg), self.progress.samples, path,
+                           _git_revision())  # fmt: skip
 
     # -- the loop -------------------------------------------------------------------------------
     def train(self, max_samples: int | None = None, progress_print=print) -> dict:

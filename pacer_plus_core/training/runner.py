@@ -324,7 +324,8 @@ class Trainer:
         return stats
 
     def evaluate(self, steps: int, starts: np.ndarray, assist: float | None = None) -> dict[str, float]:
-        """Deterministic rollouts from fixed pool frames in a separate environment (no automatic resets).
+        """Deterministic rollouts from fixed pool frames in a separate environment, without pushes or
+        hard-negative resets (an environment that ended stays out of the score).
 
         Args:
             steps: control steps per rollout.
@@ -338,6 +339,8 @@ class Trainer:
         from pacer_plus_core.training.config import override
 
         cfg = override(self.cfg.env, "num_envs", len(starts))
+        # the check scores the policy, not the training perturbations (pushes, hard-negative resets)
+        cfg = override(override(cfg, "push_rate", 0.0), "hard_start_share", 0.0)
         env = PedestrianEnv(cfg, pool=self.env.pool, terrain=self.env.terrain)
         env.assist_scale = self.progress.assist if assist is None else float(assist)
         obs = env.reset(frames=starts)

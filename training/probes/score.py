@@ -1,11 +1,15 @@
 """Score policy files on the ranking protocol of training/LOG.md (sessions 8-10).
 
 For each file: the standard suite under its own stops (mean frames within bounds), the standard
-suite falls-only with ``--repeats`` rollouts per case, and the 36-case wide probe suite falls-only;
-"45-case" is the falls-only mean of the standard nine (over their repeats) and the wide 36, weighted
-by case count. Prints one JSON line per file and writes it to ``OUT_DIR/<stem>.json`` if given.
+suite falls-only with ``--repeats`` rollouts per case, and the 36-case wide probe suite falls-only
+(``--wide-repeats`` rollouts per case); "45-case" is the falls-only mean of the standard nine and
+the wide 36 (each case's mean over its repeats), weighted by case count. Repeats are
+``evaluation.run_case(repeat=k)`` for k from ``--first-repeat`` on (k > 0: the start's hinge
+velocities perturbed, seed k), so ``--first-repeat 2`` gives an independent second sample of a
+score. Prints one JSON line per file and writes it to ``OUT_DIR/<stem>.json`` if given.
 
-    python training/probes/score.py [--repeats 2] [--out runs/scores] POLICY.safetensors...
+    python training/probes/score.py [--repeats 2] [--wide-repeats 1] [--first-repeat 0] \
+        [--out runs/scores] POLICY.safetensors...
 """
 
 from __future__ import annotations
@@ -17,46 +21,55 @@ from pathlib import Path
 
 import numpy as np
 
-from pacer_plus_core.evaluation import load_suite, run_suite
+from pacer_plus_core.evaluation import load_suite, run_case
 from pacer_plus_core.policy import Policy
 
 WIDE = Path(__file__).with_name("suite_wide.yaml")
 
 
-def score(path: Path, repeats: int) -> dict:
+def _frames(cases, policy, stops: str, repeats: int, first: int) -> tuple[list[float], int]:
+    """Each case's mean frames over its repeats, and the number of successful rollouts."""
+    means, wins = [], 0
+    for c in cases:
+        rows = [run_case(c, policy, stops, repeat=k) for k in range(first, first + repeats)]
+        means.append(float(np.mean([r["frames"] for r in rows])))
+        wins += sum(r["success"] for r in rows)
+    return means, wins
+
+
+def score(path: Path, repeats: int, wide_repeats: int = 1, first: int = 0) -> dict:
     policy = Policy(path)
     t0 = time.perf_counter()
-    std = load_suite("standard")
-    bounds = run_suite(std, policy, "suite")["cases"]
-    falls = run_suite(std, policy, "falls", repeats=repeats)["cases"]
-    wide = run_suite(load_suite(str(WIDE)), policy, "falls")["cases"]
-    falls_case = [np.mean([r["frames"] for r in falls if r["case"] == c.name]) for c in std]
-    gesture = [r["frames"] for r, c in zip(wide, load_suite(str(WIDE)), strict=True) if c.content]
-    walk = [r["frames"] for r, c in zip(wide, load_suite(str(WIDE)), strict=True) if not c.content]
-    wide_mean = float(np.mean([r["frames"] for r in wide]))
-    return {"policy": str(path), "samples": policy.samples,
-            "within_bounds": round(float(np.mean([r["frames"] for r in bounds])), 1),
-            "standard_successes": sum(r["success"] for r in bounds),
-            "falls_only": round(float(np.mean(falls_case)), 1),
-            "falls_only_cases": [round(float(v)) for v in falls_case],
-            "wide": round(wide_mean, 1), "wide_gesture": round(float(np.mean(gesture)), 1),
-            "wide_walk": round(float(np.mean(walk)), 1), "wide_successes": sum(r["success"] for r in wide),
-            "case45": round((9 * float(np.mean(falls_case)) + 36 * wide_mean) / 45, 1),
+    std, wide_cases = load_suite("standard"), load_suite(str(WIDE))
+    bounds, bound_wins = _frames(std, policy, "suite", 1, 0)
+    falls, _ = _frames(std, policy, "falls", repeats, first)
+    wide, wide_wins = _frames(wide_cases, policy, "falls", wide_repeats, first)
+    gesture = [v for v, c in zip(wide, wide_cases, strict=True) if c.content]
+    walk = [v for v, c in zip(wide, wide_cases, strict=True) if not c.content]
+    return {"policy": str(path), "samples": policy.samples, "repeats": [repeats, wide_repeats, first],
+            "within_bounds": round(float(np.mean(bounds)), 1), "standard_successes": bound_wins,
+            "falls_only": round(float(np.mean(falls)), 1), "falls_only_cases": [round(v) for v in falls],
+            "wide": round(float(np.mean(wide)), 1), "wide_gesture": round(float(np.mean(gesture)), 1),
+            "wide_walk": round(float(np.mean(walk)), 1), "wide_successes": wide_wins,
+            "case45": round((9 * float(np.mean(falls)) + 36 * float(np.mean(wide))) / 45, 1),
             "seconds": round(time.perf_counter() - t0)}  # fmt: skip
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("policies", nargs="+", type=Path)
-    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=2, help="standard-suite falls-only rollouts per case")
+    ap.add_argument("--wide-repeats", type=int, default=1, help="wide-suite rollouts per case")
+    ap.add_argument("--first-repeat", type=int, default=0, help="first repeat index (seed of the perturbation)")
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
     for p in args.policies:
-        row = score(p, args.repeats)
+        row = score(p, args.repeats, args.wide_repeats, args.first_repeat)
         print(json.dumps(row), flush=True)
         if args.out:
             args.out.mkdir(parents=True, exist_ok=True)
-            (args.out / f"{p.stem}.json").write_text(json.dumps(row, indent=1))
+            tag = "" if (args.wide_repeats, args.first_repeat) == (1, 0) else f"_w{args.wide_repeats}_r{args.first_repeat}"
+            (args.out / f"{p.stem}{tag}.json").write_text(json.dumps(row, indent=1))
 
 
 if __name__ == "__main__":

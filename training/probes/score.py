@@ -1,6 +1,7 @@
 """Score policy files on the ranking protocol of training/LOG.md (sessions 8-10).
 
-For each file: the standard suite under its own stops (mean frames within bounds), the standard
+For each file: the standard suite under its own stops (mean frames within bounds, ``--bounds-repeats``
+rollouts per case), the standard
 suite falls-only with ``--repeats`` rollouts per case, and the 36-case wide probe suite falls-only
 (``--wide-repeats`` rollouts per case); "45-case" is the falls-only mean of the standard nine and
 the wide 36 (each case's mean over its repeats), weighted by case count. Repeats are
@@ -37,16 +38,16 @@ def _frames(cases, policy, stops: str, repeats: int, first: int) -> tuple[list[f
     return means, wins
 
 
-def score(path: Path, repeats: int, wide_repeats: int = 1, first: int = 0) -> dict:
+def score(path: Path, repeats: int, wide_repeats: int = 1, first: int = 0, bounds_repeats: int = 1) -> dict:
     policy = Policy(path)
     t0 = time.perf_counter()
     std, wide_cases = load_suite("standard"), load_suite(str(WIDE))
-    bounds, bound_wins = _frames(std, policy, "suite", 1, 0)
+    bounds, bound_wins = _frames(std, policy, "suite", bounds_repeats, first if bounds_repeats > 1 else 0)
     falls, _ = _frames(std, policy, "falls", repeats, first)
     wide, wide_wins = _frames(wide_cases, policy, "falls", wide_repeats, first)
     gesture = [v for v, c in zip(wide, wide_cases, strict=True) if c.content]
     walk = [v for v, c in zip(wide, wide_cases, strict=True) if not c.content]
-    return {"policy": str(path), "samples": policy.samples, "repeats": [repeats, wide_repeats, first],
+    return {"policy": str(path), "samples": policy.samples, "repeats": [repeats, wide_repeats, first, bounds_repeats],
             "within_bounds": round(float(np.mean(bounds)), 1), "standard_successes": bound_wins,
             "falls_only": round(float(np.mean(falls)), 1), "falls_only_cases": [round(v) for v in falls],
             "wide": round(float(np.mean(wide)), 1), "wide_gesture": round(float(np.mean(gesture)), 1),
@@ -60,15 +61,18 @@ def main() -> None:
     ap.add_argument("policies", nargs="+", type=Path)
     ap.add_argument("--repeats", type=int, default=2, help="standard-suite falls-only rollouts per case")
     ap.add_argument("--wide-repeats", type=int, default=1, help="wide-suite rollouts per case")
+    ap.add_argument("--bounds-repeats", type=int, default=1,
+                    help="standard-suite rollouts per case under the suite's stops (1: the unperturbed one)")
     ap.add_argument("--first-repeat", type=int, default=0, help="first repeat index (seed of the perturbation)")
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
     for p in args.policies:
-        row = score(p, args.repeats, args.wide_repeats, args.first_repeat)
+        row = score(p, args.repeats, args.wide_repeats, args.first_repeat, args.bounds_repeats)
         print(json.dumps(row), flush=True)
         if args.out:
             args.out.mkdir(parents=True, exist_ok=True)
-            tag = "" if (args.wide_repeats, args.first_repeat) == (1, 0) else f"_w{args.wide_repeats}_r{args.first_repeat}"
+            tag = "" if (args.wide_repeats, args.first_repeat, args.bounds_repeats) == (1, 0, 1) else (
+                f"_w{args.wide_repeats}_r{args.first_repeat}_b{args.bounds_repeats}")
             (args.out / f"{p.stem}{tag}.json").write_text(json.dumps(row, indent=1))
 
 

@@ -324,8 +324,9 @@ class Trainer:
         return stats
 
     def evaluate(self, steps: int, starts: np.ndarray, assist: float | None = None) -> dict[str, float]:
-        """Deterministic rollouts from fixed pool frames in a separate environment, without pushes or
-        hard-negative resets (an environment that ended stays out of the score).
+        """Deterministic rollouts from fixed pool frames in a separate environment.
+
+        No pushes and no hard-negative resets; an environment that ended stays out of the score.
 
         Args:
             steps: control steps per rollout.

@@ -212,9 +212,7 @@ class PedestrianEnv:
         pool = self.pool
         if frames is None:  # reference-state initialisation anywhere in a random plan
             plans = self.rng.integers(pool.num_plans, size=len(ids))
-            lengths = pool.starts[plans + 1] - pool.starts[plans]
-            span = np.maximum(lengths - cfg.termination.episode_steps - 2, 1)
-            frames = pool.starts[plans] + (self.rng.random(len(ids)) * span).astype(np.int64)
+            frames = pool.starts[plans] + (self.rng.random(len(ids)) * self._start_span(plans)).astype(np.int64)
             if cfg.hard_start_share > 0:
                 hard = self.rng.random(len(ids)) < cfg.hard_start_share
                 if hard.any():
@@ -240,6 +238,11 @@ class PedestrianEnv:
         self.push_left[ids] = 0
         self.timing["resets"] += time.perf_counter() - t0
 
+    def _start_span(self, plans: np.ndarray) -> np.ndarray:
+        """How many first frames of each plan a random start may take (a whole episode left after it)."""
+        pool = self.pool
+        return np.maximum(pool.starts[plans + 1] - pool.starts[plans] - self.config.termination.episode_steps - 2, 1)
+
     def hard_start_weights(self) -> np.ndarray:
         """Per pool frame, the weight of starting there for a hard-negative start.
 
@@ -254,8 +257,7 @@ class PedestrianEnv:
         hi = np.minimum(lo + w, n)
         rate = (fails[hi] - fails[lo]) / np.maximum(visits[hi] - visits[lo], 1.0)
         plan = np.searchsorted(pool.starts, lo, side="right") - 1
-        span = np.maximum(pool.starts[plan + 1] - pool.starts[plan] - cfg.termination.episode_steps - 2, 1)
-        rate[lo - pool.starts[plan] >= span] = 0.0
+        rate[lo - pool.starts[plan] >= self._start_span(plan)] = 0.0
         return rate
 
     def reset(self, frames: np.ndarray | None = None) -> np.ndarray:

@@ -65,8 +65,12 @@ def save(directory: Path, modules: dict[str, torch.nn.Module], optimizers: dict[
 
 
 def load(directory: Path, modules: dict[str, torch.nn.Module],
-         optimizers: dict[str, torch.optim.Optimizer] | None = None) -> dict:  # fmt: skip
+         optimizers: dict[str, torch.optim.Optimizer] | None = None,
+         optional_modules: tuple[str, ...] = ()) -> dict:  # fmt: skip
     """Restore modules (and optimisers, torch RNG) in place; returns the JSON metadata.
+
+    A module named in ``optional_modules`` of which the checkpoint holds no tensor at all (saved before
+    it existed) is left as it is and listed under the metadata's ``missing_modules``.
 
     Raises:
         CheckpointError: for a missing, unreadable, truncated or mismatched checkpoint.
@@ -79,9 +83,13 @@ def load(directory: Path, modules: dict[str, torch.nn.Module],
         meta = json.loads(js.read_text())
     except (SafetensorError, OSError, ValueError) as exc:
         raise CheckpointError(f"{st}: unreadable checkpoint ({exc})") from None
+    meta["missing_modules"] = []
     for name, module in modules.items():
         expected = module.state_dict()
         got = {k[len(name) + 1 :]: v for k, v in tensors.items() if k.startswith(f"{name}/")}
+        if not got and name in optional_modules:
+            meta["missing_modules"].append(name)
+            continue
         optional = tuple(getattr(module, "optional_state_prefixes", ()))
         missing = [k for k in expected if k not in got and not (optional and k.startswith(optional))]
         wrong = [k for k in expected if k in got and got[k].shape != expected[k].shape]

@@ -441,11 +441,8 @@ class Trainer:
 
     def resume(self) -> None:
         """Restore everything ``save`` wrote."""
-        modules = self._modules()
-        if self.ema is not None and not self._checkpoint_has(self.out, "ema/"):
-            modules.pop("ema")  # a run resumed with ema_decay newly set: the average starts here
-        meta = checkpoint.load(self.out, modules, self._optimizers())
-        if self.ema is not None and "ema" not in modules:
+        meta = checkpoint.load(self.out, self._modules(), self._optimizers(), optional_modules=("ema",))
+        if "ema" in meta["missing_modules"]:  # a run resumed with ema_decay newly set: the average starts here
             self.ema.load_state_dict(self.model.state_dict())
         prog = meta["progress"]
         self.progress = Progress(**prog)
@@ -462,14 +459,6 @@ class Trainer:
             self.replay.data[: len(replay)] = replay
             self.replay.size, self.replay.head = meta["replay"]["size"], meta["replay"]["head"]
             self.replay.rng.bit_generator.state = meta["rng"]["replay"]
-
-    @staticmethod
-    def _checkpoint_has(directory: Path, prefix: str) -> bool:
-        try:
-            with safe_open(str(Path(directory) / "checkpoint.safetensors"), framework="pt") as f:
-                return any(k.startswith(prefix) for k in f.keys())  # noqa: SIM118
-        except (OSError, ValueError):
-            return False  # checkpoint.load reports the unreadable file
 
     def init_from(self, source: Path) -> dict:
         """Warm start from another run's checkpoint directory or from a policy file; returns its metadata.

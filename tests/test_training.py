@@ -220,6 +220,11 @@ def test_periodic_eval_and_warm_start(tiny, tmp_path):
         torch.testing.assert_close(pa, pb, rtol=0, atol=0, msg=name)
     assert b.progress.samples == 0 and b.progress.assist == a.progress.assist
     assert b.progress.init_from["samples"] == 64
+    # an explicit env.assist (``--set env.assist=X`` with --init) is kept instead of the source's
+    cfg_d = override(cfg, "env.assist", "0.3")
+    d = Trainer(cfg_d, tmp_path / "d", env=PedestrianEnv(cfg_d.env, pool=pool, terrain=terrain))
+    d.init_from(tmp_path / "a", keep_assist=True)
+    assert d.progress.assist == 0.3 == d.env.assist_scale != a.progress.assist
     # a warm start may lower the exploration noise it takes over (``ppo.warm_log_std``, from --set)
     cfg_c = override(cfg, "ppo.warm_log_std", "-2.5")
     c = Trainer(cfg_c, tmp_path / "c", env=PedestrianEnv(cfg_c.env, pool=pool, terrain=terrain))

@@ -17,7 +17,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, help="run directory (checkpoints, TensorBoard logs, record)")
     p.add_argument("--resume", type=Path, help="continue the run in this directory")
     p.add_argument("--init", type=Path, metavar="RUN_DIR|POLICY",
-                   help="new run warm-started from another run's checkpoint (networks and assist level; "
+                   help="new run warm-started from another run's checkpoint (networks and assist level, unless "
+                   "--set env.assist=X is given; "
                    "fresh optimiser and counters) or from a policy file (.safetensors: the actor; the critic "
                    "starts fresh and trains alone for ppo.critic_warmup iterations)")
     p.add_argument("--max-samples", type=int, help="stop after this many environment steps in total")
@@ -67,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume is not None:
         trainer.resume()
     elif args.init is not None:
-        trainer.init_from(args.init)
+        trainer.init_from(args.init, keep_assist=any(s.split("=", 1)[0].strip() == "env.assist" for s in args.set))
     summary = trainer.train(args.max_samples)
     if args.export:
         summary["policy"] = str(trainer.export_policy(args.export))

@@ -460,10 +460,12 @@ class Trainer:
             self.replay.size, self.replay.head = meta["replay"]["size"], meta["replay"]["head"]
             self.replay.rng.bit_generator.state = meta["rng"]["replay"]
 
-    def init_from(self, source: Path) -> dict:
+    def init_from(self, source: Path, keep_assist: bool = False) -> dict:
         """Warm start from another run's checkpoint directory or from a policy file; returns its metadata.
 
-        From a run directory: the networks (with their normalisers) and the assist level. From a
+        From a run directory: the networks (with their normalisers) and the assist level (unless
+        ``keep_assist``: then the config's ``env.assist`` stays, e.g. to fine-tune an unassisted
+        policy with an assist). From a
         policy file (``policy.safetensors``, e.g. the one committed under ``training/runs/``, when
         the run's git-ignored checkpoint is gone): the actor, its log std and the observation
         normaliser; the critic starts fresh and the first ``ppo.critic_warmup`` iterations train
@@ -486,7 +488,8 @@ class Trainer:
                 self.model.log_std.fill_(float(self.cfg.ppo.warm_log_std))
         if self.ema is not None:  # the average starts at the warm start's weights
             self.ema.load_state_dict(self.model.state_dict())
-        self.progress.assist = float(meta["progress"].get("assist", self.progress.assist))
+        if not keep_assist:
+            self.progress.assist = float(meta["progress"].get("assist", self.progress.assist))
         self.env.assist_scale = self.progress.assist
         return meta
 

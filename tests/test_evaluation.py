@@ -122,3 +122,25 @@ def test_repeats_perturb_the_start_and_are_reported_per_run(random_policy):
     assert "repeat" not in strip_series(run_suite([case], policy, stops="falls"))["cases"][0]
     with pytest.raises(ValueError, match="repeats"):
         run_suite([case], None, repeats=2)
+
+
+def test_eval_assist_flag_runs_the_policy_assisted_and_says_so(random_policy, tmp_path, capsys):
+    """``pacer-plus eval --assist X``: the pelvis assist is applied, reported per row and in the table."""
+    from pacer_plus_core.cli import main
+
+    suite = tmp_path / "s.yaml"
+    suite.write_text("cases:\n  - {name: a, waypoints: [[0, 0], [3, 0]], speed: 1.0, duration: 2.0}\n")
+    base = ["eval", "--policy", str(random_policy), "--suite", str(suite), "--stops", "falls"]
+    assert main([*base, "--json"]) == 0  # the file's own assist (the cpu preset's 1.0)
+    trained = json.loads(capsys.readouterr().out)
+    assert trained["assist"] == 1.0 and trained["cases"][0]["assist_force_n"] > 0.0
+    assert main([*base, "--assist", "0", "--json"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert plain["assist"] == 0.0 and plain["cases"][0]["assist_force_n"] == 0.0
+    assert main([*base, "--assist", "0.5", "--json"]) == 0
+    helped = json.loads(capsys.readouterr().out)
+    assert helped["assist"] == 0.5 and helped["cases"][0]["assist_force_n"] > 0.0
+    assert main([*base, "--assist", "0.5"]) == 0
+    assert "Assisted: virtual-assistant scale 0.5" in capsys.readouterr().out
+    assert main([*base, "--assist", "2"]) == 2 and "--assist" in capsys.readouterr().err
+    assert main(["eval", "--kinematic", "--suite", str(suite), "--assist", "0.5"]) == 2

@@ -24,6 +24,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --policy: run each case N times, repeats after the first starting with hinge "
                    "velocities perturbed by 0.01 rad/s (seeded); a 20 s rollout is chaotic, so single rollouts "
                    "rank policies noisily; the aggregate is over all runs, each row has its repeat (default 1)")
+    p.add_argument("--assist", type=float, metavar="SCALE",
+                   help="with --policy: run it with this virtual-assistant scale (0-1; 0 = unassisted physics) "
+                   "instead of the one it was trained with; every row reports its mean pelvis force "
+                   "(assist_force_n) and the report its scale (assist)")
     p.add_argument("--out", type=Path, help="write report.json and table.md here")
     p.add_argument("--json", action="store_true", help="print the JSON report")
     p.set_defaults(run=run)
@@ -44,6 +48,12 @@ def run(args: argparse.Namespace) -> int:
     if (args.policy is None) == (not args.kinematic):
         raise ValueError("give --policy FILE or --kinematic (no trained policy ships yet)")
     policy = Policy(args.policy) if args.policy else None
+    if args.assist is not None:
+        if policy is None:
+            raise ValueError("--assist needs --policy")
+        if not 0.0 <= args.assist <= 1.0:
+            raise ValueError(f"--assist must be within 0-1, got {args.assist}")
+        policy.assist = args.assist
     full = run_suite(cases, policy, args.stops, args.repeats)
     report = strip_series(full)
     table = markdown_table(report)

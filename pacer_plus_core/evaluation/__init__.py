@@ -315,7 +315,7 @@ def run_suite(cases: list[Case], policy=None, stops: str = "suite", repeats: int
                 break
     report = {"cases": rows, "aggregate": aggregate(rows),
               "policy": "kinematic planner (no policy)" if policy is None else f"{policy.samples} samples",
-              "stops": stops}  # fmt: skip
+              "stops": stops, "assist": None if policy is None else float(policy.assist)}  # fmt: skip
     return report
 
 
@@ -385,6 +385,11 @@ def markdown_table(report: dict) -> str:
     frames = "" if a.get("frames_mean") is None else f"mean {a['frames_mean']:.1f}"
     cells = ["**all**", f(a["success_rate"]), f(a["traj_error_m"]), mp, f(a["fs_mm"]), f(a["fl_mm"]), frames]
     lines.append("| " + " | ".join(cells) + " |")
+    if report.get("assist"):
+        force = "-" if a.get("assist_force_n") is None else f"{a['assist_force_n']:.1f}"
+        lines.append("")
+        lines.append(f"Assisted: virtual-assistant scale {report['assist']:g}, mean pelvis force {force} N "
+                     "(not unassisted physics).")  # fmt: skip
     if report.get("stops") == "falls":
         lines.append("")
         lines.append("Stops: falls only (tracking and trajectory bounds off; success = no fall and PHC's 0.5 m mean "

@@ -9,8 +9,12 @@ the wide 36 (each case's mean over its repeats), weighted by case count. Repeats
 velocities perturbed, seed k), so ``--first-repeat 2`` gives an independent second sample of a
 score. Prints one JSON line per file and writes it to ``OUT_DIR/<stem>.json`` if given.
 
+``--assist X`` runs every rollout with that virtual-assistant scale instead of the file's own;
+``--within-only`` scores the standard and the wide suites under the suite's own stops only (mean
+frames within bounds and successes over the 45 cases), the measure for policies that no longer fall.
+
     python training/probes/score.py [--repeats 2] [--wide-repeats 1] [--first-repeat 0] \
-        [--out runs/scores] POLICY.safetensors...
+        [--assist X] [--within-only] [--out runs/scores] POLICY.safetensors...
 """
 
 from __future__ import annotations
@@ -38,8 +42,31 @@ def _frames(cases, policy, stops: str, repeats: int, first: int) -> tuple[list[f
     return means, wins
 
 
-def score(path: Path, repeats: int, wide_repeats: int = 1, first: int = 0, bounds_repeats: int = 1) -> dict:
+def score_within(path: Path, wide_repeats: int = 1, first: int = 0, bounds_repeats: int = 1,
+                 assist: float | None = None) -> dict:
+    """The standard and wide suites under the suite's stops: frames within bounds and successes."""
     policy = Policy(path)
+    if assist is not None:
+        policy.assist = assist
+    t0 = time.perf_counter()
+    std, wide_cases = load_suite("standard"), load_suite(str(WIDE))
+    bounds, bound_wins = _frames(std, policy, "suite", bounds_repeats, first)
+    wide, wide_wins = _frames(wide_cases, policy, "suite", wide_repeats, first)
+    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist,
+            "repeats": [bounds_repeats, wide_repeats, first],
+            "within_bounds": round(float(np.mean(bounds)), 1), "within_bounds_cases": [round(v) for v in bounds],
+            "standard_successes": bound_wins, "standard_rollouts": len(std) * bounds_repeats,
+            "wide_within_bounds": round(float(np.mean(wide)), 1), "wide_successes": wide_wins,
+            "wide_rollouts": len(wide_cases) * wide_repeats,
+            "case45_within": round((9 * float(np.mean(bounds)) + 36 * float(np.mean(wide))) / 45, 1),
+            "seconds": round(time.perf_counter() - t0)}  # fmt: skip
+
+
+def score(path: Path, repeats: int, wide_repeats: int = 1, first: int = 0, bounds_repeats: int = 1,
+          assist: float | None = None) -> dict:
+    policy = Policy(path)
+    if assist is not None:
+        policy.assist = assist
     t0 = time.perf_counter()
     std, wide_cases = load_suite("standard"), load_suite(str(WIDE))
     bounds, bound_wins = _frames(std, policy, "suite", bounds_repeats, first if bounds_repeats > 1 else 0)
@@ -47,7 +74,8 @@ def score(path: Path, repeats: int, wide_repeats: int = 1, first: int = 0, bound
     wide, wide_wins = _frames(wide_cases, policy, "falls", wide_repeats, first)
     gesture = [v for v, c in zip(wide, wide_cases, strict=True) if c.content]
     walk = [v for v, c in zip(wide, wide_cases, strict=True) if not c.content]
-    return {"policy": str(path), "samples": policy.samples, "repeats": [repeats, wide_repeats, first, bounds_repeats],
+    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist,
+            "repeats": [repeats, wide_repeats, first, bounds_repeats],
             "within_bounds": round(float(np.mean(bounds)), 1), "standard_successes": bound_wins,
             "falls_only": round(float(np.mean(falls)), 1), "falls_only_cases": [round(v) for v in falls],
             "wide": round(float(np.mean(wide)), 1), "wide_gesture": round(float(np.mean(gesture)), 1),
@@ -64,15 +92,23 @@ def main() -> None:
     ap.add_argument("--bounds-repeats", type=int, default=1,
                     help="standard-suite rollouts per case under the suite's stops (1: the unperturbed one)")
     ap.add_argument("--first-repeat", type=int, default=0, help="first repeat index (seed of the perturbation)")
+    ap.add_argument("--assist", type=float, help="virtual-assistant scale for every rollout (default: the file's)")
+    ap.add_argument("--within-only", action="store_true",
+                    help="both suites under the suite's stops only (frames within bounds, successes)")
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
     for p in args.policies:
-        row = score(p, args.repeats, args.wide_repeats, args.first_repeat, args.bounds_repeats)
+        if args.within_only:
+            row = score_within(p, args.wide_repeats, args.first_repeat, args.bounds_repeats, args.assist)
+        else:
+            row = score(p, args.repeats, args.wide_repeats, args.first_repeat, args.bounds_repeats, args.assist)
         print(json.dumps(row), flush=True)
         if args.out:
             args.out.mkdir(parents=True, exist_ok=True)
             tag = "" if (args.wide_repeats, args.first_repeat, args.bounds_repeats) == (1, 0, 1) else (
                 f"_w{args.wide_repeats}_r{args.first_repeat}_b{args.bounds_repeats}")
+            tag += "" if args.assist is None else f"_a{args.assist:g}"
+            tag += "_within" if args.within_only else ""
             (args.out / f"{p.stem}{tag}.json").write_text(json.dumps(row, indent=1))
 
 

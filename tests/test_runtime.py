@@ -215,3 +215,22 @@ def test_runtime_observes_what_the_training_environment_observes(tmp_path):
         np.testing.assert_allclose(obs, seen[k], atol=1e-4, err_msg=f"step {k}")
         obs = env.step(policy(obs)).obs
     np.testing.assert_allclose(env.body_poses()[0][0], sim.states()[0].pos, atol=1e-6)
+
+
+def test_assist_override_reaches_the_pelvis(untrained):
+    """``resolve_policy(..., assist=X)`` (``--assist``, the node's ``assist``): the pelvis wrench is applied."""
+    from pacer_plus_core.runtime.session import resolve_policy
+
+    assert resolve_policy(str(untrained.path)).assist == 0.0  # the file's own
+    helped = resolve_policy(str(untrained.path), assist=0.5)
+    assert helped.assist == 0.5
+    sim = Simulation("flat", policy=helped)
+    sim.add("p", _walk())
+    forces = []
+    for _ in range(10):
+        sim.step()
+        forces.append(sim.states()[0].assist_force)
+    assert max(forces) > 0.0
+    assert resolve_policy("none", assist=0.5) is None
+    with pytest.raises(ValueError, match="assist"):
+        resolve_policy(str(untrained.path), assist=1.5)

@@ -2,6 +2,7 @@
 pedestrian_node:
   ros__parameters:
     policy: default            # shipped policy; a path; or "none" for kinematic pedestrians only
+    assist: -1.0               # virtual-assistant scale 0-1 (pelvis wrench, in assist_force); < 0: the policy file's
     rate: 30.0                 # Hz
     frame_id: map
     terrain: flat              # flat, curb, ramp, gutter, smooth_slope, ...

@@ -14,6 +14,9 @@ def _common(p: argparse.ArgumentParser, out_default: str) -> None:
     p.add_argument("--video", type=Path, help="render a video (.mp4 or .gif)")
     p.add_argument("--policy", default="default",
                    help="policy file, 'default' (the shipped one) or 'none' (kinematic only)")  # fmt: skip
+    p.add_argument("--assist", type=float, metavar="SCALE",
+                   help="run the policy with this virtual-assistant scale (0-1: a capped pelvis wrench toward the "
+                   "reference, reported as assist_force; 0 = unassisted physics; default: the policy file's)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.add_argument("--json", action="store_true", help="print the JSON summary")
 
@@ -50,7 +53,7 @@ def _session(scenario, args, seconds=None) -> dict:
     from pacer_plus_core.runtime.session import resolve_policy, run_session
 
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(levelname)s: %(message)s")
-    policy = resolve_policy(args.policy)
+    policy = resolve_policy(args.policy, args.assist)
     if policy is None:
         print("pacer-plus: no policy loaded: every pedestrian is KINEMATIC (planner playback, no physics)",
               file=sys.stderr)  # fmt: skip

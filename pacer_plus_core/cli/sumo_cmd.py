@@ -33,6 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-driver-layer", action="store_true",
                    help="leave braking to SUMO alone (by default cars also brake for pacer_plus bodies in their path)")
     p.add_argument("--policy", default="default", help="policy file, 'default' or 'none' (kinematic bodies)")
+    p.add_argument("--assist", type=float, metavar="SCALE",
+                   help="run the policy with this virtual-assistant scale (0-1: a capped pelvis wrench toward the "
+                   "reference, reported as assist_force; 0 = unassisted physics; default: the policy file's)")
     p.add_argument("--seed", type=int, default=42, help="trip and SUMO seed (default 42)")
     p.add_argument("--out", type=Path, default=Path("out/sumo"), help="output directory (default out/sumo)")
     p.add_argument("--video", type=Path, help="render the pacer_plus pedestrians to a video (.mp4 or .gif)")
@@ -58,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             cfg = make_town(scenario, cars=args.cars, pedestrians=args.pedestrians, seed=args.seed,
                             zebra=args.town == "zebra")  # fmt: skip
-        policy = resolve_policy(args.policy)
+        policy = resolve_policy(args.policy, args.assist)
         if policy is None:
             print("pacer-plus sumo: no policy loaded: pacer_plus pedestrians are KINEMATIC", file=sys.stderr)
         bcfg = BridgeConfig(cfg, args.physics_radius, args.max_physics, kinematic_radius=args.kinematic_radius,

@@ -34,15 +34,30 @@ def default_policy():
     return None
 
 
-def resolve_policy(spec: str | None):
-    """``None``/``"default"``: the shipped policy; ``"none"``: kinematic only; else a policy file path."""
+def resolve_policy(spec: str | None, assist: float | None = None):
+    """``None``/``"default"``: the shipped policy; ``"none"``: kinematic only; else a policy file path.
+
+    Args:
+        assist: run the policy with this virtual-assistant scale (0-1: a capped pelvis wrench toward
+            the reference, reported per pedestrian as ``assist_force``; 0 = unassisted physics)
+            instead of the one in its file; None keeps the file's.
+
+    Raises:
+        ValueError: an assist outside 0-1 (``PolicyError``, a ValueError, for an unreadable file).
+    """
     from pacer_plus_core.policy import Policy
 
+    if assist is not None and not 0.0 <= assist <= 1.0:
+        raise ValueError(f"assist must be within 0-1, got {assist}")
     if spec in (None, "default"):
-        return default_policy()
-    if spec == "none":
-        return None
-    return Policy(spec)
+        policy = default_policy()
+    elif spec == "none":
+        policy = None
+    else:
+        policy = Policy(spec)
+    if policy is not None and assist is not None:
+        policy.assist = float(assist)
+    return policy
 
 
 def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None, seconds: float | None = None,

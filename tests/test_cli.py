@@ -132,3 +132,15 @@ def test_bench_runtime_json(capsys):
     assert [(r["mode"], r["pedestrians"]) for r in out["results"]] == [("physics", 1), ("physics", 2), ("kinematic", 3)]
     assert all(r["realtime_factor"] > 0 and {"physics", "inference", "planner", "io"} <= set(r["seconds"])
                for r in out["results"])  # fmt: skip
+
+
+def test_train_init_keeps_an_assist_the_config_names(tmp_path):
+    """``train --init``: the assist of a YAML config or of ``--set env.assist`` wins over the source's."""
+    from pacer_plus_core.cli.train_cmd import _names_assist
+
+    named, silent = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    named.write_text("base: cpu\nenv:\n  assist: 0.4\n")
+    silent.write_text("base: cpu\nenv:\n  pool_plans: 8\n")
+    assert _names_assist(str(named), []) and _names_assist("cpu", ["env.assist=0.2"])
+    assert not _names_assist(str(silent), ["ppo.lr=1e-4"]) and not _names_assist("cpu", [])
+    assert _names_assist("training/configs/gestures_assist.yaml", [])

@@ -18,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", type=Path, help="continue the run in this directory")
     p.add_argument("--init", type=Path, metavar="RUN_DIR|POLICY",
                    help="new run warm-started from another run's checkpoint (networks and assist level, unless "
-                   "--set env.assist=X is given; "
+                   "the YAML config or --set names env.assist; "
                    "fresh optimiser and counters) or from a policy file (.safetensors: the actor; the critic "
                    "starts fresh and trains alone for ppo.critic_warmup iterations)")
     p.add_argument("--max-samples", type=int, help="stop after this many environment steps in total")
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume is not None:
         trainer.resume()
     elif args.init is not None:
-        trainer.init_from(args.init, keep_assist=any(s.split("=", 1)[0].strip() == "env.assist" for s in args.set))
+        trainer.init_from(args.init, keep_assist=_names_assist(args.config, args.set))
     summary = trainer.train(args.max_samples)
     if args.export:
         summary["policy"] = str(trainer.export_policy(args.export))
@@ -77,6 +77,19 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"{summary['samples']} samples at {summary['samples_per_s']}/s; checkpoint {summary['checkpoint']}")
     return 0
+
+
+def _names_assist(config: str, sets: list[str]) -> bool:
+    """Whether the command line or the YAML config file sets ``env.assist`` (then a warm start keeps it)."""
+    if any(s.split("=", 1)[0].strip() == "env.assist" for s in sets):
+        return True
+    path = Path(config)
+    if path.suffix not in (".yaml", ".yml") or not path.is_file():
+        return False
+    import yaml
+
+    doc = yaml.safe_load(path.read_text()) or {}
+    return isinstance(doc.get("env"), dict) and "assist" in doc["env"]
 
 
 def _flatten_overrides(config: dict, prefix: str = "") -> list[tuple[str, object]]:

@@ -143,4 +143,4 @@ def test_train_init_keeps_an_assist_the_config_names(tmp_path):
     silent.write_text("base: cpu\nenv:\n  pool_plans: 8\n")
     assert _names_assist(str(named), []) and _names_assist("cpu", ["env.assist=0.2"])
     assert not _names_assist(str(silent), ["ppo.lr=1e-4"]) and not _names_assist("cpu", [])
-    assert _names_assist("training/configs/gestures_assist.yaml", [])
+    assert _names_assist(str(Path(__file__).parents[1] / "training/configs/gestures_assist.yaml"), [])

@@ -42,14 +42,19 @@ def _frames(cases, policy, stops: str, repeats: int, first: int) -> tuple[list[f
     return means, wins
 
 
-def score_within(path: Path, wide_repeats: int = 1, first: int = 0, bounds_repeats: int = 1,
-                 assist: float | None = None) -> dict:
-    """The standard and wide suites under the suite's stops: frames within bounds and successes."""
+def _setup(path: Path, assist: float | None):
+    """The policy (with ``assist`` if given), the standard and the wide cases."""
     policy = Policy(path)
     if assist is not None:
         policy.assist = assist
+    return policy, load_suite("standard"), load_suite(str(WIDE))
+
+
+def score_within(path: Path, wide_repeats: int = 1, first: int = 0, bounds_repeats: int = 1,
+                 assist: float | None = None) -> dict:
+    """The standard and wide suites under the suite's stops: frames within bounds and successes."""
     t0 = time.perf_counter()
-    std, wide_cases = load_suite("standard"), load_suite(str(WIDE))
+    policy, std, wide_cases = _setup(path, assist)
     bounds, bound_wins = _frames(std, policy, "suite", bounds_repeats, first)
     wide, wide_wins = _frames(wide_cases, policy, "suite", wide_repeats, first)
     return {"policy": str(path), "samples": policy.samples, "assist": policy.assist,
@@ -64,11 +69,8 @@ def score_within(path: Path, wide_repeats: int = 1, first: int = 0, bounds_repea
 
 def score(path: Path, repeats: int, wide_repeats: int = 1, first: int = 0, bounds_repeats: int = 1,
           assist: float | None = None) -> dict:
-    policy = Policy(path)
-    if assist is not None:
-        policy.assist = assist
     t0 = time.perf_counter()
-    std, wide_cases = load_suite("standard"), load_suite(str(WIDE))
+    policy, std, wide_cases = _setup(path, assist)
     bounds, bound_wins = _frames(std, policy, "suite", bounds_repeats, first if bounds_repeats > 1 else 0)
     falls, _ = _frames(std, policy, "falls", repeats, first)
     wide, wide_wins = _frames(wide_cases, policy, "falls", wide_repeats, first)

@@ -136,11 +136,12 @@ def test_bench_runtime_json(capsys):
 
 def test_train_init_keeps_an_assist_the_config_names(tmp_path):
     """``train --init``: the assist of a YAML config or of ``--set env.assist`` wins over the source's."""
-    from pacer_plus_core.cli.train_cmd import _names_assist
+    from pacer_plus_core.training.config import named_keys
 
     named, silent = tmp_path / "a.yaml", tmp_path / "b.yaml"
     named.write_text("base: cpu\nenv:\n  assist: 0.4\n")
     silent.write_text("base: cpu\nenv:\n  pool_plans: 8\n")
-    assert _names_assist(str(named), []) and _names_assist("cpu", ["env.assist=0.2"])
-    assert not _names_assist(str(silent), ["ppo.lr=1e-4"]) and not _names_assist("cpu", [])
-    assert _names_assist(str(Path(__file__).parents[1] / "training/configs/gestures_assist.yaml"), [])
+    assert "env.assist" in named_keys(str(named), []) and "env.assist" in named_keys("cpu", ["env.assist=0.2"])
+    assert "env.assist" not in named_keys(str(silent), ["ppo.lr=1e-4"]) and not named_keys("cpu", [])
+    assert named_keys(str(silent), ["ppo.lr=1e-4"]) == {"env.pool_plans", "ppo.lr"}
+    assert "env.assist" in named_keys(str(Path(__file__).parents[1] / "training/configs/gestures_assist.yaml"), [])

@@ -36,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Evaluate and report."""
     from pacer_plus_core.evaluation import load_suite, markdown_table, plot_report, run_suite, strip_series
-    from pacer_plus_core.policy import Policy
+    from pacer_plus_core.policy import Policy, check_assist
 
     cases = load_suite(args.suite)
     if args.cases:
@@ -51,9 +51,7 @@ def run(args: argparse.Namespace) -> int:
     if args.assist is not None:
         if policy is None:
             raise ValueError("--assist needs --policy")
-        if not 0.0 <= args.assist <= 1.0:
-            raise ValueError(f"--assist must be within 0-1, got {args.assist}")
-        policy.assist = args.assist
+        policy.assist = check_assist(args.assist, "--assist")
     full = run_suite(cases, policy, args.stops, args.repeats)
     report = strip_series(full)
     table = markdown_table(report)

@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     """Train and print the summary."""
     # OpenMP workers must not spin while MuJoCo's threads step (shared/reference/perf-probe.md)
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-    from pacer_plus_core.training.config import apply_overrides, load_config, override
+    from pacer_plus_core.training.config import apply_overrides, load_config, named_keys, override
     from pacer_plus_core.training.runner import Trainer
 
     if args.export_only:
@@ -68,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
     if args.resume is not None:
         trainer.resume()
     elif args.init is not None:
-        trainer.init_from(args.init, keep_assist=_names_assist(args.config, args.set))
+        # a warm start takes the source's assist unless the config or --set names one
+        trainer.init_from(args.init, keep_assist="env.assist" in named_keys(args.config, args.set))
     summary = trainer.train(args.max_samples)
     if args.export:
         summary["policy"] = str(trainer.export_policy(args.export))
@@ -77,19 +78,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"{summary['samples']} samples at {summary['samples_per_s']}/s; checkpoint {summary['checkpoint']}")
     return 0
-
-
-def _names_assist(config: str, sets: list[str]) -> bool:
-    """Whether the command line or the YAML config file sets ``env.assist`` (then a warm start keeps it)."""
-    if any(s.split("=", 1)[0].strip() == "env.assist" for s in sets):
-        return True
-    path = Path(config)
-    if path.suffix not in (".yaml", ".yml") or not path.is_file():
-        return False
-    import yaml
-
-    doc = yaml.safe_load(path.read_text()) or {}
-    return isinstance(doc.get("env"), dict) and "assist" in doc["env"]
 
 
 def _flatten_overrides(config: dict, prefix: str = "") -> list[tuple[str, object]]:

@@ -47,6 +47,17 @@ def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int
     return path
 
 
+def check_assist(scale: float, name: str = "assist") -> float:
+    """A virtual-assistant scale to run a policy with, as a float; ``name`` is what the error calls it.
+
+    Raises:
+        ValueError: a scale outside 0-1.
+    """
+    if not 0.0 <= scale <= 1.0:
+        raise ValueError(f"{name} must be within 0-1, got {scale}")
+    return float(scale)
+
+
 class PolicyError(ValueError):
     """A missing, tampered or incompatible policy file."""
 

@@ -45,10 +45,10 @@ def resolve_policy(spec: str | None, assist: float | None = None):
     Raises:
         ValueError: an assist outside 0-1 (``PolicyError``, a ValueError, for an unreadable file).
     """
-    from pacer_plus_core.policy import Policy
+    from pacer_plus_core.policy import Policy, check_assist
 
-    if assist is not None and not 0.0 <= assist <= 1.0:
-        raise ValueError(f"assist must be within 0-1, got {assist}")
+    if assist is not None:
+        assist = check_assist(assist)
     if spec in (None, "default"):
         policy = default_policy()
     elif spec == "none":
@@ -56,7 +56,7 @@ def resolve_policy(spec: str | None, assist: float | None = None):
     else:
         policy = Policy(spec)
     if policy is not None and assist is not None:
-        policy.assist = float(assist)
+        policy.assist = assist
     return policy
 
 

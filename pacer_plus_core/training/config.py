@@ -211,6 +211,17 @@ def load_config(name_or_path: str, overrides: list[str] | None = None) -> TrainC
     return apply_overrides(cfg, overrides)
 
 
+def named_keys(name_or_path: str, overrides: list[str] | None = None) -> set[str]:
+    """The dotted keys that a YAML config file and ``key=value`` overrides set explicitly (a preset: none)."""
+    path = Path(name_or_path)
+    keys: set[str] = set()
+    if path.suffix in (".yaml", ".yml"):
+        doc = yaml.safe_load(path.read_text()) or {}
+        doc.pop("base", None)
+        keys |= set(_flatten(doc))
+    return keys | {item.partition("=")[0].strip() for item in overrides or []}
+
+
 def apply_overrides(cfg: TrainConfig, overrides: list[str] | None) -> TrainConfig:
     """``cfg`` with ``key=value`` strings applied in order."""
     for item in overrides or []:

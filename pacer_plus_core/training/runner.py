@@ -465,12 +465,11 @@ class Trainer:
 
         From a run directory: the networks (with their normalisers) and the assist level (unless
         ``keep_assist``: then the config's ``env.assist`` stays, e.g. to fine-tune an unassisted
-        policy with an assist). From a
-        policy file (``policy.safetensors``, e.g. the one committed under ``training/runs/``, when
-        the run's git-ignored checkpoint is gone): the actor, its log std and the observation
-        normaliser; the critic starts fresh and the first ``ppo.critic_warmup`` iterations train
-        only it. Optimisers and counters start fresh either way. ``ppo.warm_log_std``, when set,
-        replaces the action log std taken.
+        policy with an assist). From a policy file (``policy.safetensors``, e.g. the one committed
+        under ``training/runs/``, when the run's git-ignored checkpoint is gone): the actor, its log
+        std and the observation normaliser; the critic starts fresh and the first
+        ``ppo.critic_warmup`` iterations train only it. Optimisers and counters start fresh either
+        way. ``ppo.warm_log_std``, when set, replaces the action log std taken.
 
         Raises:
             ValueError: a policy file whose networks or action settings differ from this config's

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from pacer_plus_core.evaluation import load_suite, run_case
-from pacer_plus_core.policy import Policy
+from pacer_plus_core.policy import Policy, check_assist
 
 WIDE = Path(__file__).with_name("suite_wide.yaml")
 
@@ -46,7 +46,7 @@ def _setup(path: Path, assist: float | None):
     """The policy (with ``assist`` if given), the standard and the wide cases."""
     policy = Policy(path)
     if assist is not None:
-        policy.assist = assist
+        policy.assist = check_assist(assist, "--assist")
     return policy, load_suite("standard"), load_suite(str(WIDE))
 
 

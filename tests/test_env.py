@@ -245,6 +245,22 @@ def test_pushes_move_the_pelvis_for_their_duration_and_end(small_pool):
     assert not pushed.push.any() and not pushed._xfrc.any()
 
 
+def test_assist_share_leaves_some_episodes_unassisted(small_pool):
+    """``assist_share``: drawn per episode; unassisted environments get no pelvis wrench at all."""
+    terrain, pool = small_pool
+    env = PedestrianEnv(EnvConfig(num_envs=16, seed=5, assist=0.5, assist_share=0.5), pool=pool, terrain=terrain)
+    env.reset(frames=np.full(16, int(pool.starts[0]) + 30))
+    assert 0 < env.assisted.sum() < 16
+    for _ in range(3):
+        env.step(np.zeros((16, 69)))
+    assert np.all(env.assist_force[env.assisted] > 0)
+    assert not env._xfrc[~env.assisted].any() and not env.assist_force[~env.assisted].any()
+    np.testing.assert_array_equal(env.get_state()["envassisted"], env.assisted)
+    full = PedestrianEnv(EnvConfig(num_envs=4, seed=5, assist=0.5), pool=pool, terrain=terrain)
+    full.reset()
+    assert full.assisted.all()  # the default: every episode assisted, the RNG untouched
+
+
 def test_hard_starts_come_before_recent_failures(small_pool):
     """``hard_start_share``: resets start where the next window's frames have failed most."""
     terrain, pool = small_pool

@@ -40,13 +40,14 @@ def pd_targets(actions: np.ndarray, hinge: np.ndarray, hinge_vel: np.ndarray, ra
     return np.clip(base + action_scale * actions, lo, hi)
 
 
-def assist_wrench(scale: float, cfg, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, angvel: np.ndarray,
+def assist_wrench(scale, cfg, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray, angvel: np.ndarray,
                   ref_pos: np.ndarray, ref_vel: np.ndarray, ref_rot: np.ndarray,
                   ref_angvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """The virtual assistant's pelvis force and torque ``(N, 3)`` each (world frame).
 
     A PD toward the reference root (Yu, Turk & Liu 2018), gains and caps from ``cfg`` (an
-    ``EnvConfig``) scaled by ``scale``. ``angvel`` is the pelvis's world angular velocity.
+    ``EnvConfig``) scaled by ``scale`` (a number, or ``(N, 1)`` per environment). ``angvel`` is the
+    pelvis's world angular velocity.
     """
     force = scale * (cfg.assist_kp * (ref_pos - pos) + cfg.assist_kd * (ref_vel - vel))
     err = rot.quat_to_axis_angle(rot.quat_mul(ref_rot, rot.quat_conjugate(quat)))

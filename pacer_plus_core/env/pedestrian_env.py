@@ -72,6 +72,9 @@ class EnvConfig:
         assist_kp, assist_kd: pelvis position gains at scale 1 (N/m, N·s/m).
         assist_kp_rot, assist_kd_rot: pelvis orientation gains at scale 1 (N·m/rad, N·m·s/rad).
         assist_max_force, assist_max_torque: caps at scale 1 (N, N·m).
+        assist_share: share of episodes that get the assist (drawn at each reset); the rest run
+            unassisted at the same time, so that a policy trained with help keeps meeting the
+            unassisted plant (1: all). Training only: not part of a policy file.
         push_rate: random horizontal pushes on the pelvis per second per pedestrian (training-time
             perturbation to learn recovery steps; 0: none). Not part of a policy file, so the
             evaluation and the runtime never push.
@@ -106,6 +109,7 @@ class EnvConfig:
     assist_kd_rot: float = 60.0
     assist_max_force: float = 700.0
     assist_max_torque: float = 300.0
+    assist_share: float = 1.0
     push_rate: float = 0.0
     push_force: tuple[float, float] = (50.0, 150.0)
     push_seconds: float = 0.2
@@ -156,6 +160,8 @@ class PedestrianEnv:
         """Current virtual-assistant scale (the trainer's curriculum lowers it)."""
         self.assist_force = np.zeros(n)
         """Norm of the assist force applied in the last step per environment (N)."""
+        self.assisted = np.ones(n, dtype=bool)
+        """Whether each environment's episode gets the assist (``assist_share``)."""
         self.push = np.zeros((n, 3))
         """The random push on each pelvis this step (N, world frame; ``push_rate``)."""
         self.push_left = np.zeros(n, dtype=np.int64)
@@ -236,6 +242,8 @@ class PedestrianEnv:
         self.prev_actions[ids] = 0.0
         self.push[ids] = 0.0
         self.push_left[ids] = 0
+        if cfg.assist_share < 1.0:
+            self.assisted[ids] = self.rng.random(len(ids)) < cfg.assist_share
         self.timing["resets"] += time.perf_counter() - t0
 
     def _start_span(self, plans: np.ndarray) -> np.ndarray:
@@ -373,6 +381,8 @@ class PedestrianEnv:
         ref_pos, ref_rot = self.pool.body.pos[f1, 0], self.pool.body.rot[f1, 0]
         ref_vel, ref_w = self.pool.body.vel[f1, 0], self.pool.body.angvel[f1, 0]
         quat = self._xquat[:, 1]
+        if cfg.assist_share < 1.0:
+            s = s * self.assisted[:, None]
         force, torque = control.assist_wrench(s, cfg, self._xpos[:, 1], self._qvel[:, :3], quat,
                                               rot.quat_apply(quat, self._qvel[:, 3:6]), ref_pos, ref_vel, ref_rot,
                                               ref_w)  # fmt: skip
@@ -382,7 +392,7 @@ class PedestrianEnv:
 
     # -- saving and restoring --------------------------------------------------------------------
     _STATE_FIELDS = ("frame", "steps", "mask", "mask_switch", "prev_actions", "_prev_pos", "_prev_rot", "push",
-                     "push_left", "fail_count", "visit_count")
+                     "push_left", "fail_count", "visit_count", "assisted")
     _SIM_FIELDS = ("qpos", "qvel", "ctrl", "qacc_warmstart", "time")
 
     def get_state(self) -> dict[str, np.ndarray]:
@@ -396,8 +406,8 @@ class PedestrianEnv:
         for k in self._SIM_FIELDS:
             self.batch.bind(k)[:] = state[f"sim_{k}"]
         for k in self._STATE_FIELDS:
-            if k in ("push", "push_left", "fail_count", "visit_count") and f"env{k}" not in state:
-                continue  # saved before pushes / hard starts existed: none under way, nothing counted
+            if k in ("push", "push_left", "fail_count", "visit_count", "assisted") and f"env{k}" not in state:
+                continue  # saved before pushes / hard starts / assist shares existed: their defaults hold
             getattr(self, k)[...] = state[f"env{k}"]
         self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
 

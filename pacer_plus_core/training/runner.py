@@ -340,8 +340,9 @@ class Trainer:
         from pacer_plus_core.training.config import override
 
         cfg = override(self.cfg.env, "num_envs", len(starts))
-        # the check scores the policy, not the training perturbations (pushes, hard-negative resets)
-        cfg = override(override(cfg, "push_rate", 0.0), "hard_start_share", 0.0)
+        # the check scores the policy, not the training perturbations (pushes, hard-negative resets,
+        # episodes drawn without the assist)
+        cfg = override(override(override(cfg, "push_rate", 0.0), "hard_start_share", 0.0), "assist_share", 1.0)
         env = PedestrianEnv(cfg, pool=self.env.pool, terrain=self.env.terrain)
         env.assist_scale = self.progress.assist if assist is None else float(assist)
         obs = env.reset(frames=starts)

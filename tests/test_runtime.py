@@ -217,6 +217,23 @@ def test_runtime_observes_what_the_training_environment_observes(tmp_path):
     np.testing.assert_allclose(env.body_poses()[0][0], sim.states()[0].pos, atol=1e-6)
 
 
+def test_a_policy_is_assisted_with_the_gains_it_trained_with(tmp_path):
+    """A file trained with an orientation-only assist (``assist_kp = kd = 0``) is run with it: no pelvis force."""
+    from pacer_plus_core.runtime.session import resolve_policy
+
+    cfg = load_config("cpu", ["ppo.actor_hidden=64,64", "ppo.critic_hidden=64,64", "env.assist=0.4",
+                              "env.assist_kp=0", "env.assist_kd=0"])  # fmt: skip
+    model = ActorCritic(observation_size(True), 69, (64, 64), (64, 64), cfg.ppo.init_log_std)
+    policy = Policy(save_policy(model.state_dict(), to_dict(cfg), 0, tmp_path / "p.safetensors"))
+    assert policy.env_overrides()["assist_kp"] == 0.0 and policy.env_overrides()["assist_kp_rot"] == 600.0
+    sim = Simulation("flat", policy=resolve_policy(str(policy.path), assist=0.5))
+    assert sim.env_cfg.assist_kp == 0.0 and sim.env_cfg.assist_kd == 0.0
+    sim.add("p", _walk())
+    for _ in range(10):
+        sim.step()
+        assert sim.states()[0].assist_force == 0.0  # the orientation PD only: torque, no force
+
+
 def test_assist_override_reaches_the_pelvis(untrained):
     """``resolve_policy(..., assist=X)`` (``--assist``, the node's ``assist``): the pelvis wrench is applied."""
     from pacer_plus_core.runtime.session import resolve_policy

@@ -58,6 +58,10 @@ def check_assist(scale: float, name: str = "assist") -> float:
     return float(scale)
 
 
+ASSIST_GAINS = ("assist_kp", "assist_kd", "assist_kp_rot", "assist_kd_rot", "assist_max_force", "assist_max_torque")
+"""``EnvConfig`` fields that shape the virtual assistant; a policy is assisted (``--assist``) with its own."""
+
+
 class PolicyError(ValueError):
     """A missing, tampered or incompatible policy file."""
 
@@ -103,6 +107,8 @@ class Policy:
         self.goal_lookahead = int(env.get("goal_lookahead", 0))  # files before the option: current frame
         self.assist = float(env.get("assist", 0.0))
         """Virtual-assistant scale the policy was trained with at export (0: unassisted physics)."""
+        self.assist_gains = {k: float(env[k]) for k in ASSIST_GAINS if k in env}
+        """The assist's gains and caps at scale 1 as trained (the ``EnvConfig`` defaults where absent)."""
         try:
             self.physics_hz = float(meta.get("physics_hz", LEGACY_PHYSICS_HZ))
         except ValueError:
@@ -116,7 +122,7 @@ class Policy:
         """The ``EnvConfig`` fields a runner must match to run this policy as trained."""
         return {"with_prior": self.with_prior, "residual_actions": self.residual, "action_scale": self.action_scale,
                 "feedforward": self.feedforward, "goal_lookahead": self.goal_lookahead,
-                "assist": self.assist}  # fmt: skip
+                "assist": self.assist, **self.assist_gains}  # fmt: skip
 
     @torch.no_grad()
     def __call__(self, obs: np.ndarray) -> np.ndarray:

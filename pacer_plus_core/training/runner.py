@@ -497,8 +497,8 @@ class Trainer:
         from pacer_plus_core.policy import Policy
 
         policy = Policy(path)
-        # the EnvConfig fields the policy must run with (the assist is taken over, not compared)
-        trained = {k: v for k, v in policy.env_overrides().items() if k != "assist"}
+        # the EnvConfig fields the policy must run with (the assist and its gains are not compared)
+        trained = {k: v for k, v in policy.env_overrides().items() if not k.startswith("assist")}
         differ = {k: (v, getattr(self.cfg.env, k)) for k, v in trained.items() if v != getattr(self.cfg.env, k)}
         if differ:
             raise ValueError(f"{path}: trained with other action/observation settings than this config "

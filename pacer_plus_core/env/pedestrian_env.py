@@ -242,8 +242,8 @@ class PedestrianEnv:
         self.prev_actions[ids] = 0.0
         self.push[ids] = 0.0
         self.push_left[ids] = 0
-        if cfg.assist_share < 1.0:
-            self.assisted[ids] = self.rng.random(len(ids)) < cfg.assist_share
+        # drawn only for a share below 1, so that runs without one keep their random stream
+        self.assisted[ids] = self.rng.random(len(ids)) < cfg.assist_share if cfg.assist_share < 1.0 else True
         self.timing["resets"] += time.perf_counter() - t0
 
     def _start_span(self, plans: np.ndarray) -> np.ndarray:
@@ -381,9 +381,8 @@ class PedestrianEnv:
         ref_pos, ref_rot = self.pool.body.pos[f1, 0], self.pool.body.rot[f1, 0]
         ref_vel, ref_w = self.pool.body.vel[f1, 0], self.pool.body.angvel[f1, 0]
         quat = self._xquat[:, 1]
-        if cfg.assist_share < 1.0:
-            s = s * self.assisted[:, None]
-        force, torque = control.assist_wrench(s, cfg, self._xpos[:, 1], self._qvel[:, :3], quat,
+        scale = s * self.assisted[:, None]  # 0 for the episodes drawn without the assist (assist_share)
+        force, torque = control.assist_wrench(scale, cfg, self._xpos[:, 1], self._qvel[:, :3], quat,
                                               rot.quat_apply(quat, self._qvel[:, 3:6]), ref_pos, ref_vel, ref_rot,
                                               ref_w)  # fmt: skip
         self._xfrc[:, 1, :3] = force + self.push

@@ -14,7 +14,7 @@ import json
 import signal
 import subprocess
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -337,12 +337,9 @@ class Trainer:
             ``survival_steps`` (mean steps before the first termination or time-out), ``jpos`` (mean
             imitation reward while alive) and ``imitation_return`` (``jpos`` summed while alive).
         """
-        from pacer_plus_core.training.config import override
-
-        cfg = override(self.cfg.env, "num_envs", len(starts))
         # the check scores the policy, not the training perturbations (pushes, hard-negative resets,
         # episodes drawn without the assist)
-        cfg = override(override(override(cfg, "push_rate", 0.0), "hard_start_share", 0.0), "assist_share", 1.0)
+        cfg = replace(self.cfg.env, num_envs=len(starts), push_rate=0.0, hard_start_share=0.0, assist_share=1.0)
         env = PedestrianEnv(cfg, pool=self.env.pool, terrain=self.env.terrain)
         env.assist_scale = self.progress.assist if assist is None else float(assist)
         obs = env.reset(frames=starts)

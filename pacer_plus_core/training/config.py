@@ -45,6 +45,11 @@ class PPOConfig:
         warm_log_std: on a warm start (``--init``), replace the checkpoint's action log std with
             this (None: keep it). Lower exploration noise for fine-tuning (``training/LOG.md``,
             session 7).
+        noise_corr: correlation of the exploration noise from one control step to the next (AR(1):
+            ``eps_t = rho * eps_(t-1) + sqrt(1 - rho^2) * xi_t``, drawn afresh when an episode ends;
+            each step's noise is still N(0, std), so the PPO ratio is unchanged). 0: white noise, as
+            before. A balance correction lasts 0.1-0.3 s; white noise at 30 Hz averages out over that
+            time (``training/LOG.md``, session 13).
         critic_warmup: on a warm start from a policy file (``--init FILE.safetensors``, which carries
             no critic), this many first iterations update only the fresh critic, at
             ``critic_warmup_lr``, so that the actor's first steps follow a fitted value function.
@@ -89,6 +94,7 @@ class PPOConfig:
     disc_hidden: tuple[int, ...] = (256, 128)
     init_log_std: float = -1.2
     warm_log_std: float | None = None
+    noise_corr: float = 0.0
     critic_warmup: int = 100
     critic_warmup_lr: float = 3e-4
     ema_decay: float = 0.0

@@ -137,6 +137,10 @@ class Trainer:
         self.rng = np.random.default_rng(cfg.seed + 1)
         self.obs = self.env.reset()
         self.env_steps_before_reset = np.zeros(self.env.num_envs, dtype=np.int64)
+        if not 0.0 <= p.noise_corr < 1.0:
+            raise ValueError(f"ppo.noise_corr must be in [0, 1), got {p.noise_corr}")
+        self.noise = torch.randn(self.env.num_envs, 69) if p.noise_corr > 0 else None
+        """The correlated exploration noise of each environment (``ppo.noise_corr``), in std units."""
         self._stop = False
         self.timing = {"simulation": 0.0, "inference": 0.0, "update": 0.0}
 
@@ -162,7 +166,12 @@ class Trainer:
             obs = torch.from_numpy(self.obs)
             with torch.no_grad():
                 dist = self.model.distribution(obs)
-                action = dist.sample()
+                if self.noise is None:
+                    action = dist.sample()
+                else:
+                    rho = p.noise_corr
+                    self.noise = rho * self.noise + (1.0 - rho**2) ** 0.5 * torch.randn_like(self.noise)
+                    action = dist.mean + dist.stddev * self.noise
                 logp = dist.log_prob(action).sum(-1)
             t1 = time.perf_counter()
             res = self.env.step(action.numpy())
@@ -172,6 +181,9 @@ class Trainer:
                 idx = np.flatnonzero(res.truncated)
                 timeouts.append((t, idx, torch.from_numpy(res.final_obs[idx])))
             done = res.terminated | res.truncated
+            if self.noise is not None and done.any():  # a new episode draws its own noise
+                ids = torch.from_numpy(np.flatnonzero(done))
+                self.noise[ids] = torch.randn(len(ids), 69)
             obs_b[t], act_b[t], logp_b[t], rew_b[t] = obs, action, logp, reward
             done_b[t] = torch.from_numpy(done.astype(np.float32))
             for k, v in res.rewards.items():
@@ -430,8 +442,10 @@ class Trainer:
         }  # fmt: skip
         state_dir = self.out / "state"
         state_dir.mkdir(parents=True, exist_ok=True)
+        noise = {"exploration_noise": self.noise.numpy()} if self.noise is not None else {}
+        replay = {"replay": self.replay.data[: self.replay.size]} if self.replay else {}
         np.savez(state_dir / "env_state.npz", obs=self.obs, steps_before_reset=self.env_steps_before_reset,
-                 **env_state, **({"replay": self.replay.data[: self.replay.size]} if self.replay else {}))  # fmt: skip
+                 **noise, **env_state, **replay)
         path = checkpoint.save(self.out, self._modules(), self._optimizers(), extra)
         record = {"config": to_dict(self.cfg), "git_revision": extra["git_revision"], **self.progress.__dict__}
         (self.out / "training_record.json").write_text(json.dumps(record, indent=1, default=str))
@@ -452,6 +466,9 @@ class Trainer:
         self.obs = state.pop("obs")
         self.env_steps_before_reset = state.pop("steps_before_reset")
         replay = state.pop("replay", None)
+        noise = state.pop("exploration_noise", None)
+        if self.noise is not None and noise is not None:
+            self.noise = torch.from_numpy(noise)
         self.env.set_state(state)
         if self.replay is not None and replay is not None:
             self.replay.data[: len(replay)] = replay

@@ -41,6 +41,8 @@ from pacer_plus_core.policy import Policy
 from pacer_plus_core.terrain import make_terrain
 from pacer_plus_core.training.config import load_config
 
+MPPI_TEMPERATURE = 0.1
+"""Return units of the MPPI-weighted label stored beside the best sample's action (not applied)."""
 SHARED = ("envfail_count", "envvisit_count")  # pool-sized state, not per environment
 
 
@@ -52,6 +54,10 @@ class MPCConfig:
     knot: int = 3
     penalty: float = 20.0
     discount: float = 0.97
+    vine: int = 0
+    """> 0: each sample perturbs only its first ``vine`` steps by one constant offset and then follows
+    the policy (rollout policy improvement: the label is the best first move *given the policy's
+    own continuation*, TRPO's "vine" branching); 0: smooth open-loop plans carried over steps."""
 
 
 def smooth_noise(rng, shape: tuple[int, ...], horizon: int, knot: int, sigma: float) -> np.ndarray:
@@ -89,11 +95,15 @@ class Planner:
         state = env.get_state()
         roll.set_state({k: v if k in SHARED else np.repeat(v, n, axis=0) for k, v in state.items()})
         roll.mask_switch[:] = np.iinfo(np.int64).max // 2  # masks stay as they are in the rollouts
-        eps = smooth_noise(self.rng, (m, n), h, cfg.knot, cfg.sigma)
-        shifted = np.concatenate([self.prev[:, 1:], np.zeros((m, 1, 69))], axis=1)
-        eps[:, 0] = 0.0
-        eps[:, 1] = shifted
-        eps[:, 2 : n // 2] += shifted[:, None]
+        if cfg.vine > 0:
+            eps = np.zeros((m, n, h, 69))
+            eps[:, 1:, : cfg.vine] = self.rng.normal(0.0, cfg.sigma, size=(m, n - 1, 1, 69))
+        else:
+            eps = smooth_noise(self.rng, (m, n), h, cfg.knot, cfg.sigma)
+            shifted = np.concatenate([self.prev[:, 1:], np.zeros((m, 1, 69))], axis=1)
+            eps[:, 0] = 0.0
+            eps[:, 1] = shifted
+            eps[:, 2 : n // 2] += shifted[:, None]
         eps = eps.reshape(m * n, h, 69)
         ro = np.repeat(obs, n, axis=0)
         ret, alive = np.zeros(m * n), np.ones(m * n, dtype=bool)
@@ -114,8 +124,13 @@ class Planner:
             ret[alive & r.terminated] -= cfg.penalty * g
             alive &= ~(r.terminated | r.truncated)
             ro = r.obs
-        best = ret.reshape(m, n).argmax(axis=1)
+        ret = ret.reshape(m, n)
+        best = ret.argmax(axis=1)
         eps = eps.reshape(m, n, h, 69)
+        w = np.exp((ret - ret.max(axis=1, keepdims=True)) / MPPI_TEMPERATURE)
+        w /= w.sum(axis=1, keepdims=True)
+        self.returns = ret  # (M, N): sample 0 is the policy's own continuation
+        self.weighted = np.clip(first + np.einsum("mn,mna->ma", w, eps[:, :, 0]), -1.0, 1.0)
         self.prev = eps[np.arange(m), best]
         self.picked_policy += int((best == 0).sum())
         self.decisions += m
@@ -170,7 +185,7 @@ def collect(policy: Policy, config: str, cfg: MPCConfig, envs: int, seconds: flo
     env = PedestrianEnv(ecfg)
     obs = env.reset()
     planner = Planner(env, policy, cfg, seed=seed)
-    obs_l, act_l, pol_l = [], [], []
+    obs_l, act_l, pol_l, w_l, ret_l = [], [], [], [], []
     fails = steps = 0
     t0 = time.perf_counter()
     while time.perf_counter() - t0 < seconds:
@@ -179,6 +194,8 @@ def collect(policy: Policy, config: str, cfg: MPCConfig, envs: int, seconds: flo
         obs_l.append(obs.astype(np.float32))
         act_l.append(action.astype(np.float32))
         pol_l.append(own.astype(np.float32))
+        w_l.append(planner.weighted.astype(np.float32))
+        ret_l.append(planner.returns.astype(np.float32))
         r = env.step(action)
         done = r.terminated | r.truncated
         fails += int(r.terminated.sum())
@@ -186,10 +203,12 @@ def collect(policy: Policy, config: str, cfg: MPCConfig, envs: int, seconds: flo
         planner.reset_plans(np.flatnonzero(done))
         obs = r.obs
         if len(obs_l) % 50 == 0:
-            np.savez_compressed(out, obs=np.concatenate(obs_l), act=np.concatenate(act_l), pol=np.concatenate(pol_l))
+            np.savez_compressed(out, obs=np.concatenate(obs_l), act=np.concatenate(act_l), pol=np.concatenate(pol_l),
+                        act_w=np.concatenate(w_l), ret=np.concatenate(ret_l))
             print(f"{steps} labels, {fails} failures ({steps / max(fails, 1):.0f} steps per failure), "
                   f"{time.perf_counter() - t0:.0f}s", flush=True)  # fmt: skip
-    np.savez_compressed(out, obs=np.concatenate(obs_l), act=np.concatenate(act_l), pol=np.concatenate(pol_l))
+    np.savez_compressed(out, obs=np.concatenate(obs_l), act=np.concatenate(act_l), pol=np.concatenate(pol_l),
+                        act_w=np.concatenate(w_l), ret=np.concatenate(ret_l))
     return {"labels": steps, "failures": fails, "seconds": round(time.perf_counter() - t0, 1)}
 
 
@@ -205,13 +224,14 @@ def main() -> None:
     ap.add_argument("--sigma", type=float, default=0.15)
     ap.add_argument("--knot", type=int, default=3)
     ap.add_argument("--penalty", type=float, default=20.0)
+    ap.add_argument("--vine", type=int, default=0)
     ap.add_argument("--frames", type=int, default=601)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     torch.set_num_threads(1)
     policy = Policy(args.policy)
-    cfg = MPCConfig(args.samples, args.horizon, args.sigma, args.knot, args.penalty)
+    cfg = MPCConfig(args.samples, args.horizon, args.sigma, args.knot, args.penalty, vine=args.vine)
     if args.config:
         print(json.dumps(collect(policy, args.config, cfg, args.envs, args.seconds, args.seed, args.out)))
     else:

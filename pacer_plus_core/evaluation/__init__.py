@@ -151,6 +151,20 @@ def _metrics(pos, rot, ref_pos, root_xy, target_xy, mask, alive, fps, soles_rel)
     return out
 
 
+def plan_case(case: Case):
+    """The case's terrain, trajectory, tracked-body mask and planned reference (``planner.plan``'s result)."""
+    from pacer_plus_core.planner import plan
+
+    terrain = make_terrain(case.terrain, seed=case.terrain_seed)
+    traj = _trajectory(case, terrain)
+    clip, default_part = _content(case)
+    mask = _mask(case)
+    part = default_part or (case.part if case.part != "confidence" else "whole")
+    result = plan(traj, content=clip, part=part, content_start=float(traj.times[0]) + case.start,
+                  height_fn=terrain, duration=case.duration)  # fmt: skip
+    return terrain, traj, mask, result
+
+
 STOPS = ("suite", "falls")
 """``run_case`` stop rules: the suite's (a fall, a tracked body 0.3 m from the reference, the root
 0.5 m from the path: the environment's default ``TerminationConfig``) or falls only, a diagnostic
@@ -178,15 +192,8 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0) -> 
     from pacer_plus_core.env.references import pool_from_plans
     from pacer_plus_core.env.rewards import Termination
     from pacer_plus_core.env.sampling import MaskSampler
-    from pacer_plus_core.planner import plan
 
-    terrain = make_terrain(case.terrain, seed=case.terrain_seed)
-    traj = _trajectory(case, terrain)
-    clip, default_part = _content(case)
-    mask = _mask(case)
-    part = default_part or (case.part if case.part != "confidence" else "whole")
-    result = plan(traj, content=clip, part=part, content_start=float(traj.times[0]) + case.start,
-                  height_fn=terrain, duration=case.duration)  # fmt: skip
+    terrain, traj, mask, result = plan_case(case)
     ref = result.reference
     ref_pos, ref_rot = forward_kinematics(ref.local_rot, ref.root_pos)
     fps = ref.fps

@@ -33,12 +33,10 @@ from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
 from pacer_plus_core.env.references import pool_from_plans
 from pacer_plus_core.env.rewards import Termination, TerminationConfig
 from pacer_plus_core.env.sampling import MaskSampler
-from pacer_plus_core.evaluation import _content, _mask, _trajectory, load_suite
+from pacer_plus_core.evaluation import load_suite, plan_case
 from pacer_plus_core.metrics import tracking
 from pacer_plus_core.motion.skeleton import forward_kinematics
-from pacer_plus_core.planner import plan
 from pacer_plus_core.policy import Policy
-from pacer_plus_core.terrain import make_terrain
 from pacer_plus_core.training.config import load_config
 
 MPPI_TEMPERATURE = 0.1
@@ -139,13 +137,7 @@ class Planner:
 
 def run_case(policy: Policy, case_name: str, cfg: MPCConfig, frames: int) -> dict:
     case = next(c for c in load_suite("standard") if c.name == case_name)
-    terrain = make_terrain(case.terrain, seed=case.terrain_seed)
-    traj = _trajectory(case, terrain)
-    clip, default_part = _content(case)
-    mask = _mask(case)
-    part = default_part or (case.part if case.part != "confidence" else "whole")
-    result = plan(traj, content=clip, part=part, content_start=float(traj.times[0]) + case.start,
-                  height_fn=terrain, duration=case.duration)  # fmt: skip
+    terrain, traj, mask, result = plan_case(case)
     steps = min(result.reference.num_frames - 1, frames - 1)
     ecfg = EnvConfig(num_envs=1, threads=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
                      **policy.env_overrides())  # fmt: skip

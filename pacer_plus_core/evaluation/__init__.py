@@ -175,6 +175,28 @@ REPEAT_HINGE_VEL_STD = 0.01
 """rad/s: the start's hinge-velocity perturbation of a repeat (``run_case(repeat=k)``, k > 0)."""
 
 
+def case_env(policy, terrain, mask: np.ndarray, result, steps: int, stops: str = "suite", **env_fields):
+    """One pedestrian on a planned case (``plan_case``), reset at its first frame: ``(env, obs)``.
+
+    The case's mask is tracked throughout (no random masks), the episode lasts ``steps`` control
+    steps, ``stops`` as in ``run_case``; ``env_fields`` are further ``EnvConfig`` fields.
+    """
+    from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
+    from pacer_plus_core.env.references import pool_from_plans
+    from pacer_plus_core.env.sampling import MaskSampler
+
+    cfg = EnvConfig(num_envs=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
+                    **policy.env_overrides(), **env_fields)  # fmt: skip
+    term = dataclasses.replace(cfg.termination, episode_steps=steps + 1)
+    if stops == "falls":
+        term = dataclasses.replace(term, max_joint_error=float("inf"), max_traj_error=float("inf"))
+    env = PedestrianEnv(dataclasses.replace(cfg, termination=term), pool=pool_from_plans([result]), terrain=terrain)
+    env.mask[:] = mask
+    obs = env.reset(frames=np.array([0]))
+    env.mask[:] = mask
+    return env, obs
+
+
 def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0) -> dict:
     """Plan the case and score it: the policy in MuJoCo, or the kinematic planner when None.
 
@@ -188,10 +210,7 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0) -> 
     """
     if stops not in STOPS:
         raise ValueError(f"stops must be one of {', '.join(STOPS)}, got {stops!r}")
-    from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
-    from pacer_plus_core.env.references import pool_from_plans
     from pacer_plus_core.env.rewards import Termination
-    from pacer_plus_core.env.sampling import MaskSampler
 
     terrain, traj, mask, result = plan_case(case)
     ref = result.reference
@@ -203,16 +222,7 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0) -> 
         assist_n = 0.0
     else:
         steps = ref.num_frames - 1
-        cfg = EnvConfig(num_envs=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
-                        **policy.env_overrides())  # fmt: skip
-        term = dataclasses.replace(cfg.termination, episode_steps=steps + 1)
-        if stops == "falls":
-            term = dataclasses.replace(term, max_joint_error=float("inf"), max_traj_error=float("inf"))
-        cfg = dataclasses.replace(cfg, termination=term)
-        env = PedestrianEnv(cfg, pool=pool_from_plans([result]), terrain=terrain)
-        env.mask[:] = mask
-        obs = env.reset(frames=np.array([0]))
-        env.mask[:] = mask
+        env, obs = case_env(policy, terrain, mask, result, steps, stops)
         if repeat:
             env.perturb_velocities(REPEAT_HINGE_VEL_STD, np.random.default_rng(repeat))
         pos0, rot0 = env.body_poses()

@@ -60,7 +60,7 @@ def main() -> None:
     opt = torch.optim.Adam(params, lr=args.lr)
 
     def mean(x):
-        return model.actor(model.actor_enc(model.norm(x)))
+        return model.distribution(x).mean
 
     with torch.no_grad():
         base = float(((pv - yv) ** 2).mean())

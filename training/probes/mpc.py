@@ -29,11 +29,9 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
-from pacer_plus_core.env.references import pool_from_plans
+from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.rewards import Termination, TerminationConfig
-from pacer_plus_core.env.sampling import MaskSampler
-from pacer_plus_core.evaluation import load_suite, plan_case
+from pacer_plus_core.evaluation import case_env, load_suite, plan_case
 from pacer_plus_core.metrics import tracking
 from pacer_plus_core.motion.skeleton import forward_kinematics
 from pacer_plus_core.policy import Policy
@@ -139,13 +137,7 @@ def run_case(policy: Policy, case_name: str, cfg: MPCConfig, frames: int) -> dic
     case = next(c for c in load_suite("standard") if c.name == case_name)
     terrain, traj, mask, result = plan_case(case)
     steps = min(result.reference.num_frames - 1, frames - 1)
-    ecfg = EnvConfig(num_envs=1, threads=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
-                     **policy.env_overrides())  # fmt: skip
-    ecfg = dataclasses.replace(ecfg, termination=dataclasses.replace(ecfg.termination, episode_steps=steps + 1))
-    env = PedestrianEnv(ecfg, pool=pool_from_plans([result]), terrain=terrain)
-    env.mask[:] = mask
-    obs = env.reset(frames=np.array([0]))
-    env.mask[:] = mask
+    env, obs = case_env(policy, terrain, mask, result, steps, threads=1)
     planner = Planner(env, policy, cfg)
     pos_l, ended, t0 = [env.body_poses()[0][0]], None, time.perf_counter()
     for t in range(steps):
@@ -179,6 +171,11 @@ def collect(policy: Policy, config: str, cfg: MPCConfig, envs: int, seconds: flo
     planner = Planner(env, policy, cfg, seed=seed)
     obs_l, act_l, pol_l, w_l, ret_l = [], [], [], [], []
     fails = steps = 0
+
+    def save() -> None:  # every 50 steps and at the end, so that a stopped collection keeps its labels
+        np.savez_compressed(out, obs=np.concatenate(obs_l), act=np.concatenate(act_l), pol=np.concatenate(pol_l),
+                            act_w=np.concatenate(w_l), ret=np.concatenate(ret_l))
+
     t0 = time.perf_counter()
     while time.perf_counter() - t0 < seconds:
         limit = env.pool.starts[np.searchsorted(env.pool.starts, env.frame, side="right")] - env.frame - 1
@@ -195,12 +192,10 @@ def collect(policy: Policy, config: str, cfg: MPCConfig, envs: int, seconds: flo
         planner.reset_plans(np.flatnonzero(done))
         obs = r.obs
         if len(obs_l) % 50 == 0:
-            np.savez_compressed(out, obs=np.concatenate(obs_l), act=np.concatenate(act_l), pol=np.concatenate(pol_l),
-                        act_w=np.concatenate(w_l), ret=np.concatenate(ret_l))
+            save()
             print(f"{steps} labels, {fails} failures ({steps / max(fails, 1):.0f} steps per failure), "
                   f"{time.perf_counter() - t0:.0f}s", flush=True)  # fmt: skip
-    np.savez_compressed(out, obs=np.concatenate(obs_l), act=np.concatenate(act_l), pol=np.concatenate(pol_l),
-                        act_w=np.concatenate(w_l), ret=np.concatenate(ret_l))
+    save()
     return {"labels": steps, "failures": fails, "seconds": round(time.perf_counter() - t0, 1)}
 
 

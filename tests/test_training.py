@@ -452,3 +452,31 @@ def test_correlated_exploration_noise_is_ar1_with_unit_variance_and_resumes(tiny
     with pytest.raises(ValueError, match="noise_corr"):
         Trainer(dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, noise_corr=1.0)), tmp_path / "c",
                 env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+
+
+def test_symmetry_loss_makes_the_actor_mirror_symmetric(tiny, tmp_path):
+    """With ``ppo.sym_coef`` the updates keep an action close to the mirror of the mirrored state's action.
+
+    A fresh actor's mean is near zero (symmetric); three updates without the loss grow the gap.
+    """
+    from pacer_plus_core.env.mirror import mirror_actions, mirror_observations
+
+    cfg, pool, terrain = tiny
+
+    def gap(trainer, obs):
+        with torch.no_grad():
+            mean = trainer.model.distribution(obs).mean
+            mirrored = trainer.model.distribution(mirror_observations(obs, cfg.env.with_prior)).mean
+        return float(((mean - mirror_actions(mirrored)) ** 2).mean())
+
+    gaps = {}
+    for coef in (0.0, 50.0):
+        c = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, sym_coef=coef, lr=1e-3, epochs=4))
+        torch.manual_seed(0)
+        t = Trainer(c, tmp_path / f"s{coef}", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+        obs = t._rollout()["obs"].reshape(-1, t.obs.shape[-1])
+        for _ in range(3):
+            stats = t.iterate()
+        gaps[coef] = gap(t, obs)
+        assert ("loss/sym" in stats) == (coef > 0)
+    assert gaps[50.0] < 0.3 * gaps[0.0], gaps

@@ -50,6 +50,9 @@ class PPOConfig:
             each step's noise is still N(0, std), so the PPO ratio is unchanged). 0: white noise, as
             before. A balance correction lasts 0.1-0.3 s; white noise at 30 Hz averages out over that
             time (``training/LOG.md``, session 13).
+        sym_coef: weight of the symmetry loss, the mean squared difference between the actor's mean
+            action and the mirror of its mean action on the mirrored observation (``env/mirror.py``;
+            PACER+ trains with one, ``motion_sym_loss``). 0: off, as before.
         critic_warmup: on a warm start from a policy file (``--init FILE.safetensors``, which carries
             no critic), this many first iterations update only the fresh critic, at
             ``critic_warmup_lr``, so that the actor's first steps follow a fitted value function.
@@ -95,6 +98,7 @@ class PPOConfig:
     init_log_std: float = -1.2
     warm_log_std: float | None = None
     noise_corr: float = 0.0
+    sym_coef: float = 0.0
     critic_warmup: int = 100
     critic_warmup_lr: float = 3e-4
     ema_decay: float = 0.0

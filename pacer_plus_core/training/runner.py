@@ -22,6 +22,7 @@ import torch
 from safetensors import safe_open
 
 from pacer_plus_core.env.layout import observation_layout, observation_size
+from pacer_plus_core.env.mirror import mirror_actions, mirror_observations
 from pacer_plus_core.env.observations import BodyState
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.rewards import Termination
@@ -264,6 +265,10 @@ class Trainer:
                 else:
                     loss = out["policy"] + p.value_coef * out["value"] + p.bounds_coef * out["bounds"]
                     loss = loss - p.entropy_coef * entropy
+                    if p.sym_coef > 0:
+                        mirrored = self.model.distribution(mirror_observations(obs[idx], self.cfg.env.with_prior)).mean
+                        out["sym"] = ((dist.mean - mirror_actions(mirrored)) ** 2).mean()
+                        loss = loss + p.sym_coef * out["sym"]
                 self.opt.zero_grad()
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(self.model.parameters(), p.max_grad_norm)

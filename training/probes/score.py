@@ -10,11 +10,13 @@ velocities perturbed, seed k), so ``--first-repeat 2`` gives an independent seco
 score. Prints one JSON line per file and writes it to ``OUT_DIR/<stem>.json`` if given.
 
 ``--assist X`` runs every rollout with that virtual-assistant scale instead of the file's own;
+``--symmetrize W`` scores the policy mixed with its left/right mirror, ``(1 - W) pi(o) + W M pi(M o)``
+(``pacer_plus_core.env.mirror``; W = 0.5 is the symmetric part of the policy, 1 its mirror image).
 ``--within-only`` scores the standard and the wide suites under the suite's own stops only (mean
 frames within bounds and successes over the 45 cases), the measure for policies that no longer fall.
 
     python training/probes/score.py [--repeats 2] [--wide-repeats 1] [--first-repeat 0] \
-        [--assist X] [--within-only] [--out runs/scores] POLICY.safetensors...
+        [--assist X] [--symmetrize W] [--within-only] [--out runs/scores] POLICY.safetensors...
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pacer_plus_core.env.mirror import mirror_actions, mirror_observations
 from pacer_plus_core.evaluation import load_suite, run_case
 from pacer_plus_core.policy import Policy, check_assist
 
@@ -42,11 +45,30 @@ def _frames(cases, policy, stops: str, repeats: int, first: int) -> tuple[list[f
     return means, wins
 
 
+class Symmetrized:
+    """A policy mixed with its mirror image: ``(1 - w) pi(o) + w M pi(M o)``; else the policy."""
+
+    def __init__(self, policy: Policy, weight: float):
+        self.policy, self.weight = policy, weight
+
+    def __getattr__(self, name):
+        return getattr(self.policy, name)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        mirrored = mirror_actions(self.policy(mirror_observations(obs)))
+        return (1.0 - self.weight) * self.policy(obs) + self.weight * mirrored
+
+
+SYMMETRIZE = 0.0  # set by --symmetrize
+
+
 def _setup(path: Path, assist: float | None):
     """The policy (with ``assist`` if given), the standard and the wide cases."""
     policy = Policy(path)
     if assist is not None:
         policy.assist = check_assist(assist, "--assist")
+    if SYMMETRIZE:
+        policy = Symmetrized(policy, SYMMETRIZE)
     return policy, load_suite("standard"), load_suite(str(WIDE))
 
 
@@ -57,7 +79,7 @@ def score_within(path: Path, wide_repeats: int = 1, first: int = 0, bounds_repea
     policy, std, wide_cases = _setup(path, assist)
     bounds, bound_wins = _frames(std, policy, "suite", bounds_repeats, first)
     wide, wide_wins = _frames(wide_cases, policy, "suite", wide_repeats, first)
-    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist,
+    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist, "symmetrize": SYMMETRIZE,
             "repeats": [bounds_repeats, wide_repeats, first],
             "within_bounds": round(float(np.mean(bounds)), 1), "within_bounds_cases": [round(v) for v in bounds],
             "standard_successes": bound_wins, "standard_rollouts": len(std) * bounds_repeats,
@@ -76,7 +98,7 @@ def score(path: Path, repeats: int, wide_repeats: int = 1, first: int = 0, bound
     wide, wide_wins = _frames(wide_cases, policy, "falls", wide_repeats, first)
     gesture = [v for v, c in zip(wide, wide_cases, strict=True) if c.content]
     walk = [v for v, c in zip(wide, wide_cases, strict=True) if not c.content]
-    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist,
+    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist, "symmetrize": SYMMETRIZE,
             "repeats": [repeats, wide_repeats, first, bounds_repeats],
             "within_bounds": round(float(np.mean(bounds)), 1), "standard_successes": bound_wins,
             "falls_only": round(float(np.mean(falls)), 1), "falls_only_cases": [round(v) for v in falls],
@@ -95,10 +117,14 @@ def main() -> None:
                     help="standard-suite rollouts per case under the suite's stops (1: the unperturbed one)")
     ap.add_argument("--first-repeat", type=int, default=0, help="first repeat index (seed of the perturbation)")
     ap.add_argument("--assist", type=float, help="virtual-assistant scale for every rollout (default: the file's)")
+    ap.add_argument("--symmetrize", type=float, default=0.0,
+                    help="score (1 - W) pi(o) + W M pi(M o), the policy mixed with its mirror image")
     ap.add_argument("--within-only", action="store_true",
                     help="both suites under the suite's stops only (frames within bounds, successes)")
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
+    global SYMMETRIZE
+    SYMMETRIZE = args.symmetrize
     for p in args.policies:
         if args.within_only:
             row = score_within(p, args.wide_repeats, args.first_repeat, args.bounds_repeats, args.assist)
@@ -110,6 +136,7 @@ def main() -> None:
             tag = "" if (args.wide_repeats, args.first_repeat, args.bounds_repeats) == (1, 0, 1) else (
                 f"_w{args.wide_repeats}_r{args.first_repeat}_b{args.bounds_repeats}")
             tag += "" if args.assist is None else f"_a{args.assist:g}"
+            tag += "" if not args.symmetrize else f"_sym{args.symmetrize:g}"
             tag += "_within" if args.within_only else ""
             (args.out / f"{p.stem}{tag}.json").write_text(json.dumps(row, indent=1))
 

@@ -1,9 +1,10 @@
 # Session 11's assisted fine-tuning (run gm11a, training/LOG.md): gestures_mixed.yaml with a fixed
 # virtual assistant (0.4: a pelvis PD wrench toward the reference, at most 280 N), 8 k-sample PPO
-# updates and a weight average. Start from the committed policy; a warm start keeps the assist a
+# updates and a weight average. Start from the committed policy (session 11 started from
+# gestures_mixed's file, removed from the repo in session 14); a warm start keeps the assist a
 # config names (it takes the source's only when neither the YAML nor --set names env.assist).
 #   pacer-plus train --config training/configs/gestures_assist.yaml --out runs/gm11a \
-#       --init training/runs/gestures_mixed/policy.safetensors
+#       --init training/runs/gm14c/policy.safetensors
 base: cpu
 env:
   pool_plans: 96

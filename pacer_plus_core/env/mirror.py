@@ -90,6 +90,11 @@ def mirror_actions(act):
     return _apply(act, perm, sign)
 
 
+def mirrored(fn, obs, with_prior: bool = True):
+    """``M fn(M obs)``: the actions ``fn`` gives the mirrored states, mirrored back (numpy or torch)."""
+    return mirror_actions(fn(mirror_observations(obs, with_prior)))
+
+
 def _apply(x, perm: np.ndarray, sign: np.ndarray):
     if isinstance(x, np.ndarray):
         return x[..., perm] * sign.astype(x.dtype)

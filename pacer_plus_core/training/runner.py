@@ -22,7 +22,7 @@ import torch
 from safetensors import safe_open
 
 from pacer_plus_core.env.layout import observation_layout, observation_size
-from pacer_plus_core.env.mirror import mirror_actions, mirror_observations
+from pacer_plus_core.env.mirror import mirrored
 from pacer_plus_core.env.observations import BodyState
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.rewards import Termination
@@ -266,8 +266,8 @@ class Trainer:
                     loss = out["policy"] + p.value_coef * out["value"] + p.bounds_coef * out["bounds"]
                     loss = loss - p.entropy_coef * entropy
                     if p.sym_coef > 0:
-                        mirrored = self.model.distribution(mirror_observations(obs[idx], self.cfg.env.with_prior)).mean
-                        out["sym"] = ((dist.mean - mirror_actions(mirrored)) ** 2).mean()
+                        mirror = mirrored(lambda x: self.model.distribution(x).mean, obs[idx], self.cfg.env.with_prior)
+                        out["sym"] = ((dist.mean - mirror) ** 2).mean()
                         loss = loss + p.sym_coef * out["sym"]
                 self.opt.zero_grad()
                 loss.backward()

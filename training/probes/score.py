@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pacer_plus_core.env.mirror import mirror_actions, mirror_observations
+from pacer_plus_core.env.mirror import mirrored
 from pacer_plus_core.evaluation import load_suite, run_case
 from pacer_plus_core.policy import Policy, check_assist
 
@@ -55,31 +55,28 @@ class Symmetrized:
         return getattr(self.policy, name)
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        mirrored = mirror_actions(self.policy(mirror_observations(obs)))
-        return (1.0 - self.weight) * self.policy(obs) + self.weight * mirrored
+        mirror = mirrored(self.policy, obs, self.policy.with_prior)
+        return (1.0 - self.weight) * self.policy(obs) + self.weight * mirror
 
 
-SYMMETRIZE = 0.0  # set by --symmetrize
-
-
-def _setup(path: Path, assist: float | None):
+def _setup(path: Path, assist: float | None, symmetrize: float = 0.0):
     """The policy (with ``assist`` if given), the standard and the wide cases."""
     policy = Policy(path)
     if assist is not None:
         policy.assist = check_assist(assist, "--assist")
-    if SYMMETRIZE:
-        policy = Symmetrized(policy, SYMMETRIZE)
+    if symmetrize:
+        policy = Symmetrized(policy, symmetrize)
     return policy, load_suite("standard"), load_suite(str(WIDE))
 
 
 def score_within(path: Path, wide_repeats: int = 1, first: int = 0, bounds_repeats: int = 1,
-                 assist: float | None = None) -> dict:
+                 assist: float | None = None, symmetrize: float = 0.0) -> dict:
     """The standard and wide suites under the suite's stops: frames within bounds and successes."""
     t0 = time.perf_counter()
-    policy, std, wide_cases = _setup(path, assist)
+    policy, std, wide_cases = _setup(path, assist, symmetrize)
     bounds, bound_wins = _frames(std, policy, "suite", bounds_repeats, first)
     wide, wide_wins = _frames(wide_cases, policy, "suite", wide_repeats, first)
-    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist, "symmetrize": SYMMETRIZE,
+    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist, "symmetrize": symmetrize,
             "repeats": [bounds_repeats, wide_repeats, first],
             "within_bounds": round(float(np.mean(bounds)), 1), "within_bounds_cases": [round(v) for v in bounds],
             "standard_successes": bound_wins, "standard_rollouts": len(std) * bounds_repeats,
@@ -90,15 +87,15 @@ def score_within(path: Path, wide_repeats: int = 1, first: int = 0, bounds_repea
 
 
 def score(path: Path, repeats: int, wide_repeats: int = 1, first: int = 0, bounds_repeats: int = 1,
-          assist: float | None = None) -> dict:
+          assist: float | None = None, symmetrize: float = 0.0) -> dict:
     t0 = time.perf_counter()
-    policy, std, wide_cases = _setup(path, assist)
+    policy, std, wide_cases = _setup(path, assist, symmetrize)
     bounds, bound_wins = _frames(std, policy, "suite", bounds_repeats, first if bounds_repeats > 1 else 0)
     falls, _ = _frames(std, policy, "falls", repeats, first)
     wide, wide_wins = _frames(wide_cases, policy, "falls", wide_repeats, first)
     gesture = [v for v, c in zip(wide, wide_cases, strict=True) if c.content]
     walk = [v for v, c in zip(wide, wide_cases, strict=True) if not c.content]
-    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist, "symmetrize": SYMMETRIZE,
+    return {"policy": str(path), "samples": policy.samples, "assist": policy.assist, "symmetrize": symmetrize,
             "repeats": [repeats, wide_repeats, first, bounds_repeats],
             "within_bounds": round(float(np.mean(bounds)), 1), "standard_successes": bound_wins,
             "falls_only": round(float(np.mean(falls)), 1), "falls_only_cases": [round(v) for v in falls],
@@ -123,13 +120,13 @@ def main() -> None:
                     help="both suites under the suite's stops only (frames within bounds, successes)")
     ap.add_argument("--out", type=Path)
     args = ap.parse_args()
-    global SYMMETRIZE
-    SYMMETRIZE = args.symmetrize
     for p in args.policies:
         if args.within_only:
-            row = score_within(p, args.wide_repeats, args.first_repeat, args.bounds_repeats, args.assist)
+            row = score_within(p, args.wide_repeats, args.first_repeat, args.bounds_repeats, args.assist,
+                               args.symmetrize)
         else:
-            row = score(p, args.repeats, args.wide_repeats, args.first_repeat, args.bounds_repeats, args.assist)
+            row = score(p, args.repeats, args.wide_repeats, args.first_repeat, args.bounds_repeats, args.assist,
+                        args.symmetrize)
         print(json.dumps(row), flush=True)
         if args.out:
             args.out.mkdir(parents=True, exist_ok=True)

@@ -20,7 +20,7 @@ import time
 import numpy as np
 import torch
 
-from pacer_plus_core.env.mirror import mirror_actions, mirror_observations
+from pacer_plus_core.env.mirror import mirror_observations, mirrored
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.policy import Policy, save_policy
 from pacer_plus_core.training.config import load_config
@@ -52,7 +52,7 @@ def main() -> None:
     with_prior = teacher.with_prior
 
     def label(x: np.ndarray) -> np.ndarray:
-        return 0.5 * (teacher(x) + mirror_actions(teacher(mirror_observations(x, with_prior))))
+        return 0.5 * (teacher(x) + mirrored(teacher, x, with_prior))
 
     def mean(x: torch.Tensor) -> torch.Tensor:
         return model.distribution(x).mean
@@ -83,7 +83,7 @@ def main() -> None:
         def report(epoch: int, rnd=rnd, xt=xt, xv=xv, yv=yv, ends=ends, t0=t0) -> None:
             with torch.no_grad():
                 err = float(((mean(xv) - yv) ** 2).mean())
-                gap = float(((mean(xv) - mirror_actions(mean(mirror_observations(xv, with_prior)))) ** 2).mean())
+                gap = float(((mean(xv) - mirrored(mean, xv, with_prior)) ** 2).mean())
             print(json.dumps({"round": rnd, "epoch": epoch, "states": len(xt), "val_err": round(err, 5),
                               "val_sym_gap": round(gap, 5), "ends_per_1000": ends,
                               "s": round(time.perf_counter() - t0)}), flush=True)  # fmt: skip

@@ -21,15 +21,25 @@ CONTROL_HZ: int = 30
 
 CONTROL_DT: float = 1.0 / CONTROL_HZ
 
-PHYSICS_SUBSTEPS: int = 4
-"""MuJoCo steps per control step; ``PHYSICS_DT = CONTROL_DT / PHYSICS_SUBSTEPS`` (120 Hz).
+PHYSICS_SUBSTEPS: int = 8
+"""Default MuJoCo steps per control step; ``PHYSICS_DT = CONTROL_DT / PHYSICS_SUBSTEPS`` (240 Hz).
 
-Chosen by measurement (README, performance; ``training/LOG.md``, 2026-12-15): at 60 Hz (the
-paper's rate, used until then) the PD alone cannot hold a relaxed standing pose (arms down) — the
-explicitly integrated kp term lags and the body tips forward and falls in ~2.4 s; from 90 Hz it
-stands indefinitely, and the assist-free learning check learns faster at 120 Hz (45 vs 36 steps of
-90 after 300 k samples). Physics costs ~1.5x per control step; 20 physics pedestrians still run
-at ~3.5x realtime. Policy files record the rate they were trained at (``physics_hz``)."""
+Chosen by measurement (``training/LOG.md``): at 60 Hz (the paper's rate, used until 2026-12-15)
+the PD alone cannot hold a relaxed standing pose — the explicitly integrated kp term lags and the
+body tips forward and falls in ~2.4 s; from 90 Hz it stands, and 120 Hz was the rate until session
+15. At 240 Hz the same 120 Hz-trained policy stays within the suite's bounds ~50 % longer (480 Hz
+adds nothing), and a contact stiff enough to keep the feet out of the ground
+(``CONTACT_TIMECONST``) is stable. Policy files record the physics they were trained with
+(``humanoid.mjcf.PhysicsConfig``) and are run with it."""
+
+CONTACT_TIMECONST: float = 0.006
+"""Default contact ``solref`` time constant (s). MuJoCo's default 0.02 lets a walking foot sink ~5
+mm into the ground (a kinematic planner's feet: 0.1 mm); 0.006 s keeps it near 0.1 mm and is
+stable at 240 Hz (drops from 5-40 cm settle), not at 120 Hz (a 5 cm drop bounces metres)."""
+
+CONTACT_REFSAFE: bool = False
+"""MuJoCo's ``refsafe`` (time constants below 2 physics steps raised to 2 steps) is off by
+default, since ``CONTACT_TIMECONST`` is 1.44 steps at 240 Hz."""
 
 PHYSICS_DT: float = CONTROL_DT / PHYSICS_SUBSTEPS
 

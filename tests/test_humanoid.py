@@ -154,7 +154,7 @@ def test_pd_alone_holds_a_relaxed_standing_pose():
     upright after 5 s.
 
     At 60 Hz physics this body tips forward on the height field and falls in ~2.4 s (on a plane it
-    stands) — why the physics runs at 120 Hz (``conventions.PHYSICS_SUBSTEPS``).
+    stands) — why the physics runs at 90 Hz or more (``conventions.PHYSICS_SUBSTEPS``).
     """
     from pacer_plus_core.env.scene import scene_model
     from pacer_plus_core.humanoid.body import design_body
@@ -177,3 +177,46 @@ def test_pd_alone_holds_a_relaxed_standing_pose():
     assert abs(data.xpos[1, 2] - pelvis0[2]) < 0.02
     assert np.linalg.norm(data.xpos[1, :2] - pelvis0[:2]) < 0.1
     assert np.abs(data.qvel).max() < 0.05
+
+
+def _drop(physics, drop: float) -> tuple[float, float, float]:
+    """The rest pose held by its PD, released ``drop`` m above flat ground, 3 s: deepest contact (mm
+    inside the ground), highest pelvis rise above the release height after the impact (m), and the
+    final pelvis height (m)."""
+    from pacer_plus_core.env.scene import scene_model
+    from pacer_plus_core.humanoid.body import design_body
+    from pacer_plus_core.terrain import make_terrain
+
+    model = scene_model(design_body(BodyParams()), make_terrain("flat"), physics=physics)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    low = min(data.geom_xpos[g][2] - model.geom_size[g][2] for g in range(1, model.ngeom))
+    data.qpos[2] += drop - low
+    release, deep, peak = float(data.qpos[2]), 0.0, -np.inf
+    for k in range(3 * cv.CONTROL_HZ * physics.substeps):
+        mujoco.mj_step(model, data)
+        if data.ncon:
+            deep = max(deep, -1000.0 * min(data.contact[i].dist for i in range(data.ncon)))
+        if k > cv.CONTROL_HZ * physics.substeps // 2:  # after the impact
+            peak = max(peak, float(data.qpos[2]))
+    return deep, peak - release, float(data.qpos[2])
+
+
+def test_default_contacts_keep_the_feet_out_of_the_ground_and_are_stable():
+    """Session 15: MuJoCo's default contact (``solref`` 0.02 s, the physics of files before then)
+    lets a landing foot sink 5-9 mm (a kinematic planner's feet: 0.1 mm); the default 240 Hz
+    physics with a 0.006 s contact keeps it within 1.5 mm, and the body settles on its feet instead
+    of bouncing (at 120 Hz the same contact throws it metres)."""
+    from pacer_plus_core.humanoid.mjcf import PhysicsConfig
+
+    physics, legacy = PhysicsConfig(), PhysicsConfig.legacy(120.0)
+    assert physics.hz == 240.0 and not physics.refsafe
+    for drop in (0.05, 0.2):
+        assert _drop(legacy, drop)[0] > 4.0, drop
+    for drop in (0.05, 0.2, 0.4):
+        deep, rise, end = _drop(physics, drop)
+        assert deep < 1.5, (drop, deep)
+        assert rise < 0.0, (drop, rise)  # never above where it was released
+        assert end > 0.8, (drop, end)  # on its feet
+    unstable = PhysicsConfig(substeps=4, contact_timeconst=physics.contact_timeconst, refsafe=False)
+    assert _drop(unstable, 0.05)[1] > 0.5  # why the stiff contact needs the 240 Hz step

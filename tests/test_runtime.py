@@ -251,3 +251,22 @@ def test_assist_override_reaches_the_pelvis(untrained):
     assert resolve_policy("none", assist=0.5) is None
     with pytest.raises(ValueError, match="assist"):
         resolve_policy(str(untrained.path), assist=1.5)
+
+
+def test_the_runtime_simulates_a_policy_with_the_physics_it_was_trained_with(tmp_path):
+    """A file records its physics (``env.physics``); the runtime builds and steps its bodies with it."""
+    torch.manual_seed(0)
+    cfg = load_config("cpu", ["ppo.actor_hidden=64,64", "ppo.critic_hidden=64,64", "env.assist=0",
+                              "env.physics.substeps=4", "env.physics.contact_timeconst=0.02"])  # fmt: skip
+    model = ActorCritic(observation_size(True), 69, (64, 64), (64, 64), cfg.ppo.init_log_std)
+    policy = Policy(save_policy(model.state_dict(), to_dict(cfg), 0, tmp_path / "p120.safetensors"))
+    assert policy.physics_hz == 120.0
+    sim = Simulation("flat", policy=policy)
+    sim.add("a", _walk())
+    steps = []
+    sim._run_physics = (lambda run: lambda peds: (steps.append(peds[0].data.time), run(peds)))(sim._run_physics)
+    for _ in range(3):
+        sim.step()
+    m = sim.model_of("a")
+    assert m.opt.timestep == pytest.approx(1 / 120) and m.geom_solref[0, 0] == pytest.approx(0.02)
+    assert len(steps) == 3 and np.diff(steps) == pytest.approx(cv.CONTROL_DT)  # 4 steps of 1/120 s each

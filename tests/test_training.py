@@ -389,28 +389,62 @@ def test_adaptive_learning_rate_follows_the_update_kl(tiny, tmp_path):
     assert b.iterate()["loss/lr"] == 2e-4  # the adapted rate survives a resume
 
 
-def test_policy_files_record_their_physics_rate(tiny, tmp_path, caplog):
+def test_policy_files_record_their_physics_and_are_run_with_it(tiny, tmp_path):
+    import json
+
     from safetensors import safe_open
     from safetensors.torch import load_file, save_file
 
+    from pacer_plus_core.humanoid.mjcf import PhysicsConfig
     from pacer_plus_core.policy import Policy, PolicyError, physics_hz
 
+    cfg, pool, terrain = tiny
     path = _trainer(tiny, tmp_path / "p").export_policy(tmp_path / "policy.safetensors")
-    with caplog.at_level("WARNING"):
-        assert Policy(path).physics_hz == physics_hz() == 120.0
-    assert "Hz physics" not in caplog.text
+    policy = Policy(path)
+    assert policy.physics_hz == physics_hz() == 240.0
+    assert policy.physics == cfg.env.physics == PhysicsConfig()
+    assert policy.env_overrides()["physics"] == PhysicsConfig()
     with safe_open(str(path), framework="pt") as f:
         meta = dict(f.metadata())
     tensors = load_file(str(path))
-    old = tmp_path / "old.safetensors"  # as written before the rate was recorded: 60 Hz
-    save_file(tensors, str(old), metadata={k: v for k, v in meta.items() if k != "physics_hz"})
-    with caplog.at_level("WARNING"):
-        assert Policy(old).physics_hz == 60.0
-    assert "trained with 60 Hz physics" in caplog.text
+    config = json.loads(meta["config"])
+    config["env"].pop("physics")  # as files were written before session 15: only the rate recorded
+    legacy = meta | {"config": json.dumps(config), "physics_hz": "120"}
+    old = tmp_path / "old.safetensors"
+    save_file(tensors, str(old), metadata=legacy)
+    assert Policy(old).physics == PhysicsConfig(substeps=4, contact_timeconst=0.02, refsafe=True)
+    older = tmp_path / "older.safetensors"  # before the rate was recorded: 60 Hz
+    save_file(tensors, str(older), metadata={k: v for k, v in legacy.items() if k != "physics_hz"})
+    assert Policy(older).physics.substeps == 2
+    env = PedestrianEnv(dataclasses.replace(cfg.env, **Policy(old).env_overrides()), pool=pool, terrain=terrain)
+    assert env.model.opt.timestep == pytest.approx(1 / 120) and env.model.geom_solref[0, 0] == pytest.approx(0.02)
     bad = tmp_path / "bad.safetensors"
     save_file(tensors, str(bad), metadata=meta | {"physics_hz": "fast"})
-    with pytest.raises(PolicyError, match="physics_hz"):
+    with pytest.raises(PolicyError, match="physics"):
         Policy(bad)
+    with pytest.raises(ValueError, match="substeps"):
+        PhysicsConfig(substeps=0)
+
+
+def test_checkpoints_saved_before_the_physics_setting_resume_and_export_at_120_hz(tiny, tmp_path):
+    import json
+
+    from pacer_plus_core.cli import main
+    from pacer_plus_core.policy import Policy
+    from pacer_plus_core.training.runner import export_checkpoint
+
+    t = _trainer(tiny, tmp_path / "run")
+    t.iterate()
+    t.save()
+    meta_path = tmp_path / "run" / "checkpoint.json"
+    meta = json.loads(meta_path.read_text())
+    meta["config"]["env"].pop("physics")
+    meta["config"]["env"] |= {"terrain": "flat", "pool_plans": 2, "pool_seconds": 14.0}  # a cheap pool to rebuild
+    meta_path.write_text(json.dumps(meta))
+    assert Policy(export_checkpoint(tmp_path / "run", tmp_path / "a.safetensors")).physics.hz == 120.0
+    assert main(["train", "--resume", str(tmp_path / "run"), "--max-samples", "1", "--export",
+                 str(tmp_path / "b.safetensors")]) == 0  # fmt: skip
+    assert Policy(tmp_path / "b.safetensors").physics.hz == 120.0
 
 
 def test_learning_check_keeps_its_checkpoint_for_a_warm_start(tmp_path):

@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     """Train and print the summary."""
     # OpenMP workers must not spin while MuJoCo's threads step (shared/reference/perf-probe.md)
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-    from pacer_plus_core.training.config import apply_overrides, load_config, named_keys, override
+    from pacer_plus_core.training import config as tc
     from pacer_plus_core.training.runner import Trainer
 
     if args.export_only:
@@ -58,18 +58,19 @@ def run(args: argparse.Namespace) -> int:
         if not meta.is_file():
             raise ValueError(f"{args.resume}: no checkpoint to resume")
         saved = json.loads(meta.read_text())
-        cfg = load_config(saved["config"]["name"])
+        saved["config"] = tc.with_recorded_physics(saved["config"])
+        cfg = tc.load_config(saved["config"]["name"])
         for key, value in _flatten_overrides(saved["config"]):
-            cfg = override(cfg, key, value)
-        cfg = apply_overrides(cfg, args.set)
+            cfg = tc.override(cfg, key, value)
+        cfg = tc.apply_overrides(cfg, args.set)
     else:
-        cfg = load_config(args.config, args.set)
+        cfg = tc.load_config(args.config, args.set)
     trainer = Trainer(cfg, out)
     if args.resume is not None:
         trainer.resume()
     elif args.init is not None:
         # a warm start takes the source's assist unless the config or --set names one
-        trainer.init_from(args.init, keep_assist="env.assist" in named_keys(args.config, args.set))
+        trainer.init_from(args.init, keep_assist="env.assist" in tc.named_keys(args.config, args.set))
     summary = trainer.train(args.max_samples)
     if args.export:
         summary["policy"] = str(trainer.export_policy(args.export))

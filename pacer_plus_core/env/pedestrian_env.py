@@ -6,7 +6,7 @@ failure), ``truncated`` (time-out), the termination ``reason`` and, for finished
 observation before their automatic reset (``final_obs``, for bootstrapping time-outs).
 
 Each pedestrian is its own simulation of one shared model (``mujoco.batch.Batch``, MuJoCo's
-threads release the GIL), PD control at 30 Hz with ``PHYSICS_SUBSTEPS`` physics substeps (120 Hz).
+threads release the GIL), PD control at 30 Hz with ``EnvConfig.physics.substeps`` physics substeps (240 Hz by default).
 
 **Assist.** An optional *virtual assistant* (Yu, Turk & Liu, SIGGRAPH 2018, "Learning symmetric and
 low-energy locomotion"): a PD wrench on the pelvis pulling it toward the reference root, scaled by
@@ -41,6 +41,7 @@ from pacer_plus_core.env.rewards import (
 from pacer_plus_core.env.sampling import MaskSampler
 from pacer_plus_core.env.scene import scene_model
 from pacer_plus_core.humanoid.body import BodyParams, design_body
+from pacer_plus_core.humanoid.mjcf import PhysicsConfig
 from pacer_plus_core.terrain import Terrain, TerrainKind, make_terrain
 from pacer_plus_core.trajectory import SamplerConfig
 
@@ -64,6 +65,8 @@ class EnvConfig:
         action_scale: radians per unit action.
         with_prior: include the planner-prior observation block.
         threads: MuJoCo threads.
+        physics: physics rate and contact stiffness (``humanoid.mjcf.PhysicsConfig``); part of a
+            policy file, which is run with the physics it was trained with.
         feedforward: residual actions around the *next* reference frame with velocity
             feed-forward (``control.pd_targets``) instead of around the current frame's angles.
         goal_lookahead: the motion goal observed is the reference this many frames ahead (1: the frame
@@ -100,6 +103,7 @@ class EnvConfig:
     action_scale: float = 0.5
     with_prior: bool = True
     threads: int = 2
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     feedforward: bool = True
     goal_lookahead: int = 0
     assist: float = 0.0
@@ -145,7 +149,7 @@ class PedestrianEnv:
         self.config = config
         self.terrain = terrain or make_terrain(config.terrain, seed=config.terrain_seed, size=config.terrain_size)
         self.spec = design_body(config.body)
-        self.model = scene_model(self.spec, self.terrain)
+        self.model = scene_model(self.spec, self.terrain, physics=config.physics)
         self.pool = pool or build_pool(self.terrain, config.pool_plans, config.pool_seconds, seed=config.seed,
                                        content_prob=config.pool_content_prob,
                                        sampler=dataclasses.replace(config.sampler, duration=config.pool_seconds))
@@ -303,7 +307,7 @@ class PedestrianEnv:
         self._ctrl[:] = targets
         self._draw_pushes()
         self._apply_assist()
-        self.batch.step(nstep=cv.PHYSICS_SUBSTEPS, stage=mujoco.mjtStage.mjSTAGE_VEL)
+        self.batch.step(nstep=self.config.physics.substeps, stage=mujoco.mjtStage.mjSTAGE_VEL)
         t1 = time.perf_counter()
         self.timing["physics"] += t1 - t0
 

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 
 from pacer_plus_core.humanoid.body import BodySpec
-from pacer_plus_core.humanoid.mjcf import FRICTION, to_mjcf
+from pacer_plus_core.humanoid.mjcf import FRICTION, PhysicsConfig, to_mjcf
 from pacer_plus_core.terrain import Terrain, hfield_arrays
 
 TERRAIN_GEOM = "terrain"
@@ -20,14 +20,17 @@ VEHICLE_CLEARANCE = 0.15
 PARKED = (0.0, 0.0, -50.0)
 
 
-def scene_model(spec: BodySpec, terrain: Terrain, vehicles: int = 0) -> mujoco.MjModel:
+def scene_model(spec: BodySpec, terrain: Terrain, vehicles: int = 0,
+                physics: PhysicsConfig | None = None) -> mujoco.MjModel:  # fmt: skip
     """Compile the body with the terrain as a height field (the body's own floor is left out).
 
     Args:
+        physics: physics rate and contact stiffness of body, ground and vehicles (default
+            ``PhysicsConfig()``).
         vehicles: mocap box bodies ``vehicle_0`` ... appended after the humanoid (kinematic cars the
             caller places; contacts with the body are simulated), parked far below the ground.
     """
-    root = ET.fromstring(to_mjcf(spec, floor=False))
+    root = ET.fromstring(to_mjcf(spec, floor=False, physics=physics))
     data, top = hfield_arrays(terrain)
     nrow, ncol = data.shape
     sx, sy = terrain.size

@@ -9,6 +9,7 @@ as *joint damping*, which MuJoCo integrates implicitly; actuator ``kv`` combined
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.humanoid.body import ARMATURE, BodySpec, Geom, GeomKind, Link
@@ -17,6 +18,48 @@ FRICTION = (1.0, 0.005, 0.0001)
 """Sliding, torsional, rolling friction of body and ground geoms (PACER+ terrain friction 1.0)."""
 
 GROUND_HALF_SIZE = 50.0
+
+MUJOCO_CONTACT_TIMECONST = 0.02
+"""MuJoCo's default ``solref`` time constant (s): the contacts of every policy file before session 15."""
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """How a body is simulated: the physics rate and the stiffness of its contacts.
+
+    Attributes:
+        substeps: MuJoCo steps per control step (``conventions.CONTROL_HZ`` × substeps Hz).
+        contact_timeconst: every geom's ``solref`` time constant (s; damping ratio 1). A soft
+            contact sinks under load: about 5 mm under a walking foot at MuJoCo's default 0.02 s.
+        refsafe: MuJoCo's guard that raises a time constant below two physics steps to two steps;
+            off, a stiffer contact than ``2 · dt`` is simulated as given.
+    """
+
+    substeps: int = cv.PHYSICS_SUBSTEPS
+    contact_timeconst: float = cv.CONTACT_TIMECONST
+    refsafe: bool = cv.CONTACT_REFSAFE
+
+    def __post_init__(self) -> None:
+        if int(self.substeps) != self.substeps or self.substeps < 1:
+            raise ValueError(f"physics substeps must be a positive integer, got {self.substeps!r}")
+        if not self.contact_timeconst > 0.0:
+            raise ValueError(f"contact time constant must be > 0 s, got {self.contact_timeconst!r}")
+
+    @property
+    def dt(self) -> float:
+        """Physics step (s)."""
+        return cv.CONTROL_DT / self.substeps
+
+    @property
+    def hz(self) -> float:
+        """Physics rate (Hz)."""
+        return cv.CONTROL_HZ * self.substeps
+
+    @classmethod
+    def legacy(cls, hz: float) -> PhysicsConfig:
+        """The physics of a policy file that recorded only its rate (MuJoCo's default contacts)."""
+        substeps = max(1, round(hz / cv.CONTROL_HZ))
+        return cls(substeps=substeps, contact_timeconst=MUJOCO_CONTACT_TIMECONST, refsafe=True)
 
 
 def format_numbers(values) -> str:
@@ -73,11 +116,13 @@ def _body_element(parent: ET.Element, spec: BodySpec, link: Link, fixed_base: bo
     return body
 
 
-def to_mjcf(spec: BodySpec, *, floor: bool = True, fixed_base: bool = False, model_name: str = "pedestrian") -> str:
+def to_mjcf(spec: BodySpec, *, floor: bool = True, fixed_base: bool = False, model_name: str = "pedestrian",
+            physics: PhysicsConfig | None = None) -> str:  # fmt: skip
     """MJCF text of the body.
 
     Args:
         spec: a designed body.
+        physics: the physics rate and contact stiffness (default ``PhysicsConfig()``).
         floor: add a ground plane at z = 0 (the environment replaces it with terrain).
         fixed_base: weld the pelvis in place (no free joint), for actuator tests.
         model_name: the ``<mujoco model=…>`` attribute.
@@ -86,25 +131,29 @@ def to_mjcf(spec: BodySpec, *, floor: bool = True, fixed_base: bool = False, mod
         The XML string. qpos is ``[root pos (3), root quat w-first (4)] + 69 hinges`` in
         ``conventions.JOINT_NAMES`` order (without the first 7 when ``fixed_base``).
     """
+    physics = physics or PhysicsConfig()
     root = ET.Element("mujoco", {"model": model_name})
     ET.SubElement(root, "compiler", {"angle": "radian", "autolimits": "true"})
-    ET.SubElement(
+    option = ET.SubElement(
         root,
         "option",
         {
-            "timestep": f"{cv.PHYSICS_DT:.10g}",
+            "timestep": f"{physics.dt:.10g}",
             "integrator": "implicitfast",
             "solver": "Newton",
             "cone": "pyramidal",
             "gravity": format_numbers(cv.GRAVITY),
         },
     )
+    if not physics.refsafe:
+        ET.SubElement(option, "flag", {"refsafe": "disable"})
     ET.SubElement(root, "size", {"memory": "4M"})
     default = ET.SubElement(root, "default")
     ET.SubElement(
         default,
         "geom",
-        {"contype": "1", "conaffinity": "1", "condim": "3", "friction": format_numbers(FRICTION), "margin": "0.001"},
+        {"contype": "1", "conaffinity": "1", "condim": "3", "friction": format_numbers(FRICTION), "margin": "0.001",
+         "solref": f"{physics.contact_timeconst:.6g} 1"},
     )
     ET.SubElement(default, "joint", {"limited": "true"})
     ET.SubElement(default, "position", {"ctrllimited": "true", "forcelimited": "true", "gear": "1"})

@@ -12,6 +12,7 @@ from safetensors import SafetensorError, safe_open
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.layout import observation_layout, observation_size
+from pacer_plus_core.humanoid.mjcf import PhysicsConfig
 
 LOG = logging.getLogger(__name__)
 LEGACY_PHYSICS_HZ = 60.0
@@ -19,8 +20,17 @@ LEGACY_PHYSICS_HZ = 60.0
 
 
 def physics_hz() -> float:
-    """The physics rate this code simulates at (Hz)."""
+    """The default physics rate of this code (Hz); a policy file runs at its own (``Policy.physics``)."""
     return 1.0 / cv.PHYSICS_DT
+
+
+def _config_physics(env: dict) -> PhysicsConfig | None:
+    """The ``PhysicsConfig`` in a stored environment config, None if it predates the field."""
+    stored = env.get("physics")
+    if stored is None:
+        return None
+    return PhysicsConfig(substeps=int(stored["substeps"]), contact_timeconst=float(stored["contact_timeconst"]),
+                         refsafe=bool(stored["refsafe"]))  # fmt: skip
 
 
 def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int, path: str | Path,
@@ -38,7 +48,8 @@ def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int
 
     keep = {k: v for k, v in model_state.items() if not k.startswith("critic")}
     tensors = {k: (v.half() if v.dtype == torch.float32 else v).contiguous() for k, v in keep.items()}
-    meta = {"config": json.dumps(config, default=str), "samples": str(samples), "physics_hz": f"{physics_hz():g}"}
+    physics = _config_physics(config.get("env", {})) or PhysicsConfig()
+    meta = {"config": json.dumps(config, default=str), "samples": str(samples), "physics_hz": f"{physics.hz:g}"}
     if git_revision:
         meta["git_revision"] = git_revision
     path = Path(path)
@@ -111,17 +122,16 @@ class Policy:
         """The assist's gains and caps at scale 1 as trained (the ``EnvConfig`` defaults where absent)."""
         try:
             self.physics_hz = float(meta.get("physics_hz", LEGACY_PHYSICS_HZ))
-        except ValueError:
-            raise PolicyError(f"{path}: unreadable physics_hz {meta.get('physics_hz')!r}") from None
-        """Physics rate the policy was trained at (Hz)."""
-        if abs(self.physics_hz - physics_hz()) > 1e-6:
-            LOG.warning("%s was trained with %g Hz physics; this code simulates at %g Hz, so it will not "
-                        "behave as it did in training", path, self.physics_hz, physics_hz())
+            self.physics = _config_physics(env) or PhysicsConfig.legacy(self.physics_hz)
+        except (ValueError, KeyError, TypeError) as exc:
+            raise PolicyError(f"{path}: unreadable physics settings ({exc})") from None
+        """Physics the policy was trained with and is run with (files before session 15 recorded only
+        the rate ``physics_hz``: they ran with MuJoCo's default contacts)."""
 
     def env_overrides(self) -> dict:
         """The ``EnvConfig`` fields a runner must match to run this policy as trained."""
         return {"with_prior": self.with_prior, "residual_actions": self.residual, "action_scale": self.action_scale,
-                "feedforward": self.feedforward, "goal_lookahead": self.goal_lookahead,
+                "feedforward": self.feedforward, "goal_lookahead": self.goal_lookahead, "physics": self.physics,
                 "assist": self.assist, **self.assist_gains}  # fmt: skip
 
     @torch.no_grad()

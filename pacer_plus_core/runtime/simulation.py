@@ -239,7 +239,8 @@ class Simulation:
 
     def _model(self, body: BodyParams):
         if body not in self._models:
-            model = scene_model(design_body(body), self.terrain, vehicles=self.vehicle_slots)
+            model = scene_model(design_body(body), self.terrain, vehicles=self.vehicle_slots,
+                                physics=self.env_cfg.physics)
             lo, hi = model.actuator_ctrlrange[:, 0].copy(), model.actuator_ctrlrange[:, 1].copy()
             self._models[body] = (model, lo, hi, control.kd_over_kp(model))
         return self._models[body]
@@ -526,9 +527,11 @@ class Simulation:
             p.vehicle_contact = hit
 
     def _run_physics(self, peds: list[_Pedestrian]) -> None:
+        substeps = self.env_cfg.physics.substeps  # the physics the policy was trained with
+
         def run(chunk):
             for p in chunk:
-                mujoco.mj_step(p.model, p.data, nstep=cv.PHYSICS_SUBSTEPS)
+                mujoco.mj_step(p.model, p.data, nstep=substeps)
                 # mj_step leaves xpos / xquat at the last substep's start; the policy was trained on
                 # the poses of the state reached (the training batch steps to mjSTAGE_VEL)
                 mujoco.mj_kinematics(p.model, p.data)

@@ -242,6 +242,23 @@ def apply_overrides(cfg: TrainConfig, overrides: list[str] | None) -> TrainConfi
     return cfg
 
 
+LEGACY_RUN_PHYSICS_HZ = 120.0
+"""The physics rate of run checkpoints saved before the config held ``env.physics`` (sessions 5-14)."""
+
+
+def with_recorded_physics(config: dict) -> dict:
+    """A saved run config (``checkpoint.json``'s) with ``env.physics`` filled in if it predates the field.
+
+    Those runs simulated at ``LEGACY_RUN_PHYSICS_HZ`` with MuJoCo's default contacts.
+    """
+    from pacer_plus_core.humanoid.mjcf import PhysicsConfig
+
+    if "physics" in config.get("env", {}):
+        return config
+    legacy = dataclasses.asdict(PhysicsConfig.legacy(LEGACY_RUN_PHYSICS_HZ))
+    return {**config, "env": {**config.get("env", {}), "physics": legacy}}
+
+
 def to_dict(cfg) -> dict:
     """Plain dict of a config (for the training record)."""
     return dataclasses.asdict(cfg)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import json
+import logging
 import signal
 import subprocess
 import time
@@ -28,9 +29,11 @@ from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.rewards import Termination
 from pacer_plus_core.training import amp as amp_lib
 from pacer_plus_core.training import checkpoint
-from pacer_plus_core.training.config import TrainConfig, to_dict
+from pacer_plus_core.training.config import TrainConfig, to_dict, with_recorded_physics
 from pacer_plus_core.training.networks import ActorCritic, Discriminator
 from pacer_plus_core.training.ppo import gae, ppo_losses
+
+log = logging.getLogger("pacer_plus.training")
 
 
 @dataclass
@@ -96,7 +99,7 @@ def export_checkpoint(directory: Path, path: Path, raw: bool = False) -> Path:
     model = {k.removeprefix(prefix): v for k, v in tensors.items() if k.startswith(prefix)}
     if not model:
         raise checkpoint.CheckpointError(f"{directory}: the checkpoint holds no model tensors")
-    cfg = dict(meta["config"])
+    cfg = with_recorded_physics(dict(meta["config"]))
     cfg["env"] = {**cfg["env"], "assist": float(meta["progress"].get("assist", cfg["env"].get("assist", 0.0)))}
     return save_policy(model, cfg, int(meta["progress"]["samples"]), path, meta.get("git_revision"))
 
@@ -516,8 +519,11 @@ class Trainer:
         from pacer_plus_core.policy import Policy
 
         policy = Policy(path)
-        # the EnvConfig fields the policy must run with (the assist and its gains are not compared)
-        trained = {k: v for k, v in policy.env_overrides().items() if not k.startswith("assist")}
+        # the EnvConfig fields the policy must run with (the assist and its gains are not compared, nor
+        # the physics: a policy may be fine-tuned at another physics rate or contact stiffness)
+        trained = {k: v for k, v in policy.env_overrides().items() if not k.startswith("assist") and k != "physics"}
+        if policy.physics != self.cfg.env.physics:
+            log.info("%s was trained with %s; this run simulates with %s", path, policy.physics, self.cfg.env.physics)
         differ = {k: (v, getattr(self.cfg.env, k)) for k, v in trained.items() if v != getattr(self.cfg.env, k)}
         if differ:
             raise ValueError(f"{path}: trained with other action/observation settings than this config "

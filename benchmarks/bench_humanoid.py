@@ -2,7 +2,8 @@
 
 Not part of the test suite. Run:  .venv/bin/python benchmarks/bench_humanoid.py [--json]
 
-For each physics rate (60 Hz and 120 Hz, both 30 Hz control) it reports:
+For each physics (60 Hz and 120 Hz with MuJoCo's default contacts, as before session 15, and the
+default 240 Hz with its stiffer contact; all 30 Hz control) it reports:
 * steps/s of a single MjData on one thread, for the body standing on its feet (PD holding the
   rest pose, arms lowered) and lying on its back (many contacts);
 * for standing: mean foot penetration (mm), RMS vertical foot velocity while it should be still
@@ -18,8 +19,8 @@ import time
 import mujoco
 import numpy as np
 
-from pacer_plus_core import conventions as cv
-from pacer_plus_core.humanoid import build_humanoid
+from pacer_plus_core.humanoid.body import BodyParams, Sex, design_body
+from pacer_plus_core.humanoid.mjcf import PhysicsConfig, to_mjcf
 
 ARMS_DOWN = {"L_Shoulder_x": -1.35, "R_Shoulder_x": 1.35}
 
@@ -83,15 +84,16 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per measurement")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    body = build_humanoid(1.72, 68.0, "male")
+    spec = design_body(BodyParams(1.72, 68.0, Sex.MALE))
     results = []
-    for substeps in (2, 4):
-        model = mujoco.MjModel.from_xml_string(body.mjcf)
-        model.opt.timestep = cv.CONTROL_DT / substeps
+    for physics in (PhysicsConfig.legacy(60.0), PhysicsConfig.legacy(120.0), PhysicsConfig()):
+        substeps = physics.substeps
+        model = mujoco.MjModel.from_xml_string(to_mjcf(spec, physics=physics))
         stand_rate, stand_con = _rate(model, _standing(model)[0], args.seconds)
         lie_rate, lie_con = _rate(model, _lying(model), args.seconds)
         row = {
             "physics_hz": round(1 / model.opt.timestep),
+            "contact_timeconst_s": physics.contact_timeconst,
             "stand_steps_per_s": round(stand_rate),
             "stand_contacts": round(stand_con, 1),
             "lying_steps_per_s": round(lie_rate),

@@ -270,3 +270,15 @@ def test_the_runtime_simulates_a_policy_with_the_physics_it_was_trained_with(tmp
     m = sim.model_of("a")
     assert m.opt.timestep == pytest.approx(1 / 120) and m.geom_solref[0, 0] == pytest.approx(0.02)
     assert len(steps) == 3 and np.diff(steps) == pytest.approx(cv.CONTROL_DT)  # 4 steps of 1/120 s each
+
+
+def test_a_path_that_leaves_the_terrain_is_warned_about(caplog):
+    sim = Simulation("flat")
+    with caplog.at_level(logging.WARNING):
+        sim.add("in", _walk())
+    assert "leaves" not in caplog.text
+    with caplog.at_level(logging.WARNING):
+        sim.add("out", Trajectory.from_waypoints(np.array([[0.0, 0.0], [30.0, 0.0]]), speed=1.2), mode="kinematic")
+    assert "pedestrian out: path leaves the 20 x 20 m terrain at (10." in caplog.text
+    sim.step()  # and the simulation goes on
+    assert {s.pid for s in sim.states()} == {"in", "out"}

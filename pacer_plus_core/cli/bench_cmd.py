@@ -90,7 +90,7 @@ def _runtime(args: argparse.Namespace) -> int:
     from pacer_plus_core.recording import BagRecorder
     from pacer_plus_core.runtime import Simulation
     from pacer_plus_core.terrain import make_terrain
-    from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory
+    from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on
 
     counts = [int(c) for c in args.pedestrians.split(",") if c.strip()]
     kin_counts = [int(c) for c in args.kinematic.split(",") if c.strip()]
@@ -109,8 +109,9 @@ def _runtime(args: argparse.Namespace) -> int:
         sim = Simulation(terrain, policy=policy if mode == "physics" else None, threads=args.threads)
         t0 = time.perf_counter()
         for i in range(n):
-            traj = sample_trajectory(rng, SamplerConfig(duration=args.seconds + 2.0),
-                                     start=tuple(terrain.sample_walkable(rng, 1)[0]))  # fmt: skip
+            # paths that stay on the terrain (until session 15 most left it, and those bodies fell
+            # into the void every 1.3 s after each recovery: most of the falls counted)
+            traj = sample_trajectory_on(rng, terrain, SamplerConfig(duration=args.seconds + 2.0))
             sim.add(str(i), traj, mode=mode)
         t_plan = time.perf_counter() - t0
         tmp = Path(tempfile.mkdtemp(prefix="pacer_bench_"))

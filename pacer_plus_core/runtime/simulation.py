@@ -250,6 +250,12 @@ class Simulation:
         import time as _time
 
         t0 = _time.perf_counter()
+        at = traj.position(np.linspace(traj.times[0], traj.times[-1], max(2, int(traj.duration * 10) + 1)))
+        off = ~self.terrain.contains(at)
+        if off.any():  # beyond the border there is no ground: a physics body falls there, over and over
+            x, y = at[int(np.argmax(off))]
+            self._warn(p, f"path leaves the {' x '.join(f'{v:g}' for v in self.terrain.size)} m terrain at "
+                          f"({x:.1f}, {y:.1f}) m; beyond its border there is no ground")  # fmt: skip
         clip, part = None, None
         if p.content is not None:
             try:

@@ -134,6 +134,7 @@ def test_eval_assist_flag_runs_the_policy_assisted_and_says_so(random_policy, tm
     assert main([*base, "--json"]) == 0  # the file's own assist (the cpu preset's 1.0)
     trained = json.loads(capsys.readouterr().out)
     assert trained["assist"] == 1.0 and trained["cases"][0]["assist_force_n"] > 0.0
+    assert trained["physics"] == {"substeps": 8, "contact_timeconst": 0.006, "refsafe": False}  # the file's own
     assert main([*base, "--assist", "0", "--json"]) == 0
     plain = json.loads(capsys.readouterr().out)
     assert plain["assist"] == 0.0 and plain["cases"][0]["assist_force_n"] == 0.0

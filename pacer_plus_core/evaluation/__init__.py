@@ -332,7 +332,8 @@ def run_suite(cases: list[Case], policy=None, stops: str = "suite", repeats: int
                 break
     report = {"cases": rows, "aggregate": aggregate(rows),
               "policy": "kinematic planner (no policy)" if policy is None else f"{policy.samples} samples",
-              "stops": stops, "assist": None if policy is None else float(policy.assist)}  # fmt: skip
+              "stops": stops, "assist": None if policy is None else float(policy.assist),
+              "physics": dataclasses.asdict(policy.physics) if hasattr(policy, "physics") else None}  # fmt: skip
     return report
 
 
@@ -402,6 +403,15 @@ def markdown_table(report: dict) -> str:
     frames = "" if a.get("frames_mean") is None else f"mean {a['frames_mean']:.1f}"
     cells = ["**all**", f(a["success_rate"]), f(a["traj_error_m"]), mp, f(a["fs_mm"]), f(a["fl_mm"]), frames]
     lines.append("| " + " | ".join(cells) + " |")
+    if a.get("penetration_mm") is not None:
+        lines.append("")
+        lines.append(f"Mean ground penetration of the lowest sole point: {a['penetration_mm']:.2f} mm.")
+    if report.get("physics"):
+        ph = report["physics"]
+        lines.append("")
+        lines.append(f"Physics: {ph['substeps'] * cv.CONTROL_HZ:g} Hz, contact time constant "
+                     f"{ph['contact_timeconst']:g} s (refsafe {'on' if ph['refsafe'] else 'off'}), as the policy "
+                     "file records.")  # fmt: skip
     if report.get("assist"):
         force = "-" if a.get("assist_force_n") is None else f"{a['assist_force_n']:.1f}"
         lines.append("")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import logging
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +13,6 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.layout import observation_layout, observation_size
 from pacer_plus_core.humanoid.mjcf import PhysicsConfig
 
-LOG = logging.getLogger(__name__)
 LEGACY_PHYSICS_HZ = 60.0
 """The physics rate of policy files written before they recorded theirs."""
 

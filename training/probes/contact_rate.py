@@ -56,6 +56,10 @@ def patch(args) -> None:
             model.geom_margin[:] = args.margin
         if args.solimp is not None:
             model.geom_solimp[:, :3] = args.solimp
+        if args.cone == "elliptic":
+            model.opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        if args.noslip:
+            model.opt.noslip_iterations = args.noslip
         return model
 
     scene.scene_model = scene_model
@@ -129,6 +133,8 @@ def main(argv=None) -> None:
     ap.add_argument("--margin", type=float, default=None, help="geom margin (m); default: the model's")
     ap.add_argument("--solimp", type=float, nargs=3, default=None)
     ap.add_argument("--norefsafe", action="store_true")
+    ap.add_argument("--cone", choices=("pyramidal", "elliptic"), default="pyramidal")
+    ap.add_argument("--noslip", type=int, default=0, help="MuJoCo noslip iterations (0: off)")
     ap.add_argument("--drop", action="store_true")
     ap.add_argument("--policy")
     args = ap.parse_args(argv)
@@ -141,7 +147,7 @@ def main(argv=None) -> None:
         score.main()
         return
     res = {"substeps": args.substeps, "solref": args.solref, "margin": args.margin,
-           "solimp": args.solimp, "refsafe": not args.norefsafe}  # fmt: skip
+           "solimp": args.solimp, "refsafe": not args.norefsafe, "cone": args.cone, "noslip": args.noslip}  # fmt: skip
     if args.drop:
         res.update(drop(args))
     if args.policy:

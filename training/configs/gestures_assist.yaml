@@ -4,7 +4,7 @@
 # gestures_mixed's file, removed from the repo in session 14); a warm start keeps the assist a
 # config names (it takes the source's only when neither the YAML nor --set names env.assist).
 #   pacer-plus train --config training/configs/gestures_assist.yaml --out runs/gm11a \
-#       --init training/runs/gm14c/policy.safetensors
+#       --init training/runs/gm15a/policy.safetensors
 base: cpu
 env:
   pool_plans: 96

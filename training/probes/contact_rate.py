@@ -12,7 +12,7 @@ parameters (every geom's ``solref`` time constant and damping ratio, ``margin``,
   the suite computes them; and the environment's step time.
 
     python training/probes/contact_rate.py --substeps 8 --solref 0.0083 --margin 0.002 --drop
-    python training/probes/contact_rate.py --substeps 8 --solref 0.0083 --policy training/runs/gm14c/policy.safetensors
+    python training/probes/contact_rate.py --substeps 8 --solref 0.0083 --policy training/runs/gm15a/policy.safetensors
 
 With ``-- SCORE_ARGS`` it patches the same way and then runs ``score.py SCORE_ARGS`` (the ranking
 protocol under the patched physics).

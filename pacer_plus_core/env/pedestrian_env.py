@@ -6,7 +6,8 @@ failure), ``truncated`` (time-out), the termination ``reason`` and, for finished
 observation before their automatic reset (``final_obs``, for bootstrapping time-outs).
 
 Each pedestrian is its own simulation of one shared model (``mujoco.batch.Batch``, MuJoCo's
-threads release the GIL), PD control at 30 Hz with ``EnvConfig.physics.substeps`` physics substeps (240 Hz by default).
+threads release the GIL), PD control at 30 Hz with ``EnvConfig.physics.substeps`` physics substeps
+(240 Hz by default).
 
 **Assist.** An optional *virtual assistant* (Yu, Turk & Liu, SIGGRAPH 2018, "Learning symmetric and
 low-energy locomotion"): a PD wrench on the pelvis pulling it toward the reference root, scaled by

@@ -10,18 +10,17 @@ from pathlib import Path
 
 import numpy as np
 
-from pacer_plus_core import conventions as cv
+from pacer_plus_core.env.pedestrian_env import PedestrianEnv
+from pacer_plus_core.env.references import pool_from_plans
+from pacer_plus_core.motion import clip as mc
+from pacer_plus_core.motion.gestures import gesture_clips
+from pacer_plus_core.terrain import make_terrain
+from pacer_plus_core.training.config import load_config, override
+from pacer_plus_core.training.learning_check import EASY, WHOLE_BODY
+from pacer_plus_core.training.runner import Trainer
 
-cv.PHYSICS_SUBSTEPS = int(sys.argv[1])
-cv.PHYSICS_DT = cv.CONTROL_DT / cv.PHYSICS_SUBSTEPS
-from pacer_plus_core.env.pedestrian_env import PedestrianEnv  # noqa: E402
-from pacer_plus_core.env.references import pool_from_plans  # noqa: E402
-from pacer_plus_core.motion import clip as mc  # noqa: E402
-from pacer_plus_core.motion.gestures import gesture_clips  # noqa: E402
-from pacer_plus_core.terrain import make_terrain  # noqa: E402
-from pacer_plus_core.training.config import load_config, override  # noqa: E402
-from pacer_plus_core.training.learning_check import EASY, WHOLE_BODY  # noqa: E402
-from pacer_plus_core.training.runner import Trainer  # noqa: E402
+# the rate under study, with MuJoCo's default contacts as in session 5
+PHYSICS = [f"env.physics.substeps={int(sys.argv[1])}", "env.physics.contact_timeconst=0.02", "env.physics.refsafe=1"]
 
 T = 450
 g = gesture_clips()["stand_idle"]
@@ -31,7 +30,7 @@ xy = idle.root_pos[0, :2]
 fake = types.SimpleNamespace(reference=idle, times=np.arange(T) / 30.0, content_mask=np.zeros((T, 24), bool),
                              trajectory=types.SimpleNamespace(position=lambda t: np.broadcast_to(xy, np.shape(t) + (2,)).copy()))
 terrain = make_terrain("flat")
-cfg = override(load_config("cpu", EASY + ["env.assist=0", "threads=1", "env.threads=1"] + sys.argv[3:]), "env.masks", WHOLE_BODY)
+cfg = override(load_config("cpu", EASY + PHYSICS + ["env.assist=0", "threads=1", "env.threads=1"] + sys.argv[3:]), "env.masks", WHOLE_BODY)
 env = PedestrianEnv(cfg.env, pool=pool_from_plans([fake]), terrain=terrain)
 starts = np.linspace(0, T - 153, 32).astype(np.int64)
 with tempfile.TemporaryDirectory() as tmp:

@@ -8,37 +8,21 @@ do; if they come a similar time after each start, it is drift the policy does no
     python training/probes/restart_falls.py POLICY [START_FRAME ...]   (default 0 90 180 270)
 """
 
-import dataclasses
 import sys
 
 import numpy as np
 
 from pacer_plus_core import evaluation as ev
-from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
-from pacer_plus_core.env.references import pool_from_plans
-from pacer_plus_core.env.sampling import MaskSampler
-from pacer_plus_core.planner import plan
 from pacer_plus_core.policy import Policy
-from pacer_plus_core.terrain import make_terrain
 
 
 def falls(case, policy, starts):
     """Fall frame (reference frame index) for each start, None where it stays up to the end."""
-    terrain = make_terrain(case.terrain, seed=case.terrain_seed)
-    traj = ev._trajectory(case, terrain)
-    clip, default_part = ev._content(case)
-    part = default_part or (case.part if case.part != "confidence" else "whole")
-    result = plan(traj, content=clip, part=part, content_start=float(traj.times[0]) + case.start,
-                  height_fn=terrain, duration=case.duration)  # fmt: skip
+    terrain, _, mask, result = ev.plan_case(case)
     frames = result.reference.num_frames
-    cfg = EnvConfig(num_envs=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
-                    **policy.env_overrides())  # fmt: skip
-    term = dataclasses.replace(cfg.termination, max_joint_error=10.0, max_traj_error=10.0, episode_steps=10**6)
-    env = PedestrianEnv(dataclasses.replace(cfg, termination=term), pool=pool_from_plans([result]), terrain=terrain)
-    mask = ev._mask(case)
+    env, _ = ev.case_env(policy, terrain, mask, result, steps=frames, stops="falls")
     out = []
     for start in starts:
-        env.mask[:] = mask
         obs = env.reset(frames=np.array([start]))
         env.mask[:] = mask
         fall = None

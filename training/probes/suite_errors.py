@@ -8,40 +8,21 @@ the reference (the suite's stop) and which body, the first frame the mean tracke
     python training/probes/suite_errors.py POLICY [CASE ...]
 """
 
-import dataclasses
 import sys
 
 import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import evaluation as ev
-from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
-from pacer_plus_core.env.references import pool_from_plans
-from pacer_plus_core.env.sampling import MaskSampler
 from pacer_plus_core.motion.skeleton import forward_kinematics
-from pacer_plus_core.planner import plan
 from pacer_plus_core.policy import Policy
-from pacer_plus_core.terrain import make_terrain
 
 
 def probe(case, policy):
-    terrain = make_terrain(case.terrain, seed=case.terrain_seed)
-    traj = ev._trajectory(case, terrain)
-    clip, default_part = ev._content(case)
-    mask = ev._mask(case)
-    part = default_part or (case.part if case.part != "confidence" else "whole")
-    result = plan(traj, content=clip, part=part, content_start=float(traj.times[0]) + case.start,
-                  height_fn=terrain, duration=case.duration)  # fmt: skip
+    terrain, _, mask, result = ev.plan_case(case)
     ref = result.reference
     ref_pos, _ = forward_kinematics(ref.local_rot, ref.root_pos)
-    cfg = EnvConfig(num_envs=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
-                    **policy.env_overrides())  # fmt: skip
-    term = dataclasses.replace(cfg.termination, max_joint_error=10.0, max_traj_error=10.0,
-                               episode_steps=ref.num_frames)  # fmt: skip
-    env = PedestrianEnv(dataclasses.replace(cfg, termination=term), pool=pool_from_plans([result]), terrain=terrain)
-    env.mask[:] = mask
-    obs = env.reset(frames=np.array([0]))
-    env.mask[:] = mask
+    env, obs = ev.case_env(policy, terrain, mask, result, steps=ref.num_frames - 1, stops="falls")
     errs, fall = [], None
     for k in range(ref.num_frames - 1):
         r = env.step(policy(obs))

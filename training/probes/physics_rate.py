@@ -5,11 +5,12 @@ contacts as in the session-5 probes: sets ``env.physics`` and patches the armatu
 """
 import sys
 
+from pacer_plus_core import conventions as cv
 from pacer_plus_core.humanoid import mjcf
 
 split = sys.argv.index("--")
 head, rest = sys.argv[1:split], sys.argv[split + 1 :]
-physics = mjcf.PhysicsConfig.legacy(30.0 * int(head[0]))
+physics = mjcf.PhysicsConfig.legacy(cv.CONTROL_HZ * int(head[0]))
 rest += [f"--set=env.physics.{k}={v}" for k, v in vars(physics).items()]
 if len(head) > 1:
     mjcf.ARMATURE = float(head[1])

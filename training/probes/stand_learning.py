@@ -10,8 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
+from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.references import pool_from_plans
+from pacer_plus_core.humanoid.mjcf import PhysicsConfig
 from pacer_plus_core.motion import clip as mc
 from pacer_plus_core.motion.gestures import gesture_clips
 from pacer_plus_core.terrain import make_terrain
@@ -20,7 +22,7 @@ from pacer_plus_core.training.learning_check import EASY, WHOLE_BODY
 from pacer_plus_core.training.runner import Trainer
 
 # the rate under study, with MuJoCo's default contacts as in session 5
-PHYSICS = [f"env.physics.substeps={int(sys.argv[1])}", "env.physics.contact_timeconst=0.02", "env.physics.refsafe=1"]
+PHYSICS = [f"env.physics.{k}={v}" for k, v in vars(PhysicsConfig.legacy(cv.CONTROL_HZ * int(sys.argv[1]))).items()]
 
 T = 450
 g = gesture_clips()["stand_idle"]

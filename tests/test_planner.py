@@ -234,3 +234,22 @@ def test_no_sole_sinks_into_flat_ground(db):
     r = plan(traj, database=db, height_fn=flat)
     soles = sole_positions(*forward_kinematics(r.reference.local_rot, r.reference.root_pos))
     assert soles[..., 2].min() > -0.008
+
+
+def test_yaw_rate_cap_walks_a_u_turn_as_an_arc(db):
+    """``max_yaw_rate`` bounds the played heading's turn (clip turn plus correction; the pelvis
+    still sways about it within a step); the turn still happens."""
+    from pacer_plus_core import rotations as rot
+
+    traj = Trajectory.from_waypoints([[0, 0], [5, 0], [0, 0]], speed=1.2)
+    free = plan(traj, database=db)
+    capped = plan(traj, database=db, config=PlannerConfig(max_yaw_rate=1.5))
+
+    def rate(r):
+        return np.abs(np.diff(np.unwrap(r.playback.yaw))) * cv.CONTROL_HZ
+
+    assert rate(free).max() > 2.0  # the library's pivot turns faster than the cap
+    assert rate(capped).max() <= 1.5 + 1e-6
+    yaw = rot.heading_angle(capped.reference.local_rot[:, 0])
+    assert np.cos(yaw[(capped.times > 6.0) & (capped.times < 7.5)]).max() < -0.5  # walking back along -x
+    assert evaluate_plan(capped, db)["root_error_mean_m"] < 0.25

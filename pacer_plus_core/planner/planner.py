@@ -65,6 +65,8 @@ class PlannerConfig:
         speed_gate_slack: see above (m).
         speed_gate_keep: the frame being played is only searched away from when it leaves the band
             of ``speed_gate * speed_gate_keep`` (hysteresis: fewer transitions).
+        max_yaw_rate: cap on the root's total yaw rate (clip turn plus heading correction, rad/s);
+            0: off. A cap walks sharp corners as arcs instead of the library's pivots.
     """
 
     search_every: int = 10
@@ -84,6 +86,7 @@ class PlannerConfig:
     speed_gate: float = 0.6
     speed_gate_slack: float = 0.15
     speed_gate_keep: float = 0.7
+    max_yaw_rate: float = 0.0
 
 
 def _wrap(a: float) -> float:
@@ -178,6 +181,7 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
     z_offsets = [0.0]
     last_jump, last_jump_f = 0.0, 0
     max_turn = cfg.max_turn_rate * dt
+    max_yaw = cfg.max_yaw_rate * dt
     slack = cfg.speed_gate_slack * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]  # m, per pace horizon
     catch_up = np.minimum(np.array(PACE_HORIZONS) / HORIZONS[0], 1.0)  # fraction of the lag made up by each horizon
     for f in range(n_frames):
@@ -220,6 +224,7 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
             rel = theta - db.yaw[prev]
             c, s = math.cos(rel), math.sin(rel)
             sx, sy = c * dx - s * dy, s * dx + c * dy
+            theta_before = theta
             theta += _wrap(db.yaw[i] - db.yaw[prev])
             p[0] += sx
             p[1] += sy
@@ -233,6 +238,9 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
             ax, ay = path.ahead[f, 0] - p[0], path.ahead[f, 1] - p[1]
             target = math.atan2(ay, ax) if math.hypot(ax, ay) > 0.25 else float(path.heading[f])
             theta = _wrap(theta + min(max(cfg.heading_gain * _wrap(target - theta), -max_turn), max_turn))
+            if cfg.max_yaw_rate > 0:
+                turn = _wrap(theta - theta_before)
+                theta = _wrap(theta_before + min(max(turn, -max_yaw), max_yaw))
         index[f] = i
         root_xy[f] = p
         yaw[f] = theta

@@ -355,3 +355,27 @@ def test_previous_poses_invert_the_finite_difference_velocities():
     prev_pos, prev_rot = previous_poses(pos, quat, vel, angvel)
     np.testing.assert_allclose((pos - prev_pos) / cv.CONTROL_DT, vel, atol=1e-9)
     np.testing.assert_allclose(rot.angular_velocity(prev_rot, quat, cv.CONTROL_DT), angvel, atol=1e-6)
+
+
+def test_pool_planner_settings_reach_the_pool_plans():
+    """``EnvConfig.pool_planner`` is what the pool's plans are planned with (here: a yaw-rate cap)."""
+    from pacer_plus_core.planner import PlannerConfig
+    from pacer_plus_core.trajectory import SamplerConfig
+
+    terrain = make_terrain("flat")
+    turns = SamplerConfig(duration=8.0, sharp_turn_rate=1.0)
+
+    def largest_yaw_rate(pool):
+        yaw = np.unwrap(rot.heading_angle(pool.body.rot[:, 0]))
+        rate = np.abs(np.convolve(np.diff(yaw), np.ones(9) / 9, mode="valid")) * cv.CONTROL_HZ
+        rate[np.isin(np.arange(len(rate)), pool.starts[:, None] - np.arange(10))] = 0.0  # not across plans
+        return rate.max()
+
+    free = build_pool(terrain, n_plans=3, duration=8.0, seed=1, sampler=turns)
+    capped = build_pool(terrain, n_plans=3, duration=8.0, seed=1, sampler=turns,
+                        planner=PlannerConfig(max_yaw_rate=1.0))  # fmt: skip
+    assert largest_yaw_rate(free) > 2.0
+    assert largest_yaw_rate(capped) < 1.3  # the pelvis sways a little about the capped heading
+    cfg = EnvConfig(num_envs=1, terrain="flat", pool_plans=3, pool_seconds=8.0, seed=1, sampler=turns,
+                    pool_planner=PlannerConfig(max_yaw_rate=1.0))  # fmt: skip
+    assert largest_yaw_rate(PedestrianEnv(cfg).pool) < 1.3

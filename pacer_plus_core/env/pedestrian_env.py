@@ -43,6 +43,7 @@ from pacer_plus_core.env.sampling import MaskSampler
 from pacer_plus_core.env.scene import scene_model
 from pacer_plus_core.humanoid.body import BodyParams, design_body
 from pacer_plus_core.humanoid.mjcf import PhysicsConfig
+from pacer_plus_core.planner import PlannerConfig
 from pacer_plus_core.terrain import Terrain, TerrainKind, make_terrain
 from pacer_plus_core.trajectory import SamplerConfig
 
@@ -61,6 +62,8 @@ class EnvConfig:
         pool_content_prob: share of the pool's plans with a gesture composited in.
         sampler: the random paths the pool's plans follow (its ``duration`` is ``pool_seconds``);
             e.g. straight paths at one speed for a first curriculum stage.
+        pool_planner: planner settings of the pool's plans (``planner.PlannerConfig``), e.g.
+            ``max_yaw_rate`` for slower turns; the suite and the runtime plan with the defaults.
         residual_actions: PD target = reference hinge angles + ``action_scale`` · action (CPU
             config); otherwise ``action_scale`` · action (paper config).
         action_scale: radians per unit action.
@@ -100,6 +103,7 @@ class EnvConfig:
     pool_seconds: float = 20.0
     pool_content_prob: float = 0.5
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
+    pool_planner: PlannerConfig = field(default_factory=PlannerConfig)
     residual_actions: bool = True
     action_scale: float = 0.5
     with_prior: bool = True
@@ -153,7 +157,8 @@ class PedestrianEnv:
         self.model = scene_model(self.spec, self.terrain, physics=config.physics)
         self.pool = pool or build_pool(self.terrain, config.pool_plans, config.pool_seconds, seed=config.seed,
                                        content_prob=config.pool_content_prob,
-                                       sampler=dataclasses.replace(config.sampler, duration=config.pool_seconds))
+                                       sampler=dataclasses.replace(config.sampler, duration=config.pool_seconds),
+                                       planner=config.pool_planner)
         n = config.num_envs
         self.batch = Batch(self.model, n, nthread=config.threads, persistent=True)
         self._qpos, self._qvel, self._ctrl = (self.batch.bind(k) for k in ("qpos", "qvel", "ctrl"))

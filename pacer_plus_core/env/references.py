@@ -20,7 +20,7 @@ from pacer_plus_core.env.observations import BodyState
 from pacer_plus_core.motion import clip as mc
 from pacer_plus_core.motion.gestures import gesture_clips
 from pacer_plus_core.motion.skeleton import forward_kinematics
-from pacer_plus_core.planner import plan
+from pacer_plus_core.planner import PlannerConfig, plan
 from pacer_plus_core.terrain import Terrain
 from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on
 
@@ -91,6 +91,7 @@ def build_pool(
     seed: int = 0,
     content_prob: float = 0.5,
     sampler: SamplerConfig | None = None,
+    planner: PlannerConfig | None = None,
 ) -> ReferencePool:
     """Plan ``n_plans`` pedestrians on ``terrain`` (seeded), every path on the terrain.
 
@@ -100,6 +101,7 @@ def build_pool(
     Raises:
         ValueError: no path of this length fits on the terrain.
     """
+    planner = planner or PlannerConfig()
     rng = np.random.default_rng(seed)
     gestures = [g for g in gesture_clips().values() if g.name != "stand_idle"]
     cfg = sampler or SamplerConfig(duration=duration)
@@ -110,7 +112,8 @@ def build_pool(
         content = gestures[rng.integers(len(gestures))] if rng.random() < content_prob else None
         t0 = float(traj.times[0])
         c_start = t0 + rng.uniform(0.5, max(duration - 5.0, 1.0))
-        result = plan(traj, content=content, content_start=c_start, height_fn=terrain, duration=duration)
+        result = plan(traj, content=content, content_start=c_start, height_fn=terrain, duration=duration,
+                      config=planner)  # fmt: skip
         _append(fields, result)
         starts.append(starts[-1] + result.reference.num_frames)
     return _finish(fields, starts)

@@ -29,6 +29,15 @@ SPEEDS = (0.6, 1.0, 1.4)
 LEG = 4.0
 
 
+def corner_plan(angle: float, speed: float, cfg: PlannerConfig = PlannerConfig()):
+    """``(terrain, mask, plan, corner frame)``: flat ground, whole body, LEG m, a corner of ``angle``°, LEG m."""
+    terrain = make_terrain("flat")
+    a = np.radians(180 - angle)  # the second leg's direction
+    pts = np.array([[-LEG, 0.0], [0.0, 0.0], [-LEG * np.cos(a), LEG * np.sin(a)]])
+    result = plan(Trajectory.from_waypoints(pts, speed=speed), height_fn=terrain, config=cfg)
+    return terrain, np.ones(24, dtype=bool), result, int(round(LEG / speed * 30))
+
+
 def no_leg_leg(model):
     """Left and right leg geoms stop colliding with each other (each still hits the ground)."""
     for g in range(model.ngeom):
@@ -51,20 +60,14 @@ def main():
         key, _, val = item.partition(":")
         fields[key] = type(getattr(PlannerConfig(), key))(float(val))
     cfg = PlannerConfig(**fields)
-    terrain = make_terrain("flat")
-    mask = np.ones(24, dtype=bool)
     print(f"fall frame after the corner (falls only, whole body){' ' + str(fields) if fields else ''}")
     print("speed  " + "  ".join(f"{a:>5d}°" for a in ANGLES))
     ups = 0
     for speed in SPEEDS:
         cells = []
         for angle in ANGLES:
-            a = np.radians(180 - angle)  # the second leg's direction
-            pts = np.array([[-LEG, 0.0], [0.0, 0.0], [-LEG * np.cos(a), LEG * np.sin(a)]])
-            traj = Trajectory.from_waypoints(pts, speed=speed)
-            result = plan(traj, height_fn=terrain, config=cfg)
+            terrain, mask, result, corner = corner_plan(angle, speed, cfg)
             frames = result.reference.num_frames
-            corner = int(round(LEG / speed * 30))
             env, obs = ev.case_env(policy, terrain, mask, result, steps=frames - 1, stops="falls")
             fall = None
             for k in range(frames - 2):

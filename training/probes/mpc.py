@@ -13,6 +13,8 @@ training pool, never on the evaluation cases).
 
     # one standard-suite case (a diagnostic: nothing is trained on it)
     OMP_NUM_THREADS=1 python training/probes/mpc.py POLICY --case flat_walk_normal [--frames 601]
+    # one corner of corner_matrix.py (90 degrees at 1.0 m/s)
+    OMP_NUM_THREADS=1 python training/probes/mpc.py POLICY --case corner:90:1.0
     # labels on a training pool: --envs episodes side by side, for --seconds of wall time
     OMP_NUM_THREADS=1 python training/probes/mpc.py POLICY --config training/configs/gestures_mixed.yaml \
         --envs 8 --seconds 1800 --out runs/mpc/labels.npz
@@ -134,8 +136,16 @@ class Planner:
 
 
 def run_case(policy: Policy, case_name: str, cfg: MPCConfig, frames: int) -> dict:
-    case = next(c for c in load_suite("standard") if c.name == case_name)
-    terrain, traj, mask, result = plan_case(case)
+    """One standard case, or ``corner:ANGLE:SPEED`` (``corner_matrix.corner_plan``)."""
+    if case_name.startswith("corner:"):
+        from corner_matrix import corner_plan
+
+        _, angle, speed = case_name.split(":")
+        terrain, mask, result, _ = corner_plan(float(angle), float(speed))
+        traj = result.trajectory
+    else:
+        case = next(c for c in load_suite("standard") if c.name == case_name)
+        terrain, traj, mask, result = plan_case(case)
     steps = min(result.reference.num_frames - 1, frames - 1)
     env, obs = case_env(policy, terrain, mask, result, steps, threads=1)
     planner = Planner(env, policy, cfg)
@@ -153,7 +163,7 @@ def run_case(policy: Policy, case_name: str, cfg: MPCConfig, frames: int) -> dic
     pos = np.stack(pos_l)
     ref_pos, _ = forward_kinematics(result.reference.local_rot, result.reference.root_pos)
     k = len(pos)
-    return {"case": case.name, "frames": k, "ended_by": ended, "success": ended is None and k >= steps + 1,
+    return {"case": case_name, "frames": k, "ended_by": ended, "success": ended is None and k >= steps + 1,
             "mpjpe_mm": tracking.mpjpe_mm(pos, ref_pos[:k], mask),
             "traj_error_m": tracking.trajectory_error_m(pos[:, 0, :2], traj.position(result.times[:k])),
             "picked_policy_share": planner.picked_policy / max(planner.decisions, 1),

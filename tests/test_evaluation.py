@@ -20,6 +20,23 @@ def test_standard_suite_covers_the_settings():
     assert min(c.speed for c in cases) < 1.0 <= max(c.speed for c in cases)
 
 
+def test_street_suite_corners_stops_and_standing_are_planned_on_their_paths():
+    """The shipped ``street`` suite: 12 single corners, 3 stops and a stand; the planner follows each
+    (the kinematic baseline succeeds), the corner's second leg really turns and standing stays put."""
+    cases = {c.name: c for c in load_suite("street")}
+    assert len(cases) == 16 and {c.terrain for c in cases.values()} == {"flat"}
+    for name in ("corner_90_1p0", "corner_180_0p6", "stop_1p4", "stand"):
+        got = run_case(cases[name])
+        assert got["success"] and got["traj_error_m"] < 0.1, name
+        xy = got["_series"]["root_xy"]
+        if name == "corner_90_1p0":
+            assert xy[-1, 1] > 3.5 and abs(xy[-1, 0]) < 0.3  # ended on the second leg, 4 m along +y
+        if name == "corner_180_0p6":
+            assert xy[-1, 0] < -3.5  # came back
+        if name in ("stop_1p4", "stand"):
+            assert np.ptp(xy[-60:], axis=0).max() < 0.05  # the last 2 s: standing
+
+
 @pytest.mark.parametrize(
     ("text", "message"),
     [("cases: []", "non-empty"), ("cases:\n  - {speed: 1}", "needs a name"),

@@ -15,7 +15,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--policy", type=Path, help="policy.safetensors to run in MuJoCo")
     p.add_argument("--kinematic", action="store_true",
                    help="score the planner's reference alone (a baseline and the upper bound of tracking)")
-    p.add_argument("--suite", default="standard", help="standard or a YAML suite file")
+    p.add_argument("--suite", default="standard",
+                   help="standard, street (single corners of 45-180 degrees at 0.6-1.4 m/s, stopping, standing) "
+                   "or a YAML suite file")
     p.add_argument("--cases", help="comma-separated case names to run (default all)")
     p.add_argument("--stops", choices=("suite", "falls"), default="suite",
                    help="suite: the standard stop rules (default); falls: only a fall ends a case, a diagnostic "

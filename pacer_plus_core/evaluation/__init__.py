@@ -75,11 +75,16 @@ def _case_from(doc: dict, where: str) -> Case:
     return Case(**d)
 
 
+SUITES = ("standard", "street")
+"""Shipped suites: ``standard`` (the issue's table) and ``street`` (single corners of 45-180° at
+0.6-1.4 m/s, stopping after a walk, standing; flat ground)."""
+
+
 def load_suite(name_or_path: str) -> list[Case]:
-    """``standard`` (shipped) or a YAML file with a ``cases:`` list."""
-    if name_or_path == "standard":
-        ref = resources.files("pacer_plus_core.evaluation") / "standard.yaml"
-        text, where = ref.read_text(), "standard suite"
+    """A shipped suite (``SUITES``) or a YAML file with a ``cases:`` list."""
+    if name_or_path in SUITES:
+        ref = resources.files("pacer_plus_core.evaluation") / f"{name_or_path}.yaml"
+        text, where = ref.read_text(), f"{name_or_path} suite"
     else:
         path = Path(name_or_path)
         if not path.is_file():

@@ -3,7 +3,7 @@ import pytest
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.motion.gestures import gesture_clips
-from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
+from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics, sole_positions
 from pacer_plus_core.planner import PlannerConfig, evaluate_plan, plan
 from pacer_plus_core.planner.database import default_database
 from pacer_plus_core.trajectory import SamplerConfig, Trajectory, TrajectoryError, sample_trajectory
@@ -253,3 +253,18 @@ def test_yaw_rate_cap_walks_a_u_turn_as_an_arc(db):
     yaw = rot.heading_angle(capped.reference.local_rot[:, 0])
     assert np.cos(yaw[(capped.times > 6.0) & (capped.times < 7.5)]).max() < -0.5  # walking back along -x
     assert evaluate_plan(capped, db)["root_error_mean_m"] < 0.25
+
+
+@pytest.mark.parametrize("speed", [0.6, 1.0, 1.4])
+def test_a_pedestrian_that_stops_stands_on_both_feet(db, speed):
+    """After a walk ends, both feet rest on the ground (before session 17 a pin made mid-blend held
+    a standing foot 2-7 cm up, and a root too high for the blended legs kept the other one up)."""
+    traj = Trajectory.from_waypoints([[-4, 0], [0, 0]], speed=speed)
+    r = plan(traj, database=db, duration=4.0 / speed + 5.0)
+    pos, grot = forward_kinematics(r.reference.local_rot, r.reference.root_pos)
+    z = sole_positions(pos, grot)[..., 2]
+    feet = default_skeleton().sole_foot
+    last = slice(-90, None)  # the last 3 s: standing
+    for f in (0, 1):
+        lowest = z[last][:, feet == f].min(axis=1)
+        assert lowest.max() < 0.005 and lowest.min() > -0.005, (f, lowest.max(), lowest.min())

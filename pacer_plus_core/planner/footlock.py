@@ -100,6 +100,9 @@ def lock_targets(
                 shown = a + (offset if release or pin is not None else 0.0)
                 pin = (kind, shown if kind == "ankle" else shown + (toe - a))
             targets[t, foot] = pin[1] if kind == "ankle" else pin[1] + (a - toe)
+            # never above the animated foot: a pin made while a blend still held the foot in the air
+            # (walk -> idle) kept a standing foot up to 7 cm above the ground (session 17)
+            targets[t, foot, 2] = min(targets[t, foot, 2], a[2])
             offset = targets[t, foot] - a
             release = cfg.release_frames
     return targets
@@ -182,9 +185,10 @@ def place_feet(
         height_fn: terrain height of world xy, or None for flat ground at z = 0.
         cfg: settings.
         clearance: ``(T, 2)`` height of each foot's lowest sole point above the ground in the source
-            frames; a foot is lifted (via its ankle) so it is never shown lower. Blending two leg
-            poses at a transition can lower a swinging foot below either pose; this keeps the
-            source's toe clearance.
+            frames; a swing foot is lifted (via its ankle) so it is never shown lower, a planted
+            foot is put exactly at it. Blending two leg poses at a transition can lower a swinging
+            foot below either pose (this keeps the source's toe clearance) and hold a planted one
+            above the ground (a standing pedestrian floated 2-7 cm before session 17).
 
     Returns:
         ``(local_rot, root_pos)`` with legs re-solved and the root lifted onto the terrain.
@@ -205,7 +209,10 @@ def place_feet(
         skel = default_skeleton()
         heights = soles[..., 2] - ground_root[:, None]
         lowest = np.stack([heights[:, skel.sole_foot == f].min(axis=1) for f in (0, 1)], axis=1)
-        ankles[..., 2] += np.maximum(clearance - lowest, 0.0)
+        # a swing foot is only lifted to the source's clearance; a planted foot is put at it, up or
+        # down (a blended pose can hold a planted foot above the ground as well as below it)
+        planted_now = np.zeros(lowest.shape, dtype=bool) if contacts is None else contacts.any(axis=-1)
+        ankles[..., 2] += np.where(planted_now, clearance - lowest, np.maximum(clearance - lowest, 0.0))
     if height_fn is not None:
         # an ankle keeps its height above the ground, now measured from the terrain under the foot
         if cfg.footprint:
@@ -225,6 +232,13 @@ def place_feet(
             turn = lock_yaws(rot.heading_angle(animated), contacts.any(axis=-1), cfg)
             feet = rot.quat_mul(rot.quat_from_heading(turn), animated)
     out = leg_ik(local_rot, root, targets, foot_rotations=feet)
+    if contacts is not None:
+        drop = _reach_drop(out, root, targets, contacts.any(axis=-1), cfg.ramp_frames)
+        rows = np.flatnonzero(drop > 0.0)
+        if len(rows):  # the root comes down to where the planted legs reach their targets
+            root[rows, 2] -= drop[rows]
+            out[rows] = leg_ik(local_rot[rows], root[rows], targets[rows],
+                               foot_rotations=None if feet is None else feet[rows])  # fmt: skip
     if cfg.footprint:
         ground = height_fn if height_fn is not None else (lambda xy: np.zeros(np.shape(xy)[:-1]))
         lift = sole_lift(out, root, ground, cfg.max_penetration, cfg.ramp_frames)
@@ -234,6 +248,33 @@ def place_feet(
             lifted[..., 2] += lift[rows]
             out[rows] = leg_ik(local_rot[rows], root[rows], lifted, foot_rotations=None if feet is None else feet[rows])
     return out, root
+
+
+REACH_TOLERANCE = 0.002
+"""m: a planted ankle this far above its target (the leg straight, the root too high for the
+shown pose) lowers the root (``_reach_drop``)."""
+
+
+def _reach_drop(local_rot: np.ndarray, root_pos: np.ndarray, targets: np.ndarray, planted: np.ndarray,
+                frames: int) -> np.ndarray:  # fmt: skip
+    """``(T,)`` how far (m) to lower the root so that every planted ankle reaches its target.
+
+    A blended pose can hold the pelvis higher than its planted legs reach: the IK straightens the
+    leg and the foot stays above the ground (a standing pedestrian floated 2-7 cm before session
+    17). The largest shortfall of a planted foot is held over ``frames`` frames before and after,
+    tapered linearly, so the root moves smoothly.
+    """
+    pos, _ = forward_kinematics(local_rot, root_pos)
+    short = np.where(planted, pos[:, list(_ANKLES), 2] - targets[..., 2], 0.0).max(axis=1)
+    raw = np.where(short > REACH_TOLERANCE, short, 0.0)
+    out = raw.copy()
+    t = len(raw)
+    for step in range(1, min(frames, t - 1) + 1):
+        w = 1.0 - step / (frames + 1)
+        ahead = np.concatenate([raw[step:], np.zeros(step)])
+        behind = np.concatenate([np.zeros(step), raw[:-step]])
+        out = np.maximum(out, w * np.maximum(ahead, behind))
+    return out
 
 
 def sole_lift(local_rot: np.ndarray, root_pos: np.ndarray, height_fn, tolerance: float, frames: int) -> np.ndarray:

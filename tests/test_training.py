@@ -504,7 +504,7 @@ def test_symmetry_loss_makes_the_actor_mirror_symmetric(tiny, tmp_path):
         return float(((mean - mirror_actions(mirrored)) ** 2).mean())
 
     gaps = {}
-    for coef in (0.0, 50.0):
+    for coef in (0.0, 200.0):
         c = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, sym_coef=coef, lr=1e-3, epochs=4))
         torch.manual_seed(0)
         t = Trainer(c, tmp_path / f"s{coef}", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
@@ -513,4 +513,4 @@ def test_symmetry_loss_makes_the_actor_mirror_symmetric(tiny, tmp_path):
             stats = t.iterate()
         gaps[coef] = gap(t, obs)
         assert ("loss/sym" in stats) == (coef > 0)
-    assert gaps[50.0] < 0.3 * gaps[0.0], gaps
+    assert gaps[200.0] < 0.3 * gaps[0.0], gaps

@@ -136,15 +136,17 @@ class Planner:
 
 
 def run_case(policy: Policy, case_name: str, cfg: MPCConfig, frames: int) -> dict:
-    """One standard case, or ``corner:ANGLE:SPEED`` (``corner_matrix.corner_plan``)."""
+    """One standard case, ``SUITE:NAME`` of another shipped suite, or ``corner:ANGLE:SPEED``
+    (``corner_matrix.corner_plan``)."""
     if case_name.startswith("corner:"):
         from corner_matrix import corner_plan
 
         _, angle, speed = case_name.split(":")
         terrain, mask, result, _ = corner_plan(float(angle), float(speed))
         traj = result.trajectory
-    else:
-        case = next(c for c in load_suite("standard") if c.name == case_name)
+    else:  # a standard case, or SUITE:NAME of another shipped suite (e.g. street:stand)
+        suite, _, name = case_name.rpartition(":")
+        case = next(c for c in load_suite(suite or "standard") if c.name == name)
         terrain, traj, mask, result = plan_case(case)
     steps = min(result.reference.num_frames - 1, frames - 1)
     env, obs = case_env(policy, terrain, mask, result, steps, threads=1)

@@ -194,6 +194,7 @@ def place_feet(
         ``(local_rot, root_pos)`` with legs re-solved and the root lifted onto the terrain.
     """
     root = root_pos.copy()
+    planted = None if contacts is None else contacts.any(axis=-1)  # (T, 2) any part of the foot down
     ground_root = np.zeros(len(root))
     if height_fn is not None:
         # the pelvis follows the terrain smoothed over ~0.3 s, so steps do not jerk the body
@@ -211,12 +212,11 @@ def place_feet(
         lowest = np.stack([heights[:, skel.sole_foot == f].min(axis=1) for f in (0, 1)], axis=1)
         # a swing foot is only lifted to the source's clearance; a planted foot is put at it, up or
         # down (a blended pose can hold a planted foot above the ground as well as below it)
-        planted_now = np.zeros(lowest.shape, dtype=bool) if contacts is None else contacts.any(axis=-1)
-        ankles[..., 2] += np.where(planted_now, clearance - lowest, np.maximum(clearance - lowest, 0.0))
+        up = np.maximum(clearance - lowest, 0.0)
+        ankles[..., 2] += up if planted is None else np.where(planted, clearance - lowest, up)
     if height_fn is not None:
         # an ankle keeps its height above the ground, now measured from the terrain under the foot
         if cfg.footprint:
-            planted = None if contacts is None else contacts.any(axis=-1)
             under = support_heights(soles, ankles, height_fn, planted, cfg.ramp_frames)
         else:
             under = np.asarray(height_fn(ankles[..., :2]), dtype=np.float64)
@@ -229,11 +229,11 @@ def place_feet(
         feet = None
         if cfg.hold_heading:
             animated = grot[:, list(_ANKLES)]
-            turn = lock_yaws(rot.heading_angle(animated), contacts.any(axis=-1), cfg)
+            turn = lock_yaws(rot.heading_angle(animated), planted, cfg)
             feet = rot.quat_mul(rot.quat_from_heading(turn), animated)
     out = leg_ik(local_rot, root, targets, foot_rotations=feet)
     if contacts is not None:
-        drop = _reach_drop(out, root, targets, contacts.any(axis=-1), cfg.ramp_frames)
+        drop = _reach_drop(out, root, targets, planted, cfg.ramp_frames)
         rows = np.flatnonzero(drop > 0.0)
         if len(rows):  # the root comes down to where the planted legs reach their targets
             root[rows, 2] -= drop[rows]
@@ -266,15 +266,7 @@ def _reach_drop(local_rot: np.ndarray, root_pos: np.ndarray, targets: np.ndarray
     """
     pos, _ = forward_kinematics(local_rot, root_pos)
     short = np.where(planted, pos[:, list(_ANKLES), 2] - targets[..., 2], 0.0).max(axis=1)
-    raw = np.where(short > REACH_TOLERANCE, short, 0.0)
-    out = raw.copy()
-    t = len(raw)
-    for step in range(1, min(frames, t - 1) + 1):
-        w = 1.0 - step / (frames + 1)
-        ahead = np.concatenate([raw[step:], np.zeros(step)])
-        behind = np.concatenate([np.zeros(step), raw[:-step]])
-        out = np.maximum(out, w * np.maximum(ahead, behind))
-    return out
+    return _held_tapered(np.where(short > REACH_TOLERANCE, short, 0.0), frames)
 
 
 def sole_lift(local_rot: np.ndarray, root_pos: np.ndarray, height_fn, tolerance: float, frames: int) -> np.ndarray:
@@ -288,12 +280,17 @@ def sole_lift(local_rot: np.ndarray, root_pos: np.ndarray, height_fn, tolerance:
     t, k = soles.shape[:2]
     depth = np.asarray(height_fn(soles[..., :2].reshape(-1, 2)), dtype=np.float64).reshape(t, k) - soles[..., 2]
     raw = np.stack([depth[:, skel.sole_foot == f].max(axis=1) for f in (0, 1)], axis=1)
-    raw = np.where(raw > tolerance, raw, 0.0)
+    return _held_tapered(np.where(raw > tolerance, raw, 0.0), frames)
+
+
+def _held_tapered(raw: np.ndarray, frames: int) -> np.ndarray:
+    """Each frame's value (along axis 0) held over ``frames`` frames before and after, tapered linearly."""
     out = raw.copy()
-    for step in range(1, min(frames, t - 1) + 1):
+    for step in range(1, min(frames, len(raw) - 1) + 1):
         w = 1.0 - step / (frames + 1)
-        ahead = np.concatenate([raw[step:], np.zeros((step, 2))])
-        behind = np.concatenate([np.zeros((step, 2)), raw[:-step]])
+        pad = np.zeros((step, *raw.shape[1:]))
+        ahead = np.concatenate([raw[step:], pad])
+        behind = np.concatenate([pad, raw[:-step]])
         out = np.maximum(out, w * np.maximum(ahead, behind))
     return out
 

@@ -13,7 +13,6 @@ the policy as it is).
 
 import sys
 
-import mujoco
 import numpy as np
 
 from pacer_plus_core import evaluation as ev
@@ -38,23 +37,20 @@ def corner_plan(angle: float, speed: float, cfg: PlannerConfig = PlannerConfig()
     return terrain, np.ones(24, dtype=bool), result, int(round(LEG / speed * 30))
 
 
-def no_leg_leg(model):
-    """Left and right leg geoms stop colliding with each other (each still hits the ground)."""
-    for g in range(model.ngeom):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g]) or ""
-        if name[:2] in ("L_", "R_") and name[2:] in ("Hip", "Knee", "Ankle", "Toe"):
-            model.geom_contype[g] = 2 if name[0] == "L" else 4
-            model.geom_conaffinity[g] = 1
-    return model
-
-
 def main():
     policy = Policy(sys.argv[1])
     args = sys.argv[2:]
     if "--no-leg-contacts" in args:
         args.remove("--no-leg-contacts")
         original = pe.scene_model
-        pe.scene_model = lambda *a, **k: no_leg_leg(original(*a, **k))
+        from leg_contacts import no_leg_leg  # the session-5 probe's edit of the model (in place)
+
+        def without_leg_contacts(*a, **k):
+            model = original(*a, **k)
+            no_leg_leg(model)
+            return model
+
+        pe.scene_model = without_leg_contacts
     fields = {}
     for item in args:
         key, _, val = item.partition(":")

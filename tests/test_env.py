@@ -330,6 +330,37 @@ def test_goal_lookahead_observes_the_frame_the_step_aims_for(small_pool):
     assert np.abs(obs[0] - obs[1]).max() > 1e-3  # the goal moved on by a frame
 
 
+def test_reference_preview_shows_the_reference_ahead_within_its_plan(small_pool):
+    """``ref_preview``: the reference pelvis and ankles k frames ahead, held at the plan's last frame."""
+    terrain, pool = small_pool
+    offsets = (5, 20)
+    env = PedestrianEnv(EnvConfig(num_envs=2, seed=3, ref_preview=offsets), pool=pool, terrain=terrain)
+    last = int(pool.starts[1]) - 1
+    frames = np.array([10, last - 8])  # the second one's 20-frame preview runs past its plan's end
+    obs = env.reset(frames=frames)
+    block = observation_layout(True, len(offsets))["preview"]
+    assert obs.shape[1] == block.start + block.size == observation_size(True) + 22
+    got = obs[:, block.slice].reshape(2, 2, 11)
+    sim = env._sim_state()
+    yaw = rot.heading_angle(sim.rot[:, 0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    for i, k in enumerate(offsets):
+        ahead = np.minimum(frames + k, last)
+        assert ahead[1] == (last if k == 20 else frames[1] + k)
+        for j, body in ((0, 0), (5, cv.BODY_INDEX["L_Ankle"]), (8, cv.BODY_INDEX["R_Ankle"])):
+            d = pool.body.pos[ahead, body] - sim.pos[:, 0]
+            np.testing.assert_allclose(got[:, i, j], c * d[:, 0] + s * d[:, 1], atol=1e-5)
+            np.testing.assert_allclose(got[:, i, j + 1], -s * d[:, 0] + c * d[:, 1], atol=1e-5)
+            np.testing.assert_allclose(got[:, i, j + 2], d[:, 2], atol=1e-5)
+        dyaw = rot.heading_angle(pool.body.rot[ahead, 0]) - yaw
+        np.testing.assert_allclose(got[:, i, 3:5], np.stack([np.cos(dyaw), np.sin(dyaw)], -1), atol=1e-5)
+    # the reference walks on: the pelvis 20 frames ahead is further forward than 5 frames ahead
+    assert got[0, 1, 0] > got[0, 0, 0] + 0.2
+    # everything before the block is the observation without a preview
+    plain = PedestrianEnv(EnvConfig(num_envs=2, seed=3), pool=pool, terrain=terrain).reset(frames=frames)
+    np.testing.assert_array_equal(obs[:, : block.start], plain)
+
+
 def test_pool_paths_stay_on_the_terrain():
     """Beyond the height field there is no ground: every planned frame of the pool is on it."""
     from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on

@@ -29,13 +29,14 @@ def _mirror_terrain(t: Terrain) -> Terrain:
     return Terrain(t.heights[::-1].copy(), t.cell, (t.origin[0], oy), t.walkable[::-1].copy(), t.kind)
 
 
-@pytest.mark.parametrize("with_prior", [True, False])
-def test_mirrors_are_involutions_and_signed_permutations(with_prior):
-    perm, sign = observation_mirror(with_prior)
-    assert sorted(perm) == list(range(observation_size(with_prior)))
+@pytest.mark.parametrize(("with_prior", "preview"), [(True, 0), (False, 0), (True, 3)])
+def test_mirrors_are_involutions_and_signed_permutations(with_prior, preview):
+    perm, sign = observation_mirror(with_prior, preview)
+    assert sorted(perm) == list(range(observation_size(with_prior, preview)))
     assert set(np.unique(sign)) <= {-1.0, 1.0}
-    x = np.random.default_rng(0).normal(size=(5, observation_size(with_prior))).astype(np.float32)
-    np.testing.assert_array_equal(mirror_observations(mirror_observations(x, with_prior), with_prior), x)
+    x = np.random.default_rng(0).normal(size=(5, observation_size(with_prior, preview))).astype(np.float32)
+    np.testing.assert_array_equal(mirror_observations(mirror_observations(x, with_prior, preview), with_prior,
+                                                      preview), x)  # fmt: skip
     a = np.random.default_rng(1).normal(size=(5, 69))
     np.testing.assert_array_equal(mirror_actions(mirror_actions(a)), a)
     assert not np.allclose(mirror_actions(a), a)
@@ -66,6 +67,16 @@ def test_observation_of_the_mirrored_world_is_the_mirrored_observation():
     mirrored = compute_observations(_mirror_state(sim), _mirror_state(ref), mask[:, SWAP], traj * S[:2],
                                     _mirror_terrain(terrain))  # fmt: skip
     np.testing.assert_allclose(mirror_observations(obs, with_prior=False), mirrored, atol=2e-5)
+    # with a reference preview of three frames ahead
+    ahead = [state(1.0) for _ in range(3)]
+    preview = (np.stack([a.pos for a in ahead], 1), np.stack([a.rot for a in ahead], 1))
+    m_ahead = [_mirror_state(a) for a in ahead]
+    m_preview = (np.stack([a.pos for a in m_ahead], 1), np.stack([a.rot for a in m_ahead], 1))
+    obs = compute_observations(sim, ref, mask, traj, terrain, prior, preview)
+    assert obs.shape[1] == observation_size(True, 3)
+    mirrored = compute_observations(_mirror_state(sim), _mirror_state(ref), mask[:, SWAP], traj * S[:2],
+                                    _mirror_terrain(terrain), _mirror_state(prior), m_preview)  # fmt: skip
+    np.testing.assert_allclose(mirror_observations(obs, preview=3), mirrored, atol=2e-5)
 
 
 def test_mirrored_hinges_give_the_mirrored_body_in_mujoco():

@@ -272,6 +272,30 @@ def test_the_runtime_simulates_a_policy_with_the_physics_it_was_trained_with(tmp
     assert len(steps) == 3 and np.diff(steps) == pytest.approx(cv.CONTROL_DT)  # 4 steps of 1/120 s each
 
 
+def test_the_runtime_observes_the_reference_preview_a_policy_was_trained_with(tmp_path):
+    """A file with ``env.ref_preview``: the runtime's observation carries the reference ahead."""
+    torch.manual_seed(0)
+    offsets = (5, 15, 30)
+    cfg = load_config("cpu", ["ppo.actor_hidden=64,64", "ppo.critic_hidden=64,64", "env.assist=0",
+                              "env.ref_preview=5,15,30"])  # fmt: skip
+    model = ActorCritic(observation_size(True, 3), 69, (64, 64), (64, 64), cfg.ppo.init_log_std)
+    policy = Policy(save_policy(model.state_dict(), to_dict(cfg), 0, tmp_path / "pv.safetensors"))
+    assert policy.ref_preview == offsets
+    seen = []
+    act = policy.model.act
+    policy.model.act = lambda obs, deterministic: (seen.append(obs.numpy().copy()), act(obs, deterministic))[1]
+    sim = Simulation("flat", policy=policy)
+    sim.add("a", _walk(speed=1.2))
+    for _ in range(2):
+        sim.step()
+    assert seen and seen[0].shape == (1, observation_size(True, 3))
+    rows = seen[0][0, -33:].reshape(3, 11)
+    for row, k in zip(rows, offsets, strict=True):  # the pelvis ahead on the straight +x path
+        assert row[0] == pytest.approx(1.2 * k / cv.CONTROL_HZ, abs=0.12), k
+        assert abs(row[1]) < 0.1 and row[3] > 0.95
+    assert rows[2, 0] > rows[1, 0] > rows[0, 0]
+
+
 def test_a_path_that_leaves_the_terrain_is_warned_about(caplog):
     sim = Simulation("flat")
     with caplog.at_level(logging.WARNING):

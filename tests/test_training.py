@@ -273,6 +273,36 @@ def test_warm_start_from_a_policy_file(tiny, tmp_path):
     with pytest.raises(PolicyError, match="unreadable"):
         b.init_from(tmp_path / "junk.safetensors")
 
+def test_warm_start_adds_reference_preview_inputs_that_change_nothing_at_first(tiny, tmp_path):
+    """``--init`` a file without a preview into a config with ``env.ref_preview``: the same actions."""
+    from pacer_plus_core.env.layout import observation_size
+    from pacer_plus_core.policy import Policy
+
+    cfg, pool, terrain = tiny
+    a = Trainer(cfg, tmp_path / "a", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    a.train(max_samples=32, progress_print=lambda s: None)
+    path = a.export_policy(tmp_path / "a.safetensors")
+    wide = override(cfg, "env.ref_preview", "5,10")
+    b = Trainer(wide, tmp_path / "b", env=PedestrianEnv(wide.env, pool=pool, terrain=terrain))
+    b.init_from(path)
+    obs = b.obs
+    assert obs.shape[1] == observation_size(True, 2) == observation_size(True) + 22
+    before = Policy(path)(obs[:, :-22])
+    with torch.no_grad():
+        after = b.model.distribution(torch.from_numpy(obs)).mean.numpy()
+    np.testing.assert_allclose(after, before, atol=1e-5)
+    assert np.abs(obs[:, -22:]).max() > 0.1  # the preview is not empty ...
+    var = b.model.norm.var[-22:].numpy()
+    assert np.all(var > 0) and not np.allclose(var, 1.0)  # ... and is normalised by its own statistics
+    b.train(max_samples=64, progress_print=lambda s: None)
+    out = Policy(b.export_policy(tmp_path / "b.safetensors"))
+    assert out.ref_preview == (5, 10) and out.env_overrides()["ref_preview"] == (5, 10)
+    assert out(obs).shape == (len(obs), 69)
+    with pytest.raises(ValueError, match="ref_preview"):  # a preview file is not shrunk back silently
+        Trainer(cfg, tmp_path / "c", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain)).init_from(
+            tmp_path / "b.safetensors")
+
+
 def test_weight_average_is_checked_exported_and_resumed(tiny, tmp_path):
     """``ppo.ema_decay``: an average of the weights that moves by (1 - decay) per actor update."""
     from pacer_plus_core.policy import Policy

@@ -21,9 +21,12 @@ observation does not change when the whole world is rotated about z or translate
 | ``mask`` | 24 | 1 for tracked bodies |
 | ``prior_dpos`` | 24 × 3 | planner reference − simulated body position (all bodies) |
 | ``prior_drot`` | 24 × 6 | planner reference rotation difference, 6-D minus identity |
+| ``preview`` | K × 11 | optional: the planner reference K frames ahead (``EnvConfig.ref_preview``): pelvis position, pelvis heading (cos, sin) and both ankles' positions, relative to the simulated root |
 
 The first five blocks are the paper's proprioception, ``traj`` and ``height_map`` its trajectory
-goal, ``goal_*`` and ``mask`` its masked motion goal; ``prior_*`` is our planner prior.
+goal, ``goal_*`` and ``mask`` its masked motion goal; ``prior_*`` is our planner prior;
+``preview`` (off unless a policy was trained with it) shows where the reference pelvis and feet
+will be, so that a step into a turn or a stop can be prepared before the reference takes it.
 """
 
 from __future__ import annotations
@@ -39,6 +42,8 @@ NUM_TRAJ_POINTS = 10
 TRAJ_SPACING_S = 0.5
 HEIGHT_MAP_SIZE = 20
 HEIGHT_MAP_EXTENT = ((0.0, 2.0), (-1.0, 1.0))  # forward x, lateral y (m), PACER+'s square fov
+PREVIEW_BODIES = ("Pelvis", "L_Ankle", "R_Ankle")
+PREVIEW_WIDTH = 11  # pelvis xyz, pelvis heading cos/sin, left ankle xyz, right ankle xyz
 
 
 @dataclass(frozen=True)
@@ -60,7 +65,7 @@ class Block:
         return slice(self.start, self.start + self.size)
 
 
-def _blocks(with_prior: bool) -> tuple[Block, ...]:
+def _blocks(with_prior: bool, preview: int) -> tuple[Block, ...]:
     b = cv.NUM_BODIES
     specs = [
         ("body_pos", (b - 1, 3)), ("root_height", (1,)), ("body_rot", (b, 6)), ("body_vel", (b, 3)),
@@ -70,6 +75,8 @@ def _blocks(with_prior: bool) -> tuple[Block, ...]:
     ]  # fmt: skip
     if with_prior:
         specs += [("prior_dpos", (b, 3)), ("prior_drot", (b, 6))]
+    if preview:
+        specs += [("preview", (preview, PREVIEW_WIDTH))]
     out, start = [], 0
     for name, shape in specs:
         out.append(Block(name, shape, start))
@@ -78,14 +85,14 @@ def _blocks(with_prior: bool) -> tuple[Block, ...]:
 
 
 @cache
-def observation_layout(with_prior: bool = True) -> dict[str, Block]:
-    """Blocks by name, in order (the paper configuration has no prior)."""
-    return {b.name: b for b in _blocks(with_prior)}
+def observation_layout(with_prior: bool = True, preview: int = 0) -> dict[str, Block]:
+    """Blocks by name, in order (the paper configuration has no prior; ``preview``: frames previewed)."""
+    return {b.name: b for b in _blocks(with_prior, preview)}
 
 
-def observation_size(with_prior: bool = True) -> int:
-    """Length of the observation vector: 1,378 without the prior, 1,594 with it."""
-    blocks = list(observation_layout(with_prior).values())
+def observation_size(with_prior: bool = True, preview: int = 0) -> int:
+    """Length of the observation vector: 1,378 without the prior, 1,594 with it, + 11 per preview frame."""
+    blocks = list(observation_layout(with_prior, preview).values())
     return blocks[-1].start + blocks[-1].size
 
 

@@ -10,7 +10,8 @@ mirrors as a signed permutation of its values:
 - 6-D rotations (first two columns of ``R``; ``R' = S R S`` gives ``c0' = S c0``, ``c1' = −S c1``):
   sides swap, signs ``(+, −, +, −, +, −)``; the goal's rotation differences minus identity's 6-D
   mirror the same way, since the map keeps the identity;
-- the height map's lateral axis (a symmetric grid) reverses; the mask's sides swap.
+- the height map's lateral axis (a symmetric grid) reverses; the mask's sides swap;
+- the reference preview: y of each position and the heading's sine negate, the ankles swap.
 
 Actions are hinge angles (x, y, z per joint): sides swap, rotations about x and z negate and about
 y stay (``humanoid.body.joint_ranges``, ``motion.clip.mirror``). PACER+ trains with the same kind of
@@ -43,13 +44,18 @@ def _per_body(start: int, bodies: np.ndarray, signs: np.ndarray) -> tuple[np.nda
     return idx.reshape(-1), np.tile(signs, len(bodies))
 
 
+# a preview row (layout.PREVIEW_WIDTH): pelvis xyz, heading cos/sin, left ankle xyz, right ankle xyz
+_PREVIEW_PERM = np.array([0, 1, 2, 3, 4, 8, 9, 10, 5, 6, 7])
+_PREVIEW_SIGN = np.array([1.0, -1.0, 1.0, 1.0, -1.0, 1.0, -1.0, 1.0, 1.0, -1.0, 1.0])
+
+
 @cache
-def observation_mirror(with_prior: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def observation_mirror(with_prior: bool = True, preview: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """``(perm, sign)`` with ``mirrored = obs[..., perm] * sign`` (an involution)."""
     swap = np.array(cv.MIRROR_BODIES)
-    perm = np.arange(observation_size(with_prior))
-    sign = np.ones(observation_size(with_prior))
-    for name, block in observation_layout(with_prior).items():
+    perm = np.arange(observation_size(with_prior, preview))
+    sign = np.ones(observation_size(with_prior, preview))
+    for name, block in observation_layout(with_prior, preview).items():
         sl = block.slice
         if name == "body_pos":  # bodies 1..23, the root dropped
             idx, sg = _per_body(block.start, swap[1:] - 1, _POS)
@@ -62,6 +68,9 @@ def observation_mirror(with_prior: bool = True) -> tuple[np.ndarray, np.ndarray]
             idx, sg = block.start + grid.reshape(-1), np.ones(block.size)
         elif name == "mask":
             idx, sg = block.start + swap, np.ones(block.size)
+        elif name == "preview":
+            rows = block.start + block.shape[1] * np.arange(block.shape[0])[:, None]
+            idx, sg = (rows + _PREVIEW_PERM).reshape(-1), np.tile(_PREVIEW_SIGN, block.shape[0])
         elif name == "root_height":
             continue
         else:
@@ -78,9 +87,9 @@ def action_mirror() -> tuple[np.ndarray, np.ndarray]:
     return idx, sign
 
 
-def mirror_observations(obs, with_prior: bool = True):
+def mirror_observations(obs, with_prior: bool = True, preview: int = 0):
     """Mirror a batch of observations ``(..., D)`` (numpy or torch)."""
-    perm, sign = observation_mirror(with_prior)
+    perm, sign = observation_mirror(with_prior, preview)
     return _apply(obs, perm, sign)
 
 
@@ -90,9 +99,9 @@ def mirror_actions(act):
     return _apply(act, perm, sign)
 
 
-def mirrored(fn, obs, with_prior: bool = True):
+def mirrored(fn, obs, with_prior: bool = True, preview: int = 0):
     """``M fn(M obs)``: the actions ``fn`` gives the mirrored states, mirrored back (numpy or torch)."""
-    return mirror_actions(fn(mirror_observations(obs, with_prior)))
+    return mirror_actions(fn(mirror_observations(obs, with_prior, preview)))
 
 
 def _apply(x, perm: np.ndarray, sign: np.ndarray):

@@ -8,11 +8,12 @@ import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
-from pacer_plus_core.env.layout import height_map_points, observation_layout, observation_size
+from pacer_plus_core.env.layout import PREVIEW_BODIES, height_map_points, observation_layout, observation_size
 from pacer_plus_core.terrain import Terrain
 
 _IDENTITY_6D = np.array([1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
 HEIGHT_MAP_CLIP = 1.0  # m; PACER+ clips at 3 m, pedestrians never see more than a metre
+_PREVIEW_IDS = [cv.BODY_INDEX[b] for b in PREVIEW_BODIES]
 
 
 @dataclass(frozen=True)
@@ -79,6 +80,7 @@ def compute_observations(
     traj_future: np.ndarray,
     terrain: Terrain,
     prior: BodyState | None = None,
+    preview: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """The observation vectors ``(N, D)`` float32.
 
@@ -89,10 +91,13 @@ def compute_observations(
         traj_future: ``(N, 10, 2)`` world xy of the future root targets.
         terrain: the ground.
         prior: the planner's full-body reference (None: paper layout without the prior block).
+        preview: the reference ahead, ``(pos (N, K, 24, 3), rot (N, K, 24, 4))`` world body
+            positions and rotations at the K previewed frames (None: no preview block).
     """
     n = sim.pos.shape[0]
-    layout = observation_layout(prior is not None)
-    out = np.empty((n, observation_size(prior is not None)), dtype=np.float32)
+    k = 0 if preview is None else preview[0].shape[1]
+    layout = observation_layout(prior is not None, k)
+    out = np.empty((n, observation_size(prior is not None, k)), dtype=np.float32)
     root = sim.pos[:, 0]
     yaw = rot.heading_angle(sim.rot[:, 0])
     c, s = np.cos(yaw), np.sin(yaw)
@@ -136,4 +141,20 @@ def compute_observations(
         same = prior is ref  # the CPU configuration's prior is the planner reference itself
         put("prior_dpos", dpos if same else _to_heading(c, s, prior.pos - sim.pos))
         put("prior_drot", drot if same else _drot_sixd(inv, prior.rot, sim.rot))
+    if k:
+        put("preview", preview_features(root, yaw, *preview))
     return out
+
+
+def preview_features(root: np.ndarray, yaw: np.ndarray, pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
+    """``(N, K, 11)``: the previewed reference pelvis and ankles relative to the simulated root.
+
+    Args:
+        root: ``(N, 3)`` simulated root position; ``yaw`` ``(N,)`` its heading.
+        pos, quat: ``(N, K, 24, 3)`` / ``(N, K, 24, 4)`` reference bodies at the previewed frames.
+    """
+    c, s = np.cos(yaw), np.sin(yaw)
+    rel = _to_heading(c, s, pos[:, :, _PREVIEW_IDS] - root[:, None, None])  # (N, K, 3, 3)
+    dyaw = rot.heading_angle(quat[:, :, 0]) - yaw[:, None]
+    return np.concatenate([rel[:, :, 0], np.cos(dyaw)[..., None], np.sin(dyaw)[..., None],
+                           rel[:, :, 1], rel[:, :, 2]], axis=-1)  # fmt: skip

@@ -75,6 +75,10 @@ class EnvConfig:
             feed-forward (``control.pd_targets``) instead of around the current frame's angles.
         goal_lookahead: the motion goal observed is the reference this many frames ahead (1: the frame
             the step aims for, as PHC observes it; 0: the current frame, the first policies).
+        ref_preview: frames ahead at which the planner reference's pelvis and ankles are observed
+            (the ``preview`` block, ``env/layout.py``), e.g. ``(5, 10, 15, 20)``: where the reference
+            will step in the next 0.7 s, the look-ahead a predictive search needed to get through
+            corners (training/LOG.md, session 17). Empty: no preview (every policy before session 18).
         assist: initial virtual-assistant scale (0 = off; see the module docstring).
         assist_kp, assist_kd: pelvis position gains at scale 1 (N/m, N·s/m).
         assist_kp_rot, assist_kd_rot: pelvis orientation gains at scale 1 (N·m/rad, N·m·s/rad).
@@ -111,6 +115,7 @@ class EnvConfig:
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
     feedforward: bool = True
     goal_lookahead: int = 0
+    ref_preview: tuple[int, ...] = ()
     assist: float = 0.0
     assist_kp: float = 2000.0
     assist_kd: float = 300.0
@@ -215,11 +220,12 @@ class PedestrianEnv:
 
     def _observe(self, sim: BodyState, ids: np.ndarray | slice = slice(None)) -> np.ndarray:
         frames = self.frame[ids]
-        goal = np.minimum(frames + self.config.goal_lookahead, len(self.pool.hinge) - 1)
+        goal = self.pool.ahead(frames, self.config.goal_lookahead)
         ref = self.pool.state(goal)
         prior = ref if self.config.with_prior else None
+        preview = self.pool.preview(frames, self.config.ref_preview) if self.config.ref_preview else None
         return compute_observations(sim, ref, self._effective_mask(ids), self.pool.traj_future[frames],
-                                    self.terrain, prior)  # fmt: skip
+                                    self.terrain, prior, preview)  # fmt: skip
 
     # -- resets --------------------------------------------------------------------------------
     def _reset_ids(self, ids: np.ndarray, frames: np.ndarray | None = None) -> None:

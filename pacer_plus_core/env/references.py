@@ -55,6 +55,17 @@ class ReferencePool:
         """P."""
         return len(self.starts) - 1
 
+    def ahead(self, frames: np.ndarray, k: int) -> np.ndarray:
+        """Global frame indices ``k`` frames after ``frames``, held at each one's plan's last frame."""
+        last = self.starts[np.searchsorted(self.starts, frames, side="right")] - 1
+        return np.minimum(frames + k, last)
+
+    def preview(self, frames: np.ndarray, offsets: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """The reference ``offsets`` frames ahead (``observations.compute_observations``' ``preview``):
+        world body positions ``(N, K, 24, 3)`` and rotations ``(N, K, 24, 4)``, within each plan."""
+        idx = np.stack([self.ahead(frames, k) for k in offsets], axis=1)
+        return self.body.pos[idx], self.body.rot[idx]
+
     def state(self, frames: np.ndarray) -> BodyState:
         """Reference body state at global frame indices."""
         b = self.body

@@ -99,8 +99,9 @@ class Policy:
             raise PolicyError(f"{path}: unreadable policy file ({exc})") from None
         ppo, env = self.config["ppo"], self.config["env"]
         with_prior = bool(env["with_prior"])
-        block = observation_layout(with_prior)["height_map"].slice if ppo.get("height_map_embed") else None
-        model = ActorCritic(observation_size(with_prior), 69, tuple(ppo["actor_hidden"]), tuple(ppo["critic_hidden"]),
+        preview = tuple(int(k) for k in env.get("ref_preview", ()))  # files before session 18: none
+        block = observation_layout(with_prior, len(preview))["height_map"].slice if ppo.get("height_map_embed") else None
+        model = ActorCritic(observation_size(with_prior, len(preview)), 69, tuple(ppo["actor_hidden"]), tuple(ppo["critic_hidden"]),
                             embed_block=block, embed_dim=ppo.get("height_map_embed") or 32)  # fmt: skip
         own = {k: v for k, v in model.state_dict().items() if not k.startswith("critic")}
         bad = [k for k in own if k not in tensors or tensors[k].shape != own[k].shape]
@@ -110,6 +111,8 @@ class Policy:
         self.model = model.eval()
         self.samples = int(meta.get("samples", 0))
         self.with_prior = with_prior
+        self.ref_preview = preview
+        """Frames ahead of the observed reference preview (``EnvConfig.ref_preview``; empty: none)."""
         self.residual = bool(env["residual_actions"])
         self.action_scale = float(env["action_scale"])
         self.feedforward = bool(env.get("feedforward", False))  # files before the feed-forward change
@@ -129,7 +132,8 @@ class Policy:
     def env_overrides(self) -> dict:
         """The ``EnvConfig`` fields a runner must match to run this policy as trained."""
         return {"with_prior": self.with_prior, "residual_actions": self.residual, "action_scale": self.action_scale,
-                "feedforward": self.feedforward, "goal_lookahead": self.goal_lookahead, "physics": self.physics,
+                "feedforward": self.feedforward, "goal_lookahead": self.goal_lookahead, "ref_preview": self.ref_preview,
+                "physics": self.physics,
                 "assist": self.assist, **self.assist_gains}  # fmt: skip
 
     @torch.no_grad()

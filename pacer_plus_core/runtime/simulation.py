@@ -410,7 +410,13 @@ class Simulation:
         ref = BodyState(*(np.concatenate([getattr(r, k) for r in refs]) for k in ("pos", "rot", "vel", "angvel")))
         mask = np.stack([p.pool.content_mask[f] for p, f in zip(peds, frames, strict=True)])
         future = np.stack([p.pool.traj_future[f] for p, f in zip(peds, frames, strict=True)])
-        obs = compute_observations(sim, ref, mask, future, self.terrain, ref if self.policy.with_prior else None)
+        preview = None
+        if cfg.ref_preview:  # the reference ahead, held at each plan's last frame as in training
+            idx = [[self._frame(p, self.tick - 1 + k) for k in cfg.ref_preview] for p in peds]
+            preview = (np.stack([p.pool.body.pos[i] for p, i in zip(peds, idx, strict=True)]),
+                       np.stack([p.pool.body.rot[i] for p, i in zip(peds, idx, strict=True)]))  # fmt: skip
+        obs = compute_observations(sim, ref, mask, future, self.terrain, ref if self.policy.with_prior else None,
+                                   preview)  # fmt: skip
         t1 = _time.perf_counter()
         actions = np.clip(self.policy(obs), -1.0, 1.0)
         t2 = _time.perf_counter()

@@ -22,7 +22,7 @@ import numpy as np
 import torch
 from safetensors import safe_open
 
-from pacer_plus_core.env.layout import observation_layout, observation_size
+from pacer_plus_core.env.layout import PREVIEW_WIDTH, observation_layout, observation_size
 from pacer_plus_core.env.mirror import mirrored
 from pacer_plus_core.env.observations import BodyState
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
@@ -114,8 +114,9 @@ class Trainer:
         self.out = Path(out)
         self.env = env or PedestrianEnv(cfg.env)
         p = cfg.ppo
-        obs_dim = observation_size(cfg.env.with_prior)
-        block = observation_layout(cfg.env.with_prior)["height_map"].slice if p.height_map_embed else None
+        k = len(cfg.env.ref_preview)
+        obs_dim = observation_size(cfg.env.with_prior, k)
+        block = observation_layout(cfg.env.with_prior, k)["height_map"].slice if p.height_map_embed else None
         self.model = ActorCritic(obs_dim, 69, p.actor_hidden, p.critic_hidden, p.init_log_std, block,
                                  p.height_map_embed or 32)  # fmt: skip
         self.opt = torch.optim.Adam(self.model.parameters(), lr=p.lr)
@@ -269,7 +270,8 @@ class Trainer:
                     loss = out["policy"] + p.value_coef * out["value"] + p.bounds_coef * out["bounds"]
                     loss = loss - p.entropy_coef * entropy
                     if p.sym_coef > 0:
-                        mirror = mirrored(lambda x: self.model.distribution(x).mean, obs[idx], self.cfg.env.with_prior)
+                        mirror = mirrored(lambda x: self.model.distribution(x).mean, obs[idx], self.cfg.env.with_prior,
+                                          len(self.cfg.env.ref_preview))
                         out["sym"] = ((dist.mean - mirror) ** 2).mean()
                         loss = loss + p.sym_coef * out["sym"]
                 self.opt.zero_grad()
@@ -522,6 +524,11 @@ class Trainer:
         # the EnvConfig fields the policy must run with (the assist and its gains are not compared, nor
         # the physics: a policy may be fine-tuned at another physics rate or contact stiffness)
         trained = {k: v for k, v in policy.env_overrides().items() if not k.startswith("assist") and k != "physics"}
+        added = 0  # preview frames this config observes beyond the file's: their inputs start at zero weight
+        if not policy.ref_preview and self.cfg.env.ref_preview:
+            added = len(self.cfg.env.ref_preview)
+            trained.pop("ref_preview")
+            log.info("%s has no reference preview; its %d inputs start with zero weights", path, added)
         if policy.physics != self.cfg.env.physics:
             log.info("%s was trained with %s; this run simulates with %s", path, policy.physics, self.cfg.env.physics)
         differ = {k: (v, getattr(self.cfg.env, k)) for k, v in trained.items() if v != getattr(self.cfg.env, k)}
@@ -531,6 +538,8 @@ class Trainer:
         with safe_open(str(path), framework="pt") as f:  # as stored (the normaliser is kept in fp64)
             theirs = {k: f.get_tensor(k) for k in f.keys()}  # noqa: SIM118
         own = self.model.state_dict()
+        if added:
+            theirs = self._widen_inputs(theirs, added * PREVIEW_WIDTH)
         keys = [k for k in own if not k.startswith("critic")]
         bad = [k for k in keys if theirs.get(k) is None or theirs[k].shape != own[k].shape]
         if bad:
@@ -540,6 +549,23 @@ class Trainer:
         self.progress.critic_warmup_left = int(self.cfg.ppo.critic_warmup)
         self.progress.init_from = {"policy": str(path), "samples": policy.samples}
         return {"progress": {"samples": policy.samples, "assist": policy.assist}, "config": policy.config}
+
+    def _widen_inputs(self, theirs: dict, extra: int) -> dict:
+        """A file's actor tensors for ``extra`` more observation values at the end of the vector.
+
+        The first actor layer gets zero weights for them, so the actions are unchanged until training
+        moves those weights; the normaliser's statistics for them come from the current observations
+        (the environment's reset states), with the file's sample count.
+        """
+        out = dict(theirs)
+        obs = torch.from_numpy(self.obs[:, -extra:]).to(torch.float64)
+        out["norm.mean"] = torch.cat([theirs["norm.mean"], obs.mean(0)])
+        out["norm.var"] = torch.cat([theirs["norm.var"], obs.var(0, unbiased=False).clamp_min(1e-4)])
+        w = theirs["actor.0.weight"]
+        # the encoder puts the height-map embedding (if any) after the passed-through values
+        at = w.shape[1] - (self.cfg.ppo.height_map_embed or 0)
+        out["actor.0.weight"] = torch.cat([w[:, :at], w.new_zeros(w.shape[0], extra), w[:, at:]], dim=1)
+        return out
 
     def export_policy(self, path: Path) -> Path:
         """The shipped policy file (``policy.save_policy``) of the current model."""

@@ -21,7 +21,7 @@ observation does not change when the whole world is rotated about z or translate
 | ``mask`` | 24 | 1 for tracked bodies |
 | ``prior_dpos`` | 24 × 3 | planner reference − simulated body position (all bodies) |
 | ``prior_drot`` | 24 × 6 | planner reference rotation difference, 6-D minus identity |
-| ``preview`` | K × 11 | optional: the planner reference K frames ahead (``EnvConfig.ref_preview``): pelvis position, pelvis heading (cos, sin) and both ankles' positions, relative to the simulated root |
+| ``preview`` | K × 11 | optional: reference K frames ahead: pelvis xyz, heading cos/sin, ankles xyz |
 
 The first five blocks are the paper's proprioception, ``traj`` and ``height_map`` its trajectory
 goal, ``goal_*`` and ``mask`` its masked motion goal; ``prior_*`` is our planner prior;

@@ -61,8 +61,10 @@ class ReferencePool:
         return np.minimum(frames + k, last)
 
     def preview(self, frames: np.ndarray, offsets: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
-        """The reference ``offsets`` frames ahead (``observations.compute_observations``' ``preview``):
-        world body positions ``(N, K, 24, 3)`` and rotations ``(N, K, 24, 4)``, within each plan."""
+        """The reference ``offsets`` frames ahead, within each plan: ``compute_observations``' ``preview``.
+
+        Returns world body positions ``(N, K, 24, 3)`` and rotations ``(N, K, 24, 4)``.
+        """
         idx = np.stack([self.ahead(frames, k) for k in offsets], axis=1)
         return self.body.pos[idx], self.body.rot[idx]
 

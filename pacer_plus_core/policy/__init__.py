@@ -100,8 +100,10 @@ class Policy:
         ppo, env = self.config["ppo"], self.config["env"]
         with_prior = bool(env["with_prior"])
         preview = tuple(int(k) for k in env.get("ref_preview", ()))  # files before session 18: none
-        block = observation_layout(with_prior, len(preview))["height_map"].slice if ppo.get("height_map_embed") else None
-        model = ActorCritic(observation_size(with_prior, len(preview)), 69, tuple(ppo["actor_hidden"]), tuple(ppo["critic_hidden"]),
+        k = len(preview)
+        block = observation_layout(with_prior, k)["height_map"].slice if ppo.get("height_map_embed") else None
+        model = ActorCritic(observation_size(with_prior, k), 69, tuple(ppo["actor_hidden"]),
+                            tuple(ppo["critic_hidden"]),
                             embed_block=block, embed_dim=ppo.get("height_map_embed") or 32)  # fmt: skip
         own = {k: v for k, v in model.state_dict().items() if not k.startswith("critic")}
         bad = [k for k in own if k not in tensors or tensors[k].shape != own[k].shape]

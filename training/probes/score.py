@@ -55,7 +55,7 @@ class Symmetrized:
         return getattr(self.policy, name)
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        mirror = mirrored(self.policy, obs, self.policy.with_prior)
+        mirror = mirrored(self.policy, obs, self.policy.with_prior, len(self.policy.ref_preview))
         return (1.0 - self.weight) * self.policy(obs) + self.weight * mirror
 
 

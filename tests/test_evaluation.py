@@ -61,6 +61,20 @@ def test_kinematic_baseline_case():
     assert "| short | True |" in markdown_table({"cases": [row], "aggregate": agg})
 
 
+def test_a_case_can_be_planned_with_other_planner_settings():
+    """``plan_case(case, PlannerConfig(...))`` (planner probes): the defaults unless told otherwise."""
+    from pacer_plus_core.evaluation import plan_case
+    from pacer_plus_core.planner import PlannerConfig
+
+    case = Case(name="corner", waypoints=((-3, 0), (0, 0), (0, 3)), speed=1.2, duration=7.0, part="whole")
+    default = plan_case(case)[3].reference.root_pos
+    np.testing.assert_array_equal(plan_case(case, PlannerConfig())[3].reference.root_pos, default)
+    slow = plan_case(case, PlannerConfig(max_yaw_rate=1.0))[3].reference.root_pos
+    assert np.abs(slow - default).max() > 0.05
+    row = run_case(case, planner=PlannerConfig(max_yaw_rate=1.0))
+    assert row["frames"] == len(slow)
+
+
 @pytest.fixture
 def random_policy(tmp_path):
     cfg = override(override(preset("cpu"), "ppo.actor_hidden", (16,)), "ppo.critic_hidden", (16,))

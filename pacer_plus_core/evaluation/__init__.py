@@ -156,9 +156,13 @@ def _metrics(pos, rot, ref_pos, root_xy, target_xy, mask, alive, fps, soles_rel)
     return out
 
 
-def plan_case(case: Case):
-    """The case's terrain, trajectory, tracked-body mask and planned reference (``planner.plan``'s result)."""
-    from pacer_plus_core.planner import plan
+def plan_case(case: Case, planner=None):
+    """The case's terrain, trajectory, tracked-body mask and planned reference (``planner.plan``'s result).
+
+    ``planner``: a ``planner.PlannerConfig`` to plan with instead of the defaults (probes of planner
+    settings; the suite itself always plans with the defaults).
+    """
+    from pacer_plus_core.planner import PlannerConfig, plan
 
     terrain = make_terrain(case.terrain, seed=case.terrain_seed)
     traj = _trajectory(case, terrain)
@@ -166,7 +170,7 @@ def plan_case(case: Case):
     mask = _mask(case)
     part = default_part or (case.part if case.part != "confidence" else "whole")
     result = plan(traj, content=clip, part=part, content_start=float(traj.times[0]) + case.start,
-                  height_fn=terrain, duration=case.duration)  # fmt: skip
+                  height_fn=terrain, duration=case.duration, config=planner or PlannerConfig())  # fmt: skip
     return terrain, traj, mask, result
 
 
@@ -202,7 +206,7 @@ def case_env(policy, terrain, mask: np.ndarray, result, steps: int, stops: str =
     return env, obs
 
 
-def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0) -> dict:
+def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0, planner=None) -> dict:
     """Plan the case and score it: the policy in MuJoCo, or the kinematic planner when None.
 
     Args:
@@ -212,12 +216,13 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0) -> 
             perturbed by ``REPEAT_HINGE_VEL_STD`` (seed k), physically nothing, but a 20 s rollout
             is chaotic (a 1e-6 change of the weights moves a case's fall by tens of frames), so
             repeats show the spread behind a single rollout's number.
+        planner: planner settings for the case's reference (``plan_case``; None: the defaults).
     """
     if stops not in STOPS:
         raise ValueError(f"stops must be one of {', '.join(STOPS)}, got {stops!r}")
     from pacer_plus_core.env.rewards import Termination
 
-    terrain, traj, mask, result = plan_case(case)
+    terrain, traj, mask, result = plan_case(case, planner)
     ref = result.reference
     ref_pos, ref_rot = forward_kinematics(ref.local_rot, ref.root_pos)
     fps = ref.fps

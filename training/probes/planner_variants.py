@@ -48,28 +48,20 @@ def yaw_rate_max(result) -> float:
 def main():
     policy = Policy(sys.argv[1])
     variants = [parse(s) for s in sys.argv[2:]] or [parse("default"), parse("noturn")]
-    original = pl.plan
     for name, fields in variants:
         cfg = dataclasses.replace(PlannerConfig(), **fields)
-
-        def patched(*a, _cfg=cfg, **k):
-            k.setdefault("config", _cfg)
-            return original(*a, **k)
-
-        pl.plan = patched
         print(f"== {name} {fields}")
         print("case                 yaw°/s  plan_err  suite  falls  planned")
         tot = np.zeros(2)
         for case in ev.load_suite("standard"):
-            _, _, _, result = ev.plan_case(case)
+            _, _, _, result = ev.plan_case(case, cfg)
             err = pl.evaluate_plan(result)["root_error_mean_m"]
-            a = ev.run_case(case, policy, stops="suite")
-            b = ev.run_case(case, policy, stops="falls")
+            a = ev.run_case(case, policy, stops="suite", planner=cfg)
+            b = ev.run_case(case, policy, stops="falls", planner=cfg)
             tot += a["frames"], b["frames"]
             print(f"{case.name:20s} {yaw_rate_max(result):6.0f}  {err:8.3f}  {a['frames']:5d}  {b['frames']:5d}  "
                   f"{a['frames_planned']:7d}", flush=True)
         print(f"mean frames: suite {tot[0] / 9:.1f}  falls {tot[1] / 9:.1f}")
-    pl.plan = original
 
 
 if __name__ == "__main__":

@@ -13,7 +13,6 @@ import sys
 import numpy as np
 
 from pacer_plus_core import evaluation as ev
-from pacer_plus_core import planner as pl
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.motion.skeleton import forward_kinematics
 from pacer_plus_core.planner.planner import PlannerConfig
@@ -25,11 +24,8 @@ def main():
     name = sys.argv[2]
     cap = float(sys.argv[3]) if len(sys.argv) > 3 else 0.0
     first = int(sys.argv[4]) if len(sys.argv) > 4 else 0
-    if cap > 0:
-        original = pl.plan
-        pl.plan = lambda *a, **k: original(*a, config=PlannerConfig(max_yaw_rate=cap), **k)
     case = next(c for c in ev.load_suite("standard") if c.name == name)
-    terrain, _, mask, result = ev.plan_case(case)
+    terrain, _, mask, result = ev.plan_case(case, PlannerConfig(max_yaw_rate=cap) if cap > 0 else None)
     ref = result.reference
     ref_pos, _ = forward_kinematics(ref.local_rot, ref.root_pos)
     ref_yaw = np.unwrap(rot.heading_angle(ref.local_rot[:, 0]))

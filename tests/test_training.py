@@ -303,6 +303,42 @@ def test_warm_start_adds_reference_preview_inputs_that_change_nothing_at_first(t
             tmp_path / "b.safetensors")
 
 
+def test_side_layer_learns_the_preview_faster_and_folds_into_the_policy_file(tiny, tmp_path):
+    """``ppo.side_lr_scale``: a separate zero-started layer for the preview, at a multiple of the rate."""
+    from pacer_plus_core.policy import Policy
+
+    cfg, pool, terrain = tiny
+    cfg = override(override(cfg, "env.ref_preview", "5,10"), "ppo.critic_warmup", "0")
+    a = Trainer(cfg, tmp_path / "a", env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
+    a.train(max_samples=32, progress_print=lambda s: None)
+    path = a.export_policy(tmp_path / "a.safetensors")
+    grown = {}
+    for scale in (0.0, 30.0):
+        c = override(cfg, "ppo.side_lr_scale", str(scale))
+        t = Trainer(c, tmp_path / f"s{scale}", env=PedestrianEnv(c.env, pool=pool, terrain=terrain))
+        t.init_from(path)
+        start = t.model.actor[0].weight[:, -22:].detach().clone()
+        if scale:
+            assert torch.count_nonzero(t.model.actor_side.weight) == 0
+            assert [g["lr_scale"] for g in t.opt.param_groups] == [1.0, 30.0]
+        for _ in range(3):
+            t.iterate()
+        fold_w = t.model.actor[0].weight[:, -22:].detach()
+        if scale:
+            fold_w = fold_w + t.model.actor_side.weight.detach()
+        grown[scale] = float((fold_w - start).abs().max())
+        obs = torch.from_numpy(t.obs)
+        with torch.no_grad():
+            want = t.acting_model.distribution(obs).mean.numpy()
+        exported = Policy(t.export_policy(tmp_path / f"s{scale}.safetensors"))
+        np.testing.assert_allclose(exported(t.obs), want, atol=2e-3)  # one linear map, stored in fp16
+        t.save()
+        r = Trainer(c, tmp_path / f"s{scale}", env=PedestrianEnv(c.env, pool=pool, terrain=terrain))
+        r.resume()
+        torch.testing.assert_close(r.model.state_dict(), t.model.state_dict(), rtol=0, atol=0)
+    assert grown[30.0] > 5 * grown[0.0] > 0
+
+
 def test_weight_average_is_checked_exported_and_resumed(tiny, tmp_path):
     """``ppo.ema_decay``: an average of the weights that moves by (1 - decay) per actor update."""
     from pacer_plus_core.policy import Policy

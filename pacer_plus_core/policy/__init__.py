@@ -44,7 +44,10 @@ def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int
     """
     from safetensors.torch import save_file
 
-    keep = {k: v for k, v in model_state.items() if not k.startswith("critic")}
+    from pacer_plus_core.training.networks import fold_side
+
+    embed = int(config.get("ppo", {}).get("height_map_embed") or 0)
+    keep = {k: v for k, v in fold_side(model_state, embed).items() if not k.startswith("critic")}
     tensors = {k: (v.half() if v.dtype == torch.float32 else v).contiguous() for k, v in keep.items()}
     physics = _config_physics(config.get("env", {})) or PhysicsConfig()
     meta = {"config": json.dumps(config, default=str), "samples": str(samples), "physics_hz": f"{physics.hz:g}"}

@@ -34,6 +34,11 @@ class PPOConfig:
             approximate KL between the updated policy and the one that collected the rollout
             exceeds twice this, multiplied by 1.5 when it is under half of it, within
             ``lr_min`` … ``lr_max``. 0: the linear schedule.
+        side_lr_scale: with ``env.ref_preview``, the preview's inputs also reach the actor through a
+            separate zero-initialised layer (``networks.ActorCritic.side_inputs``) trained at this
+            multiple of the learning rate: a warm start's new inputs otherwise grow at Adam's
+            per-weight rate, far too slowly to matter within a run (training/LOG.md, session 18).
+            0: no separate layer.
         gamma, lam: discount and GAE lambda.
         clip, value_clip: PPO clipping.
         value_coef, bounds_coef, entropy_coef: loss weights.
@@ -81,6 +86,7 @@ class PPOConfig:
     lr: float = 3e-4
     lr_final: float = 1e-4
     kl_target: float = 0.0
+    side_lr_scale: float = 0.0
     lr_min: float = 1e-6
     lr_max: float = 1e-2
     gamma: float = 0.99

@@ -89,13 +89,21 @@ class ActorCritic(nn.Module):
     layer in steps of the clipped value update.
     """
 
-    optional_state_prefixes = ("critic_norm.",)
-    """State that checkpoints written before it existed may lack (left at the identity)."""
+    optional_state_prefixes = ("critic_norm.", "actor_side.")
+    """State that checkpoints written before it existed may lack (left at the identity / zero)."""
 
     def __init__(self, obs_dim: int, act_dim: int, actor_hidden: tuple[int, ...], critic_hidden: tuple[int, ...],
                  init_log_std: float = -1.0, embed_block: slice | None = None,
-                 embed_dim: int = 32) -> None:  # fmt: skip
+                 embed_dim: int = 32, side_inputs: int = 0) -> None:  # fmt: skip
         super().__init__()
+        self.side_inputs = side_inputs
+        """The last ``side_inputs`` observation values also feed the actor's first layer through
+        ``actor_side`` (zero at first), a separate parameter that the trainer may give a larger learning
+        rate (``ppo.side_lr_scale``): new inputs of a warm-started actor learn at a useful rate. The sum
+        of the two is one linear map: ``fold_side`` writes it into ``actor.0.weight`` for policy files."""
+        self.actor_side = nn.Linear(side_inputs, actor_hidden[0], bias=False) if side_inputs else None
+        if self.actor_side is not None:
+            nn.init.zeros_(self.actor_side.weight)
         self.norm = RunningNorm(obs_dim)
         self.actor_enc = SplitEncoder(obs_dim, embed_block, embed_dim)
         self.critic_enc = SplitEncoder(obs_dim, embed_block, embed_dim)
@@ -106,8 +114,14 @@ class ActorCritic(nn.Module):
 
     def distribution(self, obs: torch.Tensor) -> torch.distributions.Normal:
         """Action distribution for raw observations."""
-        mean = self.actor(self.actor_enc(self.norm(obs)))
+        mean = self._actor_mean(self.norm(obs))
         return torch.distributions.Normal(mean, self.log_std.exp().expand_as(mean))
+
+    def _actor_mean(self, x: torch.Tensor) -> torch.Tensor:
+        if self.actor_side is None:
+            return self.actor(self.actor_enc(x))
+        h = self.actor[0](self.actor_enc(x)) + self.actor_side(x[:, -self.side_inputs :])
+        return self.actor[1:](h)
 
     def value_normalized(self, obs: torch.Tensor) -> torch.Tensor:
         """The critic's output ``(B,)``: values in ``critic_norm``'s units."""
@@ -128,8 +142,25 @@ class ActorCritic(nn.Module):
     @torch.no_grad()
     def act(self, obs: torch.Tensor, deterministic: bool = False) -> torch.Tensor:
         """Actions for raw observations (the mean when deterministic)."""
-        mean = self.actor(self.actor_enc(self.norm(obs)))
+        mean = self._actor_mean(self.norm(obs))
         return mean if deterministic else mean + self.log_std.exp() * torch.randn_like(mean)
+
+
+def fold_side(state: dict[str, torch.Tensor], embed_dim: int = 0) -> dict[str, torch.Tensor]:
+    """An ``ActorCritic`` state dict with ``actor_side`` added into ``actor.0.weight`` (same actions).
+
+    ``embed_dim``: the height-map embedding's width (``ppo.height_map_embed``), whose features follow
+    the passed-through observation values in the first layer's input.
+    """
+    if "actor_side.weight" not in state:
+        return state
+    out = {k: v for k, v in state.items() if k != "actor_side.weight"}
+    side = state["actor_side.weight"]
+    w = state["actor.0.weight"].clone()
+    end = w.shape[1] - embed_dim
+    w[:, end - side.shape[1] : end] += side.to(w.dtype)
+    out["actor.0.weight"] = w
+    return out
 
 
 class Discriminator(nn.Module):

@@ -117,9 +117,16 @@ class Trainer:
         k = len(cfg.env.ref_preview)
         obs_dim = observation_size(cfg.env.with_prior, k)
         block = observation_layout(cfg.env.with_prior, k)["height_map"].slice if p.height_map_embed else None
+        side = k * PREVIEW_WIDTH if p.side_lr_scale > 0 else 0
         self.model = ActorCritic(obs_dim, 69, p.actor_hidden, p.critic_hidden, p.init_log_std, block,
-                                 p.height_map_embed or 32)  # fmt: skip
-        self.opt = torch.optim.Adam(self.model.parameters(), lr=p.lr)
+                                 p.height_map_embed or 32, side_inputs=side)  # fmt: skip
+        if side:
+            rest = [w for n, w in self.model.named_parameters() if not n.startswith("actor_side.")]
+            groups = [{"params": rest, "lr_scale": 1.0},
+                      {"params": list(self.model.actor_side.parameters()), "lr_scale": p.side_lr_scale}]  # fmt: skip
+            self.opt = torch.optim.Adam(groups, lr=p.lr)
+        else:
+            self.opt = torch.optim.Adam(self.model.parameters(), lr=p.lr)
         # the weight average that is checked and exported (``ppo.ema_decay``)
         self.ema = copy.deepcopy(self.model).requires_grad_(False) if p.ema_decay > 0 else None
         self.progress = Progress(assist=cfg.env.assist, failure_rate=1.0 / max(p.assist_target_steps, 1))
@@ -251,7 +258,7 @@ class Trainer:
             frac = min(self.progress.samples / max(self.cfg.max_samples, 1), 1.0)
             lr = p.lr + (p.lr_final - p.lr) * frac
         for g in self.opt.param_groups:
-            g["lr"] = lr
+            g["lr"] = lr * g.get("lr_scale", 1.0)
         total = obs.shape[0]
         stats: dict[str, float] = {}
         for _ in range(p.epochs):
@@ -540,7 +547,7 @@ class Trainer:
         own = self.model.state_dict()
         if added:
             theirs = self._widen_inputs(theirs, added * PREVIEW_WIDTH)
-        keys = [k for k in own if not k.startswith("critic")]
+        keys = [k for k in own if not k.startswith(("critic", "actor_side."))]  # the side layer starts at zero
         bad = [k for k in keys if theirs.get(k) is None or theirs[k].shape != own[k].shape]
         if bad:
             raise ValueError(f"{path}: its actor does not fit this config's networks ({bad[:3]}); "

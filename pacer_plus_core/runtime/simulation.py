@@ -412,9 +412,8 @@ class Simulation:
         future = np.stack([p.pool.traj_future[f] for p, f in zip(peds, frames, strict=True)])
         preview = None
         if cfg.ref_preview:  # the reference ahead, held at each plan's last frame as in training
-            idx = [[self._frame(p, self.tick - 1 + k) for k in cfg.ref_preview] for p in peds]
-            preview = (np.stack([p.pool.body.pos[i] for p, i in zip(peds, idx, strict=True)]),
-                       np.stack([p.pool.body.rot[i] for p, i in zip(peds, idx, strict=True)]))  # fmt: skip
+            ahead = [p.pool.preview(np.array([f]), cfg.ref_preview) for p, f in zip(peds, frames, strict=True)]
+            preview = (np.concatenate([a[0] for a in ahead]), np.concatenate([a[1] for a in ahead]))
         obs = compute_observations(sim, ref, mask, future, self.terrain, ref if self.policy.with_prior else None,
                                    preview)  # fmt: skip
         t1 = _time.perf_counter()

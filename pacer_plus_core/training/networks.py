@@ -79,6 +79,16 @@ class SplitEncoder(nn.Module):
         return torch.cat([x[:, : b.start], x[:, b.stop :], self.embed(x[:, b])], dim=-1)
 
 
+def tail_columns(width: int, count: int, embed_dim: int = 0) -> slice:
+    """Columns of a first layer of input ``width`` that see the observation's last ``count`` values.
+
+    ``SplitEncoder`` puts the embedded block's ``embed_dim`` features (0: none) after the values it
+    passes through, so the observation's tail sits just before them.
+    """
+    end = width - embed_dim
+    return slice(end - count, end)
+
+
 class ActorCritic(nn.Module):
     """Separate actor and critic MLPs on normalised observations; state-independent log std.
 
@@ -157,8 +167,7 @@ def fold_side(state: dict[str, torch.Tensor], embed_dim: int = 0) -> dict[str, t
     out = {k: v for k, v in state.items() if k != "actor_side.weight"}
     side = state["actor_side.weight"]
     w = state["actor.0.weight"].clone()
-    end = w.shape[1] - embed_dim
-    w[:, end - side.shape[1] : end] += side.to(w.dtype)
+    w[:, tail_columns(w.shape[1], side.shape[1], embed_dim)] += side.to(w.dtype)
     out["actor.0.weight"] = w
     return out
 

@@ -30,7 +30,7 @@ from pacer_plus_core.env.rewards import Termination
 from pacer_plus_core.training import amp as amp_lib
 from pacer_plus_core.training import checkpoint
 from pacer_plus_core.training.config import TrainConfig, to_dict, with_recorded_physics
-from pacer_plus_core.training.networks import ActorCritic, Discriminator
+from pacer_plus_core.training.networks import ActorCritic, Discriminator, tail_columns
 from pacer_plus_core.training.ppo import gae, ppo_losses
 
 log = logging.getLogger("pacer_plus.training")
@@ -569,8 +569,7 @@ class Trainer:
         out["norm.mean"] = torch.cat([theirs["norm.mean"], obs.mean(0)])
         out["norm.var"] = torch.cat([theirs["norm.var"], obs.var(0, unbiased=False).clamp_min(1e-4)])
         w = theirs["actor.0.weight"]
-        # the encoder puts the height-map embedding (if any) after the passed-through values
-        at = w.shape[1] - (self.cfg.ppo.height_map_embed or 0)
+        at = tail_columns(w.shape[1], 0, self.cfg.ppo.height_map_embed or 0).stop  # where the tail goes
         out["actor.0.weight"] = torch.cat([w[:, :at], w.new_zeros(w.shape[0], extra), w[:, at:]], dim=1)
         return out
 

@@ -410,3 +410,29 @@ def test_pool_planner_settings_reach_the_pool_plans():
     cfg = EnvConfig(num_envs=1, terrain="flat", pool_plans=3, pool_seconds=8.0, seed=1, sampler=turns,
                     pool_planner=PlannerConfig(max_yaw_rate=1.0))  # fmt: skip
     assert largest_yaw_rate(PedestrianEnv(cfg).pool) < 1.3
+
+
+@pytest.mark.parametrize("speed", [0.6, 1.4])
+def test_the_pd_alone_holds_a_planned_stop_from_rest(speed):
+    """The stance a planned walk stops in is statically stable on this plant: reset at rest at a
+    standing frame, zero residual actions keep the body up for 3 s. Before session 19 the planner
+    left the pelvis 10-12 cm further forward over the feet than the idle clip, and the body fell
+    within 1.5 s."""
+    from pacer_plus_core.env.references import pool_from_plans
+    from pacer_plus_core.env.sampling import MaskSampler
+    from pacer_plus_core.planner import plan
+    from pacer_plus_core.trajectory import Trajectory
+
+    flat = make_terrain("flat", seed=0)
+    traj = Trajectory.from_waypoints([[-4, 0], [0, 0]], speed=speed)
+    result = plan(traj, duration=4.0 / speed + 6.0, height_fn=flat)
+    steps = 90
+    cfg = EnvConfig(num_envs=1, masks=MaskSampler(probs=(("whole", 1.0),), switch_range=(1e6, 1e6 + 1)))
+    cfg = dataclasses.replace(cfg, termination=dataclasses.replace(cfg.termination, episode_steps=steps + 2,
+                                                                   max_joint_error=float("inf"),
+                                                                   max_traj_error=float("inf")))  # fmt: skip
+    env = PedestrianEnv(cfg, pool=pool_from_plans([result]), terrain=flat)
+    env.reset(frames=np.array([result.reference.num_frames - steps - 2]))
+    for _ in range(steps):
+        r = env.step(np.zeros((1, 69)))
+        assert r.reason[0] == 0, Termination(int(r.reason[0])).name

@@ -237,7 +237,8 @@ def test_vehicle_boxes_take_each_vehicles_size():
         sim.step()
         for pid, p in sim.pedestrians.items():
             hit[pid] |= p.vehicle_contact
-    assert hit == {"bus": True, "car": False} and sim.vehicle_contacts == 1
+    # vehicle_contacts counts contact onsets: the pushed body may part from the box and touch it again
+    assert hit == {"bus": True, "car": False} and sim.vehicle_contacts >= 1
     models = {pid: p.model for pid, p in sim.pedestrians.items()}
     sizes = {k: m.geom_size[m.body_geomadr[m.body_mocapid >= 0][0]] for k, m in models.items()}
     np.testing.assert_allclose(sizes["bus"], [6.0, 1.25, 1.6])

@@ -106,6 +106,20 @@ class MotionDatabase:
         pick = int(np.argmin(miss))  # the nearest of those that miss least (argmin takes the first)
         return int(frames[pick]), float(dist[pick])
 
+    def query_start(self, feature: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> int:
+        """A first frame for a plan, nearest on the path part of the features only.
+
+        There is no current pose to continue; among the frames whose ``future_dist`` lies in
+        ``[lo, hi]`` (or that miss it by the fewest metres).
+        """
+        n = 4 * len(HORIZONS)
+        frames = self.tree_index
+        fd = self.future_dist[frames]
+        miss = (np.maximum(lo - fd, 0.0) + np.maximum(fd - hi, 0.0)).sum(axis=1)
+        dist = np.linalg.norm(self.features[frames, :n] - feature[:n] / self.scale[:n], axis=1)
+        ok = np.flatnonzero(miss <= miss.min() + 1e-9)
+        return int(frames[ok[np.argmin(dist[ok])]])
+
     def distance(self, feature: np.ndarray, frame: int) -> float:
         """Normalised feature distance from a raw feature vector to one database frame."""
         return float(np.linalg.norm(feature / self.scale - self.features[frame]))

@@ -46,6 +46,14 @@ class FootLockConfig:
             ``ramp_frames`` on either side, tapered) and the legs solved again. It catches a foot
             planted across a curb edge that pivots into the curb at toe-off (51 mm at 0.7 m/s
             before).
+        stance_frames: where both feet stay planted for at least this many frames (a pedestrian
+            standing), the root follows the pinned feet (``stance_shift``): it keeps the pose's own
+            place over its feet instead of the one the walk left it at. Before session 19 a pedestrian
+            that stopped stood with its pelvis 10-12 cm further forward over its feet than the idle
+            clip (the walk had pinned the feet behind the root), and neither the PD alone nor the
+            policy held that lean. 0: off.
+        stance_ease: frames over which the shift eases in after both feet are down (and out before
+            one lifts, over at most half the stand).
 
     Chosen with ``benchmarks/bench_planner.py`` (skating ratio to the source clips on seeds 0–19 /
     100–119): 6 frames / 0.12 m 1.55 / 1.59; 12 / 0.12 1.49; 6 / 0.25 1.53; **12 / 0.25 1.46 / 1.47**;
@@ -59,6 +67,8 @@ class FootLockConfig:
     footprint: bool = True
     ramp_frames: int = 5
     max_penetration: float = 0.005
+    stance_frames: int = 10
+    stance_ease: int = 15
 
 
 def lock_targets(
@@ -226,6 +236,8 @@ def place_feet(
     else:
         toes = pos[:, list(_TOES)] + (ankles - pos[:, list(_ANKLES)])  # same terrain lift as the ankle
         targets = lock_targets(ankles, toes, contacts, cfg)
+        shift = stance_shift(targets, ankles, planted, cfg)
+        root[:, :2] += shift
         feet = None
         if cfg.hold_heading:
             animated = grot[:, list(_ANKLES)]
@@ -248,6 +260,34 @@ def place_feet(
             lifted[..., 2] += lift[rows]
             out[rows] = leg_ik(local_rot[rows], root[rows], lifted, foot_rotations=None if feet is None else feet[rows])
     return out, root
+
+
+def stance_shift(targets: np.ndarray, ankles: np.ndarray, planted: np.ndarray, cfg: FootLockConfig) -> np.ndarray:
+    """``(T, 2)`` root displacement (m) that puts a standing body's pelvis over its pinned feet as animated.
+
+    Over every run of at least ``cfg.stance_frames`` frames with both feet planted, the root moves
+    by the mean of the two feet's pin offsets (pinned minus animated ankle, horizontal), eased in
+    over ``cfg.stance_ease`` frames from the run's start and out over as many before its end (at
+    most half the run each way). Walking double support is shorter and is left alone.
+    """
+    t = len(targets)
+    out = np.zeros((t, 2))
+    if cfg.stance_frames <= 0:
+        return out
+    both = planted.all(axis=1)
+    offset = (targets[..., :2] - ankles[..., :2]).mean(axis=1)
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], both.astype(np.int8), [0]])))
+    for start, end in zip(edges[::2], edges[1::2], strict=True):
+        n = end - start
+        if n < cfg.stance_frames:
+            continue
+        k = np.arange(n)
+        ease = max(min(cfg.stance_ease, n // 2), 1)
+        u_in = np.clip((k + 1) / ease, 0.0, 1.0)
+        u_out = np.clip((n - k) / ease, 0.0, 1.0) if end < t else np.ones(n)  # a plan's last stand stays
+        u = np.minimum(u_in, u_out)
+        out[start:end] = (u * u * (3 - 2 * u))[:, None] * offset[start:end]
+    return out
 
 
 REACH_TOLERANCE = 0.002

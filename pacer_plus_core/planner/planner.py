@@ -23,7 +23,7 @@ import numpy as np
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics, sole_positions
-from pacer_plus_core.planner.database import HORIZONS, PACE_HORIZONS, MotionDatabase, default_database
+from pacer_plus_core.planner.database import HORIZONS, PACE_HORIZONS, MotionDatabase, clip_style, default_database
 from pacer_plus_core.planner.footlock import FootLockConfig, place_feet
 from pacer_plus_core.trajectory import Trajectory
 
@@ -42,7 +42,8 @@ class PlannerConfig:
         switch_margin: jump only when the best match beats continuing by this feature distance.
         correction_gain: fraction of the root position error removed per frame.
         correction_fraction: the correction may move the root at most this fraction of the clip's
-            own step per frame, plus ``correction_floor`` (m) so standing pedestrians still converge.
+            own step per frame, plus ``correction_floor`` (m) while a walk is played, so slow clips
+            still converge (none while the idle clip plays: the root stays over the planted feet).
         correction_floor: see above (m/frame).
         heading_gain: fraction of the heading error toward the path removed per frame.
         max_turn_rate: cap on that heading correction (rad/s).
@@ -87,6 +88,14 @@ class PlannerConfig:
     speed_gate_slack: float = 0.15
     speed_gate_keep: float = 0.7
     max_yaw_rate: float = 0.0
+
+
+STILL_PATH = 0.02
+"""m: a path that moves less than this over the next second stands still (the pace band's upper slack is
+then ``STILL_SLACK``)."""
+
+STILL_SLACK = 0.03
+"""m at 1 s: the pace band's upper slack where the path stands still (the idle clip's root sways less)."""
 
 
 def _wrap(a: float) -> float:
@@ -171,7 +180,27 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
     path = _PathSamples.of(traj, start_time + np.arange(n_frames) * dt, cfg.lookahead)
     p = path.now[0].copy()
     theta = float(path.heading[0])
-    i, _ = db.query(_query(db, int(db.tree_index[0]), path, 0, p, theta))
+    slack = cfg.speed_gate_slack * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]  # m, per pace horizon
+    still_slack = STILL_SLACK * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]
+    catch_up = np.minimum(np.array(PACE_HORIZONS) / HORIZONS[0], 1.0)  # fraction of the lag made up by each horizon
+
+    def pace_band(f: int) -> tuple[np.ndarray, np.ndarray]:
+        # the path's own displacement over each horizon plus the lag made up over a second
+        want = np.hypot(path.pace[f, :, 0] - path.now[f, 0] + catch_up * (path.now[f, 0] - p[0]),
+                        path.pace[f, :, 1] - path.now[f, 1] + catch_up * (path.now[f, 1] - p[1]))  # fmt: skip
+        # where the path stands still for the next second, the band's upper slack is only the idle
+        # clip's sway: a walk clip's own pause (0.1 m/s) shuffled a stopped pedestrian in place
+        still = math.hypot(*(path.pace[f, -1] - path.now[f])) < STILL_PATH
+        return want, cfg.speed_gate * want - slack, want / cfg.speed_gate + (still_slack if still else slack)
+
+    # the first frame: its pose part is any frame's, so only the path and the pace decide (a pedestrian
+    # that starts standing starts in the idle clip, not mid-stride at a walk's speed)
+    q0 = _query(db, int(db.tree_index[0]), path, 0, p, theta)
+    if cfg.speed_gate > 0:
+        i = db.query_start(q0, *pace_band(0)[1:])
+    else:
+        i = db.query_start(q0, np.full(len(PACE_HORIZONS), -np.inf), np.full(len(PACE_HORIZONS), np.inf))
+    standing = np.array([clip_style(n) == "idle" for n in db.names])[db.segment]
     index = np.empty(n_frames, dtype=np.int64)
     root_xy = np.empty((n_frames, 2))
     yaw = np.empty(n_frames)
@@ -182,8 +211,6 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
     last_jump, last_jump_f = 0.0, 0
     max_turn = cfg.max_turn_rate * dt
     max_yaw = cfg.max_yaw_rate * dt
-    slack = cfg.speed_gate_slack * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]  # m, per pace horizon
-    catch_up = np.minimum(np.array(PACE_HORIZONS) / HORIZONS[0], 1.0)  # fraction of the lag made up by each horizon
     for f in range(n_frames):
         t = start_time + f * dt
         if f > 0:
@@ -191,11 +218,7 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
             jumped = False
             off_pace = False
             if cfg.speed_gate > 0:
-                # the path's own displacement over each horizon plus the lag made up over a second
-                want = np.hypot(path.pace[f, :, 0] - path.now[f, 0] + catch_up * (path.now[f, 0] - p[0]),
-                                path.pace[f, :, 1] - path.now[f, 1] + catch_up * (path.now[f, 1] - p[1]))  # fmt: skip
-                lo = cfg.speed_gate * want - slack
-                hi = want / cfg.speed_gate + slack
+                want, lo, hi = pace_band(f)
                 if step_ok and f - last_jump_f >= cfg.min_jump:  # keeping a frame takes a wider band than choosing one
                     g = cfg.speed_gate * cfg.speed_gate_keep
                     nxt = db.future_dist[i + 1]
@@ -230,7 +253,10 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
             p[1] += sy
             # correction toward the path, bounded by the clip's own motion
             ex, ey = cfg.correction_gain * (path.now[f, 0] - p[0]), cfg.correction_gain * (path.now[f, 1] - p[1])
-            allowed = cfg.correction_fraction * math.hypot(sx, sy) + cfg.correction_floor
+            # a standing pedestrian's root is not slid over its planted feet (it leaned up to 12 cm
+            # past them, training/LOG.md session 19); one too far from the path is walked there by the
+            # pace band instead
+            allowed = cfg.correction_fraction * math.hypot(sx, sy) + (0.0 if standing[i] else cfg.correction_floor)
             n = math.hypot(ex, ey)
             k = 1.0 if n <= allowed else allowed / n
             p[0] += ex * k

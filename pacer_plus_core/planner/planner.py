@@ -193,13 +193,14 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
         still = math.hypot(*(path.pace[f, -1] - path.now[f])) < STILL_PATH
         return want, cfg.speed_gate * want - slack, want / cfg.speed_gate + (still_slack if still else slack)
 
-    # the first frame: its pose part is any frame's, so only the path and the pace decide (a pedestrian
-    # that starts standing starts in the idle clip, not mid-stride at a walk's speed)
+    # the first frame: a moving path starts from the first walk frame's pose features; a path that
+    # stands still is matched on the path and pace alone, so a pedestrian that starts standing starts
+    # in the idle clip (before session 19 it started mid-stride at 1 m/s and shuffled, a foot 24 cm up)
     q0 = _query(db, int(db.tree_index[0]), path, 0, p, theta)
-    if cfg.speed_gate > 0:
+    if math.hypot(*(path.pace[0, -1] - path.now[0])) < STILL_PATH:
         i = db.query_start(q0, *pace_band(0)[1:])
     else:
-        i = db.query_start(q0, np.full(len(PACE_HORIZONS), -np.inf), np.full(len(PACE_HORIZONS), np.inf))
+        i, _ = db.query(q0)
     standing = np.array([clip_style(n) == "idle" for n in db.names])[db.segment]
     index = np.empty(n_frames, dtype=np.int64)
     root_xy = np.empty((n_frames, 2))

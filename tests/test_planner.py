@@ -312,3 +312,19 @@ def test_a_stopped_pedestrian_stands_over_its_feet_and_stays_still(db, speed):
     assert _root_speed(r)[last].max() < 0.02
     err = np.linalg.norm(r.reference.root_pos[-1, :2] - traj.position(r.times[-1:])[0])
     assert err < 0.3  # still near where the path ends
+
+
+def test_root_inertia_smooths_the_root_velocity_at_transitions(db):
+    """With ``root_inertia`` the root's speed does not jump where a walk ends (it fell from 0.84 to
+    0.23 m/s in one frame at a stop without it); the plan still stops where the path ends."""
+    traj = Trajectory.from_waypoints([[-4, 0], [0, 0]], speed=1.0)
+
+    def largest_jump(r):
+        return np.abs(np.diff(_root_speed(r))).max()
+
+    free = plan(traj, database=db, duration=9.0)
+    smooth = plan(traj, database=db, duration=9.0, config=PlannerConfig(root_inertia=True))
+    assert largest_jump(free) > 0.3
+    assert largest_jump(smooth) < 0.6 * largest_jump(free)
+    assert np.linalg.norm(smooth.reference.root_pos[-1, :2]) < 0.3
+    assert _root_speed(smooth)[-60:].max() < 0.02

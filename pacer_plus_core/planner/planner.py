@@ -68,6 +68,11 @@ class PlannerConfig:
             of ``speed_gate * speed_gate_keep`` (hysteresis: fewer transitions).
         max_yaw_rate: cap on the root's total yaw rate (clip turn plus heading correction, rad/s);
             0: off. A cap walks sharp corners as arcs instead of the library's pivots.
+        root_inertia: inertialise the root's velocity at transitions as the pose is (the offset
+            between the shown and the new clip's root step decays with ``blend_halflife``). Off:
+            the root takes the new clip's velocity at once, e.g. 0.84 -> 0.23 m/s in one frame
+            where a walk ends (``training/LOG.md``, session 19). Off by default: every policy so far
+            was trained on references without it.
     """
 
     search_every: int = 10
@@ -88,6 +93,7 @@ class PlannerConfig:
     speed_gate_slack: float = 0.15
     speed_gate_keep: float = 0.7
     max_yaw_rate: float = 0.0
+    root_inertia: bool = False
 
 
 STILL_PATH = 0.02
@@ -210,6 +216,8 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
     offsets = [rot.quat_identity((cv.NUM_BODIES,))]
     z_offsets = [0.0]
     last_jump, last_jump_f = 0.0, 0
+    step_local = np.zeros(2)  # the root step last shown, in the character's heading frame
+    step_offset = np.zeros(2)  # shown minus new clip's step at the last transition (root_inertia)
     max_turn = cfg.max_turn_rate * dt
     max_yaw = cfg.max_yaw_rate * dt
     for f in range(n_frames):
@@ -248,6 +256,14 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
             rel = theta - db.yaw[prev]
             c, s = math.cos(rel), math.sin(rel)
             sx, sy = c * dx - s * dy, s * dx + c * dy
+            if cfg.root_inertia:
+                cl, sl = math.cos(theta), math.sin(theta)
+                local = np.array([cl * sx + sl * sy, -sl * sx + cl * sy])  # heading frame
+                if jumped:
+                    step_offset = step_local - local
+                local = local + step_offset * float(_decay(cfg.blend_halflife, np.array(t - last_jump)))
+                step_local = local
+                sx, sy = cl * local[0] - sl * local[1], sl * local[0] + cl * local[1]
             theta_before = theta
             theta += _wrap(db.yaw[i] - db.yaw[prev])
             p[0] += sx

@@ -6,7 +6,7 @@ without the ``turn`` clips, so corners are walked instead of pivoted) and runs t
 suite stops and falls only, from frame 0. Printed per case: the reference pelvis's largest yaw rate
 (9-frame mean, deg/s), the planner's own mean root error (m), and the frames alive.
 
-    python training/probes/planner_variants.py POLICY [VARIANT ...]
+    python training/probes/planner_variants.py [--suite standard|street|FILE] POLICY [VARIANT ...]
     VARIANT: default | noturn | NAME=field:value,field:value (PlannerConfig fields; styles as a+b+c)
 """
 
@@ -30,7 +30,13 @@ def parse(spec: str) -> tuple[str, dict]:
     fields = {}
     for item in body.split(","):
         key, _, val = item.partition(":")
-        fields[key] = tuple(val.split("+")) if key == "styles" else type(getattr(PlannerConfig(), key))(val)
+        kind = type(getattr(PlannerConfig(), key))
+        if key == "styles":
+            fields[key] = tuple(val.split("+"))
+        elif kind is bool:  # bool("0") is True
+            fields[key] = val.lower() in ("1", "true", "yes")
+        else:
+            fields[key] = kind(val)
     return name, fields
 
 
@@ -46,14 +52,19 @@ def yaw_rate_max(result) -> float:
 
 
 def main():
-    policy = Policy(sys.argv[1])
-    variants = [parse(s) for s in sys.argv[2:]] or [parse("default"), parse("noturn")]
+    args = sys.argv[1:]
+    suite = "standard"
+    if args[:1] == ["--suite"]:
+        suite, args = args[1], args[2:]
+    policy = Policy(args[0])
+    variants = [parse(s) for s in args[1:]] or [parse("default"), parse("noturn")]
     for name, fields in variants:
         cfg = dataclasses.replace(PlannerConfig(), **fields)
         print(f"== {name} {fields}")
         print("case                 yaw°/s  plan_err  suite  falls  planned")
         tot = np.zeros(2)
-        for case in ev.load_suite("standard"):
+        cases = ev.load_suite(suite)
+        for case in cases:
             _, _, _, result = ev.plan_case(case, cfg)
             err = pl.evaluate_plan(result)["root_error_mean_m"]
             a = ev.run_case(case, policy, stops="suite", planner=cfg)
@@ -61,7 +72,7 @@ def main():
             tot += a["frames"], b["frames"]
             print(f"{case.name:20s} {yaw_rate_max(result):6.0f}  {err:8.3f}  {a['frames']:5d}  {b['frames']:5d}  "
                   f"{a['frames_planned']:7d}", flush=True)
-        print(f"mean frames: suite {tot[0] / 9:.1f}  falls {tot[1] / 9:.1f}")
+        print(f"mean frames: suite {tot[0] / len(cases):.1f}  falls {tot[1] / len(cases):.1f}")
 
 
 if __name__ == "__main__":

@@ -1,9 +1,8 @@
 """Probe: does the PD alone hold a training pool's planned standing frames from rest?
 
-Plans 24 seeded 12 s paths with stops (``stop_rate`` 0.3) on a terrain, takes every frame that has
-stood still (root under 0.02 m/s) for 1 s with 2 s of plan left, resets a body there at rest and
-runs zero residual actions for 2 s (falls only). Session 19: the planner's standing fixes raised
-this from 7 of 22 to 11 of 14 on flat ground, 5 of 20 to 7 of 10 on mixed terrain.
+Plans 48 seeded 12 s paths with 3.5-5 s stops (``stop_rate`` 0.3) on a terrain, takes every frame that has
+stood still (root under 0.02 m/s) for 1 s and stands on for the next 2 s, resets a body there at rest
+and runs zero residual actions for those 2 s (falls only). Numbers in ``training/LOG.md``, session 19.
 
     python training/probes/pool_standing.py flat|mixed|curb
 """
@@ -25,15 +24,16 @@ STEPS = 60
 
 def main() -> None:
     terrain = make_terrain(sys.argv[1] if len(sys.argv) > 1 else "flat", seed=0)
-    pool = build_pool(terrain, n_plans=24, duration=12.0, seed=5, content_prob=0.0,
-                      sampler=SamplerConfig(duration=12.0, stop_rate=0.3, speed_range=(0.4, 1.6)))  # fmt: skip
+    pool = build_pool(terrain, n_plans=48, duration=12.0, seed=5, content_prob=0.0,
+                      sampler=SamplerConfig(duration=12.0, stop_rate=0.3, stop_duration=(3.5, 5.0), speed_range=(0.4, 1.6)))  # fmt: skip
     speed = np.linalg.norm(pool.root_vel[:, :2], axis=1)
     frames = []
     for a, b in itertools.pairwise(pool.starts):
         run = 0
         for k in range(b - a):
             run = run + 1 if speed[a + k] < 0.02 else 0
-            if run == 30 and k + STEPS + 2 < b - a:
+            # stood 1 s and stands on for the whole test (a stop that ends asks the PD to walk)
+            if run == 30 and k + STEPS + 2 < b - a and (speed[a + k : a + k + STEPS + 2] < 0.02).all():
                 frames.append(a + k)
     frames = np.array(frames)
     print("standing frames found", len(frames))

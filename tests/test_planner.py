@@ -270,11 +270,11 @@ def test_a_pedestrian_that_stops_stands_on_both_feet(db, speed):
         assert lowest.max() < 0.005 and lowest.min() > -0.005, (f, lowest.max(), lowest.min())
 
 
-def _pelvis_over_feet(result) -> np.ndarray:
-    """(T,) how far (m) the pelvis is ahead of its ankles' midpoint, along its heading."""
+def _pelvis_over_feet(clip) -> np.ndarray:
+    """(T,) how far (m) a clip's pelvis is ahead of its ankles' midpoint, along its heading."""
     from pacer_plus_core import rotations as rot
 
-    pos, grot = forward_kinematics(result.reference.local_rot, result.reference.root_pos)
+    pos, grot = forward_kinematics(clip.local_rot, clip.root_pos)
     yaw = rot.heading_angle(grot[:, 0])
     mid = pos[:, [cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"]], :2].mean(axis=1) - pos[:, 0, :2]
     return -(np.cos(yaw) * mid[:, 0] + np.sin(yaw) * mid[:, 1])
@@ -297,17 +297,11 @@ def test_a_stopped_pedestrian_stands_over_its_feet_and_stays_still(db, speed):
     """After a walk ends, the pelvis sits over the planted feet as in the idle clip (before session
     19 the walk's pins left it 10-12 cm further forward, a lean neither the PD nor the policy held),
     and the root does not creep or shuffle (a walk clip's own pause played at 0.1 m/s before)."""
-    idle = gesture_clips()["stand_idle"]
-    from pacer_plus_core import rotations as rot
-
-    ipos, irot = forward_kinematics(idle.local_rot, idle.root_pos)
-    yaw = rot.heading_angle(irot[:, 0])
-    mid = ipos[:, [cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"]], :2].mean(axis=1) - ipos[:, 0, :2]
-    own = float(np.mean(-(np.cos(yaw) * mid[:, 0] + np.sin(yaw) * mid[:, 1])))
+    own = float(np.mean(_pelvis_over_feet(gesture_clips()["stand_idle"])))
     traj = Trajectory.from_waypoints([[-4, 0], [0, 0]], speed=speed)
     r = plan(traj, database=db, duration=4.0 / speed + 5.0)
     last = slice(-90, None)  # the last 3 s: standing
-    ahead = _pelvis_over_feet(r)[last]
+    ahead = _pelvis_over_feet(r.reference)[last]
     assert np.abs(ahead - own).max() < 0.02, (own, ahead.min(), ahead.max())
     assert _root_speed(r)[last].max() < 0.02
     err = np.linalg.norm(r.reference.root_pos[-1, :2] - traj.position(r.times[-1:])[0])

@@ -101,10 +101,14 @@ class MotionDatabase:
         dist, rows = self.tree.query(feature / self.scale, k=min(k, len(self.tree_index)))
         frames = self.tree_index[np.atleast_1d(rows)]
         dist = np.atleast_1d(dist)
-        fd = self.future_dist[frames]
-        miss = (np.maximum(lo - fd, 0.0) + np.maximum(fd - hi, 0.0)).sum(axis=1)
+        miss = self._pace_miss(frames, lo, hi)
         pick = int(np.argmin(miss))  # the nearest of those that miss least (argmin takes the first)
         return int(frames[pick]), float(dist[pick])
+
+    def _pace_miss(self, frames: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Metres by which each frame's ``future_dist`` misses ``[lo, hi]``, summed over the horizons."""
+        fd = self.future_dist[frames]
+        return (np.maximum(lo - fd, 0.0) + np.maximum(fd - hi, 0.0)).sum(axis=1)
 
     def query_start(self, feature: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> int:
         """A first frame for a plan, nearest on the path part of the features only.
@@ -114,8 +118,7 @@ class MotionDatabase:
         """
         n = 4 * len(HORIZONS)
         frames = self.tree_index
-        fd = self.future_dist[frames]
-        miss = (np.maximum(lo - fd, 0.0) + np.maximum(fd - hi, 0.0)).sum(axis=1)
+        miss = self._pace_miss(frames, lo, hi)
         dist = np.linalg.norm(self.features[frames, :n] - feature[:n] / self.scale[:n], axis=1)
         ok = np.flatnonzero(miss <= miss.min() + 1e-9)
         return int(frames[ok[np.argmin(dist[ok])]])

@@ -118,10 +118,14 @@ def lock_targets(
     return targets
 
 
+def _smoothstep(u):
+    """``3u^2 - 2u^3`` for ``u`` in [0, 1] (a number or an array)."""
+    return u * u * (3 - 2 * u)
+
+
 def _ease(release: int, frames: int) -> float:
     """Weight left of a released offset, ``release`` frames before it is gone (smoothstep)."""
-    u = 1.0 - release / (frames + 1)
-    return 1.0 - u * u * (3 - 2 * u)
+    return 1.0 - _smoothstep(1.0 - release / (frames + 1))
 
 
 def lock_yaws(yaws: np.ndarray, planted: np.ndarray, cfg: FootLockConfig = FootLockConfig()) -> np.ndarray:
@@ -286,7 +290,7 @@ def stance_shift(targets: np.ndarray, ankles: np.ndarray, planted: np.ndarray, c
         u_in = np.clip((k + 1) / ease, 0.0, 1.0)
         u_out = np.clip((n - k) / ease, 0.0, 1.0) if end < t else np.ones(n)  # a plan's last stand stays
         u = np.minimum(u_in, u_out)
-        out[start:end] = (u * u * (3 - 2 * u))[:, None] * offset[start:end]
+        out[start:end] = _smoothstep(u)[:, None] * offset[start:end]
     return out
 
 

@@ -189,21 +189,22 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
     slack = cfg.speed_gate_slack * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]  # m, per pace horizon
     still_slack = STILL_SLACK * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]
     catch_up = np.minimum(np.array(PACE_HORIZONS) / HORIZONS[0], 1.0)  # fraction of the lag made up by each horizon
+    # frames where the path stands still for the next second: there the band's upper slack is only the
+    # idle clip's sway (a walk clip's own pause, 0.1 m/s, shuffled a stopped pedestrian in place)
+    still = np.linalg.norm(path.pace[:, -1] - path.now, axis=1) < STILL_PATH
 
-    def pace_band(f: int) -> tuple[np.ndarray, np.ndarray]:
+    def pace_band(f: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(want, lo, hi)`` per pace horizon at frame ``f``."""
         # the path's own displacement over each horizon plus the lag made up over a second
         want = np.hypot(path.pace[f, :, 0] - path.now[f, 0] + catch_up * (path.now[f, 0] - p[0]),
                         path.pace[f, :, 1] - path.now[f, 1] + catch_up * (path.now[f, 1] - p[1]))  # fmt: skip
-        # where the path stands still for the next second, the band's upper slack is only the idle
-        # clip's sway: a walk clip's own pause (0.1 m/s) shuffled a stopped pedestrian in place
-        still = math.hypot(*(path.pace[f, -1] - path.now[f])) < STILL_PATH
-        return want, cfg.speed_gate * want - slack, want / cfg.speed_gate + (still_slack if still else slack)
+        return want, cfg.speed_gate * want - slack, want / cfg.speed_gate + (still_slack if still[f] else slack)
 
     # the first frame: a moving path starts from the first walk frame's pose features; a path that
     # stands still is matched on the path and pace alone, so a pedestrian that starts standing starts
     # in the idle clip (before session 19 it started mid-stride at 1 m/s and shuffled, a foot 24 cm up)
     q0 = _query(db, int(db.tree_index[0]), path, 0, p, theta)
-    if math.hypot(*(path.pace[0, -1] - path.now[0])) < STILL_PATH:
+    if still[0]:
         i = db.query_start(q0, *pace_band(0)[1:])
     else:
         i, _ = db.query(q0)

@@ -207,7 +207,9 @@ def test_speed_gate_keeps_the_reference_on_the_paths_pace(db):
     traj = _trajectory(case, make_terrain("flat"))
     slowest = {}
     for gate in (0.0, PlannerConfig().speed_gate):
-        r = plan(traj, database=db, duration=20.0, config=PlannerConfig(speed_gate=gate))
+        # on the raw path (the smoothed one slows into its 170° reversal, as a pedestrian does)
+        r = plan(traj, database=db, duration=20.0,
+                 config=PlannerConfig(speed_gate=gate, path_smoothing=0.0, root_inertia=False))  # fmt: skip
         root, path = _smoothed_speeds(r, traj)
         moving = path > 0.5
         slowest[gate] = float((root[moving] / path[moving]).min())
@@ -316,9 +318,54 @@ def test_root_inertia_smooths_the_root_velocity_at_transitions(db):
     def largest_jump(r):
         return np.abs(np.diff(_root_speed(r))).max()
 
-    free = plan(traj, database=db, duration=9.0)
-    smooth = plan(traj, database=db, duration=9.0, config=PlannerConfig(root_inertia=True))
+    free = plan(traj, database=db, duration=9.0, config=PlannerConfig(root_inertia=False, path_smoothing=0.0))
+    smooth = plan(traj, database=db, duration=9.0, config=PlannerConfig(root_inertia=True, path_smoothing=0.0))
     assert largest_jump(free) > 0.3
     assert largest_jump(smooth) < 0.6 * largest_jump(free)
     assert np.linalg.norm(smooth.reference.root_pos[-1, :2]) < 0.3
     assert _root_speed(smooth)[-60:].max() < 0.02
+
+
+def test_a_smoothed_path_keeps_straight_walks_and_bounds_corners_and_stops():
+    """``Trajectory.smoothed``: a straight constant-speed stretch is unchanged (a moving start too),
+    a stop decelerates at no more than ``|dv| / halfwidth``, a reversal is cut by at most
+    ``0.30 * v * halfwidth`` and the path still ends where it ends."""
+    w = 0.6
+    stop = Trajectory.from_waypoints([[-4, 0], [0, 0]], speed=1.4)
+    s = stop.smoothed(w)
+    t = np.arange(0.0, 6.0, 1 / 120)
+    straight = t < stop.times[-1] - w
+    assert np.abs(s.position(t[straight]) - stop.position(t[straight])).max() < 1e-6
+    speed = np.linalg.norm(s.velocity(t[::2] + 1 / 120), axis=1)  # the middle of each 60 Hz segment
+    assert speed[0] == pytest.approx(1.4, abs=1e-6)  # a moving path starts moving
+    assert np.abs(np.diff(speed)).max() * 60 <= 1.4 / w * 1.05
+    assert np.abs(np.diff(np.linalg.norm(stop.velocity(t), axis=1))).max() * 120 > 100  # the raw path: one instant
+    assert np.linalg.norm(s.position(stop.times[-1] + w)) < 1e-6
+    back = Trajectory.from_waypoints([[-4, 0], [0, 0], [-4, 0]], speed=1.3)
+    d = np.linalg.norm(back.smoothed(w).position(t) - back.position(t), axis=1)
+    assert 0.2 < d.max() <= 0.30 * 1.3 * w + 0.01
+    standing = Trajectory(np.array([0.0, 2.0, 5.0]), np.array([[0.0, 0.0], [0.0, 0.0], [3.0, 0.0]]))
+    assert np.abs(standing.smoothed(w).position(np.arange(0.0, 2.0 - w, 0.05))).max() < 1e-9  # a standing start stays put
+    assert stop.smoothed(w, span=(1.0, 2.0)).position(1.5) == pytest.approx(s.position(1.5))  # a piece only
+    assert stop.smoothed(0.0) is stop
+    one = Trajectory.from_waypoints([[1.0, 2.0]])
+    assert one.smoothed(w) is one
+
+
+def test_path_smoothing_takes_a_reversal_without_the_lunge():
+    """The standard suite's phone case reverses its path by ~170° in one instant at 1.3 m/s: on the raw
+    path the root falls 0.42 m behind (the suite ends a case at 0.5 m) and catches up at up to twice
+    the path's speed; with ``path_smoothing`` it stays nearer the path and runs slower."""
+    from pacer_plus_core.evaluation import load_suite, plan_case
+
+    case = next(c for c in load_suite("standard") if c.name == "flat_upper_phone")
+
+    def worst(cfg):
+        r = plan_case(case, cfg)[3]
+        pace = np.linalg.norm(r.trajectory.velocity(r.times[:-1]), axis=1)
+        return evaluate_plan(r)["root_error_max_m"], (_root_speed(r) - pace).max()
+
+    raw_err, raw_over = worst(PlannerConfig(path_smoothing=0.0, root_inertia=False))
+    err, over = worst(PlannerConfig(path_smoothing=0.6, root_inertia=False))
+    assert raw_err > 0.38 and raw_over > 0.9
+    assert err < raw_err - 0.1 and over < raw_over - 0.3

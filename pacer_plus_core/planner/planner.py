@@ -71,8 +71,15 @@ class PlannerConfig:
         root_inertia: inertialise the root's velocity at transitions as the pose is (the offset
             between the shown and the new clip's root step decays with ``blend_halflife``). Off:
             the root takes the new clip's velocity at once, e.g. 0.84 -> 0.23 m/s in one frame
-            where a walk ends (``training/LOG.md``, session 19). Off by default: every policy so far
-            was trained on references without it.
+            where a walk ends (``training/LOG.md``, session 19). On by default since session 20
+            (with ``path_smoothing``: the kinematic suites' trajectory error, foot sliding, floating
+            and jitter all lower); every policy before was trained on references without it.
+        path_smoothing: follow the path averaged over ``±path_smoothing`` s
+            (``Trajectory.smoothed``): corners, stops and changes of pace at a bounded acceleration
+            (``|dv| / path_smoothing``) instead of in one instant. The path's sharp corners otherwise
+            leave the root behind and have it catch up at up to twice the path's speed (a 172°
+            reversal at 1.3 m/s: 0.42 m behind, then 2.4 m/s; ``training/LOG.md``, session 13). 0: off
+            (the references before session 20).
     """
 
     search_every: int = 10
@@ -93,7 +100,8 @@ class PlannerConfig:
     speed_gate_slack: float = 0.15
     speed_gate_keep: float = 0.7
     max_yaw_rate: float = 0.0
-    root_inertia: bool = False
+    root_inertia: bool = True
+    path_smoothing: float = 0.6
 
 
 STILL_PATH = 0.02
@@ -183,7 +191,9 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
                  start_time: float) -> Playback:  # fmt: skip
     """The motion-matching loop over ``n_frames`` frames from ``start_time``."""
     dt = 1.0 / cv.CONTROL_HZ
-    path = _PathSamples.of(traj, start_time + np.arange(n_frames) * dt, cfg.lookahead)
+    end = start_time + n_frames * dt + max(cfg.lookahead, HORIZONS[-1] * dt, PACE_HORIZONS[-1] * dt) + 1.0
+    followed = traj.smoothed(cfg.path_smoothing, span=(start_time - 1.0, end))
+    path = _PathSamples.of(followed, start_time + np.arange(n_frames) * dt, cfg.lookahead)
     p = path.now[0].copy()
     theta = float(path.heading[0])
     slack = cfg.speed_gate_slack * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]  # m, per pace horizon

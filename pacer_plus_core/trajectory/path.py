@@ -91,6 +91,41 @@ class Trajectory:
         t = start_time + np.concatenate([[0.0], np.cumsum(dt)])
         return Trajectory(t[keep], pts[keep])
 
+    def smoothed(self, halfwidth: float, rate: float = 60.0, span: tuple[float, float] | None = None) -> Trajectory:
+        """The path as a body can follow it: positions averaged over a window of ``±halfwidth`` s.
+
+        A Hann window over time (normalised) turns an instant change of velocity — a corner, a stop,
+        a change of pace — into one spread over ``2 * halfwidth`` seconds with a peak acceleration
+        of ``|dv| / halfwidth``, and leaves straight constant-speed stretches unchanged (the window is
+        symmetric). A corner is cut and a stop reached a little late: at a 180° reversal at speed
+        ``v`` the smoothed point is ``0.30 * v * halfwidth`` m from the original. Before the first
+        time a moving path is extended along its first segment (the planner starts such a path
+        mid-stride), a standing start stays put; after the last time the path stands at its end.
+
+        Args:
+            halfwidth: half the window (s); 0 returns the path unchanged.
+            rate: samples per second of the returned piecewise-linear path.
+            span: only this time range ``(t0, t1)`` (s) is smoothed (a long path planned in pieces);
+                outside it the returned path holds its ends.
+        """
+        if halfwidth <= 0 or len(self.times) == 1:
+            return self
+        n = max(int(round(halfwidth * rate)), 1)
+        lo, hi = self.times[0] - halfwidth, self.times[-1] + halfwidth
+        if span is not None:
+            lo, hi = max(lo, min(span[0], hi)), min(hi, max(span[1], lo))
+        t = np.arange(lo, hi + 0.5 / rate, 1.0 / rate)
+        if len(t) < 2:
+            t = np.array([lo, lo + 1.0 / rate])
+        tt = np.concatenate([t[0] - np.arange(n, 0, -1) / rate, t, t[-1] + np.arange(1, n + 1) / rate])
+        pos = self.position(tt)
+        before = tt < self.times[0]
+        pos[before] += self.velocity(np.array([self.times[0]]))[0] * (tt[before, None] - self.times[0])
+        w = np.cos(0.5 * np.pi * np.arange(-n, n + 1) / (n + 1)) ** 2
+        w /= w.sum()
+        out = np.stack([np.convolve(pos[:, k], w, mode="valid") for k in (0, 1)], axis=1)
+        return Trajectory(t, out)
+
     @property
     def duration(self) -> float:
         """Last time minus first time (s)."""

@@ -99,8 +99,20 @@ def test_plan_json(tmp_path, capsys):
     assert "R_Elbow" in report["content_joints"] and out.exists()
 
 
+def test_plan_path_smoothing_flag(capsys):
+    """``--path-smoothing`` reaches the planner: 0 (the corner as given) plans another reference than the
+    default's smoothed path."""
+    path = ["plan", "--path=-4,0;0,0;-3.97,-0.56", "--speed", "1.3", "--json"]
+    errs = []
+    for extra in ([], ["--path-smoothing", "0"]):
+        assert main([*path, *extra]) == 0
+        errs.append(json.loads(capsys.readouterr().out)["root_error_mean_m"])
+    assert errs[0] != errs[1]
+
+
 @pytest.mark.parametrize(("args", "message"), [(["--path", "0,0;nan,1"], "NaN"), (["--path", "0,0,1"], "--path"),
-                                               (["--path", "0,0;1,0", "--parts", "tail"], "unknown --parts")])
+                                               (["--path", "0,0;1,0", "--parts", "tail"], "unknown --parts"),
+                                               (["--path", "0,0;1,0", "--path-smoothing", "nan"], "--path-smoothing")])
 def test_plan_bad_input_exits_2(args, message, capsys):
     assert main(["plan", *args]) == 2
     assert message in capsys.readouterr().err

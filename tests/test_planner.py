@@ -345,7 +345,8 @@ def test_a_smoothed_path_keeps_straight_walks_and_bounds_corners_and_stops():
     d = np.linalg.norm(back.smoothed(w).position(t) - back.position(t), axis=1)
     assert 0.2 < d.max() <= 0.30 * 1.3 * w + 0.01
     standing = Trajectory(np.array([0.0, 2.0, 5.0]), np.array([[0.0, 0.0], [0.0, 0.0], [3.0, 0.0]]))
-    assert np.abs(standing.smoothed(w).position(np.arange(0.0, 2.0 - w, 0.05))).max() < 1e-9  # a standing start stays put
+    early = np.arange(0.0, 2.0 - w, 0.05)
+    assert np.abs(standing.smoothed(w).position(early)).max() < 1e-9  # a standing start stays put
     assert stop.smoothed(w, span=(1.0, 2.0)).position(1.5) == pytest.approx(s.position(1.5))  # a piece only
     assert stop.smoothed(0.0) is stop
     one = Trajectory.from_waypoints([[1.0, 2.0]])

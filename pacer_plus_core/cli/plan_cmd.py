@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import time
 from pathlib import Path
@@ -34,6 +35,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--content", help="text prompt, library clip name, or motion file (.bvh/.txt/.npz)")
     p.add_argument("--parts", help="body-part preset for the content (default: from the prompt or clip)")
     p.add_argument("--content-start", type=float, default=1.0, help="content start time in s (default 1)")
+    p.add_argument("--path-smoothing", type=float, default=None, metavar="S",
+                   help="follow the path averaged over +-S seconds, so corners, stops and pace changes take "
+                   "1.2 s at a bounded acceleration (default 0.6; 0: the path exactly as given, "
+                   "corners in one instant)")
     p.add_argument("--out", type=Path, help="save the reference (pacer_plus .npz)")
     p.add_argument("--png", type=Path, help="render a strip of frames to this PNG")
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -45,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from pacer_plus_core import conventions as cv
     from pacer_plus_core.motion.io import resolve_content
     from pacer_plus_core.motion.library import save_library
-    from pacer_plus_core.planner import evaluate_plan, plan
+    from pacer_plus_core.planner import PlannerConfig, evaluate_plan, plan
     from pacer_plus_core.planner.database import default_database
     from pacer_plus_core.trajectory import Trajectory
 
@@ -55,9 +60,15 @@ def run(args: argparse.Namespace) -> int:
         part = cv.BodyPart(args.parts) if args.parts in {p.value for p in cv.BodyPart} else None
         if part is None:
             raise ValueError(f"unknown --parts {args.parts!r}; valid: {', '.join(p.value for p in cv.BodyPart)}")
+    config = PlannerConfig()
+    if args.path_smoothing is not None:
+        if not (args.path_smoothing >= 0 and args.path_smoothing <= 5):
+            raise ValueError(f"--path-smoothing must be between 0 and 5 s, got {args.path_smoothing}")
+        config = dataclasses.replace(config, path_smoothing=args.path_smoothing)
     db = default_database()
     t0 = time.perf_counter()
-    result = plan(traj, content=clip, part=part, content_start=traj.times[0] + args.content_start, database=db)
+    result = plan(traj, content=clip, part=part, content_start=traj.times[0] + args.content_start, config=config,
+                  database=db)  # fmt: skip
     ms = 1000.0 * (time.perf_counter() - t0) / result.reference.num_frames
     report = {k: round(v, 4) if isinstance(v, float) else v for k, v in evaluate_plan(result, db).items()}
     shown = result.content_mask.any(0)

@@ -110,7 +110,7 @@ class Trajectory:
         """
         if halfwidth <= 0 or len(self.times) == 1:
             return self
-        n = max(int(round(halfwidth * rate)), 1)
+        n = max(round(halfwidth * rate), 1)
         lo, hi = self.times[0] - halfwidth, self.times[-1] + halfwidth
         if span is not None:
             lo, hi = max(lo, min(span[0], hi)), min(hi, max(span[1], lo))

@@ -156,8 +156,12 @@ _TOES = (cv.BODY_INDEX["L_Toe"], cv.BODY_INDEX["R_Toe"])
 def planted_joints(clip: MotionClip, speed: float = 0.25, lift: float = 0.02) -> np.ndarray:
     """``(T, 2, 2)`` bool: [frame, foot, (ankle, toe)] joint resting on the ground.
 
-    A joint rests when it moves slower than ``speed`` (m/s) within ``lift`` (m) of its standing
-    height. The ankle rests from heel strike to heel-off; the toe (ball) from then to toe-off.
+    A joint rests when it moves slower than ``speed`` (m/s) within ``lift`` (m) of its resting
+    height: the standing skeleton's, or the clip's own where its feet sit higher (the 5th percentile
+    of the joint's height over the clip; several retargeted walks carry their feet 1-2 cm above the
+    standing skeleton's, and with the standing height alone their stance feet were labelled
+    planted in 2-17 % of frames instead of ~40 %, so the foot lock let them slide: session 20).
+    The ankle rests from heel strike to heel-off; the toe (ball) from then to toe-off.
     """
     skel = default_skeleton()
     pos, _ = forward_kinematics(clip.local_rot, clip.root_pos)
@@ -167,7 +171,8 @@ def planted_joints(clip: MotionClip, speed: float = 0.25, lift: float = 0.02) ->
     for k, joints in enumerate((_FEET, _TOES)):
         p = pos[:, list(joints)]
         v = np.linalg.norm(mc.linear_velocity(p, clip.fps)[..., :2], axis=-1)
-        out[:, :, k] = (v < speed) & (p[..., 2] < stand_pos[0, list(joints), 2] + lift)
+        rest = np.maximum(stand_pos[0, list(joints), 2], np.percentile(p[..., 2], 5, axis=0))
+        out[:, :, k] = (v < speed) & (p[..., 2] < rest + lift)
     return out
 
 

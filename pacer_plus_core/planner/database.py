@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
+from scipy.ndimage import minimum_filter1d
 from scipy.spatial import cKDTree
 
 from pacer_plus_core import conventions as cv
@@ -153,15 +154,17 @@ def raw_features(local_rot: np.ndarray, root_pos: np.ndarray, fps: float) -> np.
 _TOES = (cv.BODY_INDEX["L_Toe"], cv.BODY_INDEX["R_Toe"])
 
 
-def planted_joints(clip: MotionClip, speed: float = 0.25, lift: float = 0.02) -> np.ndarray:
+def planted_joints(clip: MotionClip, speed: float = 0.25, lift: float = 0.02, window: float = 1.0) -> np.ndarray:
     """``(T, 2, 2)`` bool: [frame, foot, (ankle, toe)] joint resting on the ground.
 
     A joint rests when it moves slower than ``speed`` (m/s) within ``lift`` (m) of its resting
-    height: the standing skeleton's, or the clip's own where its feet sit higher (the 5th percentile
-    of the joint's height over the clip; several retargeted walks carry their feet 1-2 cm above the
-    standing skeleton's, and with the standing height alone their stance feet were labelled
-    planted in 2-17 % of frames instead of ~40 %, so the foot lock let them slide: session 20).
-    The ankle rests from heel strike to heel-off; the toe (ball) from then to toe-off.
+    height: the standing skeleton's, or the clip's own where its feet sit higher (the joint's
+    lowest height within ``±window / 2`` s, which holds a stance of the same foot in any gait;
+    several retargeted walks carry their feet 1-2 cm above the standing skeleton's, some by a
+    different amount from step to step, and with the standing height alone their stance feet were
+    labelled planted in 2-17 % of frames instead of ~40 %, so the foot lock let them slide:
+    ``training/LOG.md``, session 20). The ankle rests from heel strike to heel-off; the toe (ball)
+    from then to toe-off.
     """
     skel = default_skeleton()
     pos, _ = forward_kinematics(clip.local_rot, clip.root_pos)
@@ -171,7 +174,8 @@ def planted_joints(clip: MotionClip, speed: float = 0.25, lift: float = 0.02) ->
     for k, joints in enumerate((_FEET, _TOES)):
         p = pos[:, list(joints)]
         v = np.linalg.norm(mc.linear_velocity(p, clip.fps)[..., :2], axis=-1)
-        rest = np.maximum(stand_pos[0, list(joints), 2], np.percentile(p[..., 2], 5, axis=0))
+        low = minimum_filter1d(p[..., 2], size=max(round(window * clip.fps), 1), axis=0, mode="nearest")
+        rest = np.maximum(stand_pos[0, list(joints), 2], low)
         out[:, :, k] = (v < speed) & (p[..., 2] < rest + lift)
     return out
 

@@ -260,8 +260,11 @@ def place_feet(
         lift = sole_lift(out, root, ground, cfg.max_penetration, cfg.ramp_frames)
         rows = np.flatnonzero(lift.any(axis=1))
         if len(rows):  # solve again only the frames that move
+            # from where the ankle is: a target out of the leg's reach is below it, and lifting only
+            # the target left the stretched leg, and a toe-off's sole, where it was
+            reached = forward_kinematics(out[rows], root[rows])[0][:, list(_ANKLES), 2]
             lifted = targets[rows].copy()
-            lifted[..., 2] += lift[rows]
+            lifted[..., 2] = np.maximum(lifted[..., 2], reached) + lift[rows]
             out[rows] = leg_ik(local_rot[rows], root[rows], lifted, foot_rotations=None if feet is None else feet[rows])
     return out, root
 

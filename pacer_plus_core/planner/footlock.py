@@ -257,14 +257,14 @@ def place_feet(
                                foot_rotations=None if feet is None else feet[rows])  # fmt: skip
     if cfg.footprint:
         ground = height_fn if height_fn is not None else (lambda xy: np.zeros(np.shape(xy)[:-1]))
-        lift = sole_lift(out, root, ground, cfg.max_penetration, cfg.ramp_frames)
+        pos, grot = forward_kinematics(out, root)
+        lift = sole_lift(pos, grot, ground, cfg.max_penetration, cfg.ramp_frames)
         rows = np.flatnonzero(lift.any(axis=1))
         if len(rows):  # solve again only the frames that move
             # from where the ankle is: a target out of the leg's reach is below it, and lifting only
             # the target left the stretched leg, and a toe-off's sole, where it was
-            reached = forward_kinematics(out[rows], root[rows])[0][:, list(_ANKLES), 2]
             lifted = targets[rows].copy()
-            lifted[..., 2] = np.maximum(lifted[..., 2], reached) + lift[rows]
+            lifted[..., 2] = np.maximum(lifted[..., 2], pos[rows][:, list(_ANKLES), 2]) + lift[rows]
             out[rows] = leg_ik(local_rot[rows], root[rows], lifted, foot_rotations=None if feet is None else feet[rows])
     return out, root
 
@@ -316,14 +316,15 @@ def _reach_drop(local_rot: np.ndarray, root_pos: np.ndarray, targets: np.ndarray
     return _held_tapered(np.where(short > REACH_TOLERANCE, short, 0.0), frames)
 
 
-def sole_lift(local_rot: np.ndarray, root_pos: np.ndarray, height_fn, tolerance: float, frames: int) -> np.ndarray:
+def sole_lift(pos: np.ndarray, grot: np.ndarray, height_fn, tolerance: float, frames: int) -> np.ndarray:
     """``(T, 2)`` lift (m) that takes each foot's sole out of the terrain where it is more than ``tolerance`` in.
 
+    ``pos``, ``grot``: the pose's global joint positions and rotations (``forward_kinematics``).
     Each frame's depth is held over ``frames`` frames before and after, tapered linearly, so the
     lifted foot moves smoothly.
     """
     skel = default_skeleton()
-    soles = sole_positions(*forward_kinematics(local_rot, root_pos))
+    soles = sole_positions(pos, grot)
     t, k = soles.shape[:2]
     depth = np.asarray(height_fn(soles[..., :2].reshape(-1, 2)), dtype=np.float64).reshape(t, k) - soles[..., 2]
     raw = np.stack([depth[:, skel.sole_foot == f].max(axis=1) for f in (0, 1)], axis=1)

@@ -79,7 +79,9 @@ class PlannerConfig:
             (``|dv| / path_smoothing``) instead of in one instant. The path's sharp corners otherwise
             leave the root behind and have it catch up at up to twice the path's speed (a 172°
             reversal at 1.3 m/s: 0.42 m behind, then 2.4 m/s; ``training/LOG.md``, session 13). 0: off
-            (the references before session 20).
+            (the references before session 20). 0.9 s since session 21 (0.6 before): a search with the
+            true simulator gets the body through the standard suite's 172° reversal at 1.3 m/s with
+            0.9 and not with 0.6; 1.2 puts the reference itself 0.5 m off the path at sharp corners.
     """
 
     search_every: int = 10
@@ -101,7 +103,7 @@ class PlannerConfig:
     speed_gate_keep: float = 0.7
     max_yaw_rate: float = 0.0
     root_inertia: bool = True
-    path_smoothing: float = 0.6
+    path_smoothing: float = 0.9
 
 
 STILL_PATH = 0.02

@@ -12,7 +12,8 @@ operator whose actions a policy can be trained to imitate (``--config``: collect
 training pool, never on the evaluation cases).
 
     # one standard-suite case (a diagnostic: nothing is trained on it)
-    OMP_NUM_THREADS=1 python training/probes/mpc.py POLICY --case flat_walk_normal [--frames 601]
+    OMP_NUM_THREADS=1 python training/probes/mpc.py POLICY --case flat_walk_normal [--frames 601] \
+        [--planner max_yaw_rate:1.5,path_smoothing:1.2]   # the case re-planned with other PlannerConfig fields
     # one corner of corner_matrix.py (90 degrees at 1.0 m/s)
     OMP_NUM_THREADS=1 python training/probes/mpc.py POLICY --case corner:90:1.0
     # labels on a training pool: --envs episodes side by side, for --seconds of wall time
@@ -135,9 +136,9 @@ class Planner:
         return np.clip(first + self.prev[:, 0], -1.0, 1.0), first
 
 
-def run_case(policy: Policy, case_name: str, cfg: MPCConfig, frames: int) -> dict:
+def run_case(policy: Policy, case_name: str, cfg: MPCConfig, frames: int, planner_cfg=None) -> dict:
     """One standard case, ``SUITE:NAME`` of another shipped suite, or ``corner:ANGLE:SPEED``
-    (``corner_matrix.corner_plan``)."""
+    (``corner_matrix.corner_plan``); ``planner_cfg``: a ``PlannerConfig`` to re-plan a suite case with."""
     if case_name.startswith("corner:"):
         from corner_matrix import corner_plan
 
@@ -147,7 +148,7 @@ def run_case(policy: Policy, case_name: str, cfg: MPCConfig, frames: int) -> dic
     else:  # a standard case, or SUITE:NAME of another shipped suite (e.g. street:stand)
         suite, _, name = case_name.rpartition(":")
         case = next(c for c in load_suite(suite or "standard") if c.name == name)
-        terrain, traj, mask, result = plan_case(case)
+        terrain, traj, mask, result = plan_case(case, planner_cfg)
     steps = min(result.reference.num_frames - 1, frames - 1)
     env, obs = case_env(policy, terrain, mask, result, steps, threads=1)
     planner = Planner(env, policy, cfg)
@@ -227,6 +228,7 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=601)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--planner", default=None, help="re-plan a suite case: field:value,... (planner_variants.py)")
     args = ap.parse_args()
     torch.set_num_threads(1)
     policy = Policy(args.policy)
@@ -234,7 +236,15 @@ def main() -> None:
     if args.config:
         print(json.dumps(collect(policy, args.config, cfg, args.envs, args.seconds, args.seed, args.out)))
     else:
-        print(json.dumps(run_case(policy, args.case or "flat_walk_normal", cfg, args.frames)))
+        planner_cfg = None
+        if args.planner:
+            from planner_variants import parse
+
+            from pacer_plus_core.planner.planner import PlannerConfig
+
+            planner_cfg = dataclasses.replace(PlannerConfig(), **parse("v=" + args.planner)[1])
+        out = run_case(policy, args.case or "flat_walk_normal", cfg, args.frames, planner_cfg)
+        print(json.dumps({**out, "planner": args.planner}))
 
 
 if __name__ == "__main__":

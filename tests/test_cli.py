@@ -110,6 +110,15 @@ def test_plan_path_smoothing_flag(capsys):
     assert errs[0] != errs[1]
 
 
+def test_plan_help_states_the_planners_smoothing_default(capsys):
+    from pacer_plus_core.planner import PlannerConfig
+
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"default {PlannerConfig().path_smoothing:g}, PlannerConfig.path_smoothing" in text
+
+
 @pytest.mark.parametrize(("args", "message"), [(["--path", "0,0;nan,1"], "NaN"), (["--path", "0,0,1"], "--path"),
                                                (["--path", "0,0;1,0", "--parts", "tail"], "unknown --parts"),
                                                (["--path", "0,0;1,0", "--path-smoothing", "nan"], "--path-smoothing")])

@@ -37,8 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--content-start", type=float, default=1.0, help="content start time in s (default 1)")
     p.add_argument("--path-smoothing", type=float, default=None, metavar="S",
                    help="follow the path averaged over +-S seconds, so corners, stops and pace changes take "
-                   "1.2 s at a bounded acceleration (default 0.6; 0: the path exactly as given, "
-                   "corners in one instant)")
+                   "2S seconds at a bounded acceleration (default 0.9, PlannerConfig.path_smoothing; 0: the path "
+                   "exactly as given, corners in one instant)")
     p.add_argument("--out", type=Path, help="save the reference (pacer_plus .npz)")
     p.add_argument("--png", type=Path, help="render a strip of frames to this PNG")
     p.add_argument("--json", action="store_true", help="print JSON")

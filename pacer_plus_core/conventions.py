@@ -29,8 +29,14 @@ the PD alone cannot hold a relaxed standing pose — the explicitly integrated k
 body tips forward and falls in ~2.4 s; from 90 Hz it stands, and 120 Hz was the rate until session
 15. At 240 Hz the same 120 Hz-trained policy stays within the suite's bounds ~50 % longer (480 Hz
 adds nothing), and a contact stiff enough to keep the feet out of the ground
-(``CONTACT_TIMECONST``) is stable. Policy files record the physics they were trained with
+(``CONTACT_TIMECONST``) is stable; at 180 Hz a 20 cm drop with that contact sinks 6 mm and
+the body falls (``docs/performance.md``). Policy files record the physics they were trained with
 (``humanoid.mjcf.PhysicsConfig``) and are run with it."""
+
+PHYSICS_SOLVER: str = "newton"
+"""Default MuJoCo constraint solver (``newton``, ``pgs`` or ``cg``). PGS steps a walking pedestrian
+within ±10 % of Newton's time here and drops settle the same way (``docs/performance.md``), so the
+default stays Newton, which every policy file was trained with."""
 
 CONTACT_TIMECONST: float = 0.006
 """Default contact ``solref`` time constant (s). MuJoCo's default 0.02 lets a walking foot sink ~5

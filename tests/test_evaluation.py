@@ -165,7 +165,11 @@ def test_eval_assist_flag_runs_the_policy_assisted_and_says_so(random_policy, tm
     assert main([*base, "--json"]) == 0  # the file's own assist (the cpu preset's 1.0)
     trained = json.loads(capsys.readouterr().out)
     assert trained["assist"] == 1.0 and trained["cases"][0]["assist_force_n"] > 0.0
-    assert trained["physics"] == {"substeps": 8, "contact_timeconst": 0.006, "refsafe": False}  # the file's own
+    assert trained["physics"] == {"substeps": 8, "contact_timeconst": 0.006, "refsafe": False,
+                                  "solver": "newton"}  # the file's own
+    row = trained["cases"][0]  # every disclosed figure of the assist, consistent with each other
+    assert row["assist_force_peak_n"] >= row["assist_force_p95_n"] > 0.0 and 0.0 < row["assist_duty"] <= 1.0
+    assert row["assist_force_bw"] == pytest.approx(row["assist_force_n"] / (68.0 * 9.81), rel=0.05)
     assert main([*base, "--assist", "0", "--json"]) == 0
     plain = json.loads(capsys.readouterr().out)
     assert plain["assist"] == 0.0 and plain["cases"][0]["assist_force_n"] == 0.0
@@ -173,6 +177,7 @@ def test_eval_assist_flag_runs_the_policy_assisted_and_says_so(random_policy, tm
     helped = json.loads(capsys.readouterr().out)
     assert helped["assist"] == 0.5 and helped["cases"][0]["assist_force_n"] > 0.0
     assert main([*base, "--assist", "0.5"]) == 0
-    assert "Assisted: virtual-assistant scale 0.5" in capsys.readouterr().out
+    table = capsys.readouterr().out
+    assert "Assisted: assist scale 0.5" in table and "of body weight" in table and "p95" in table
     assert main([*base, "--assist", "2"]) == 2 and "--assist" in capsys.readouterr().err
     assert main(["eval", "--kinematic", "--suite", str(suite), "--assist", "0.5"]) == 2

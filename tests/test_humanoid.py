@@ -1,3 +1,4 @@
+import dataclasses
 import itertools
 
 import mujoco
@@ -210,13 +211,16 @@ def test_default_contacts_keep_the_feet_out_of_the_ground_and_are_stable():
     from pacer_plus_core.humanoid.mjcf import PhysicsConfig
 
     physics, legacy = PhysicsConfig(), PhysicsConfig.legacy(120.0)
-    assert physics.hz == 240.0 and not physics.refsafe
+    assert physics.hz == 240.0 and not physics.refsafe and physics.solver == "newton"
     for drop in (0.05, 0.2):
         assert _drop(legacy, drop)[0] > 4.0, drop
-    for drop in (0.05, 0.2, 0.4):
-        deep, rise, end = _drop(physics, drop)
-        assert deep < 1.5, (drop, deep)
-        assert rise < 0.0, (drop, rise)  # never above where it was released
-        assert end > 0.8, (drop, end)  # on its feet
+    for stiff in (physics, dataclasses.replace(physics, solver="pgs")):
+        for drop in (0.05, 0.2, 0.4):
+            deep, rise, end = _drop(stiff, drop)
+            assert deep < 1.5, (stiff, drop, deep)
+            assert rise < 0.0, (stiff, drop, rise)  # never above where it was released
+            assert end > 0.8, (stiff, drop, end)  # on its feet
+    # a 180 Hz step with the same contact sinks a 20 cm drop 6 mm and the body falls
+    assert _drop(dataclasses.replace(physics, substeps=6), 0.2)[2] < 0.5
     unstable = PhysicsConfig(substeps=4, contact_timeconst=physics.contact_timeconst, refsafe=False)
     assert _drop(unstable, 0.05)[1] > 0.5  # why the stiff contact needs the 240 Hz step

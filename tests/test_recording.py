@@ -93,13 +93,13 @@ def test_templates_are_byte_exact():
 
 
 def test_state_array_template_matches_rosbags():
-    from pacer_plus_core.recording.bag import _states_builder
+    from pacer_plus_core.recording.bag import STATE_NUMBERS, _states_builder
 
     rng = np.random.default_rng(4)
-    pids, flags = ("x", "yy"), ((0, False, True, 3), (1, True, False, 0))
+    pids, flags = ("x", "yy"), ((0, False, True, 3, True, False), (1, True, False, 0, False, True))
     build = _states_builder(pids, flags, "map")
-    tpl = CdrTemplate(build, 32, "pacer_plus/msg/PedestrianStateArray")
-    v = rng.normal(size=32)
+    tpl = CdrTemplate(build, 2 * STATE_NUMBERS, "pacer_plus/msg/PedestrianStateArray")
+    v = rng.normal(size=2 * STATE_NUMBERS)
     assert tpl.serialize(v, 3.25) == _TS.serialize_cdr(build(v, 3, 250_000_000), "pacer_plus/msg/PedestrianStateArray")
 
 

@@ -23,3 +23,15 @@ float64 trajectory_error
 float64 tracking_error
 # Virtual-assistant force on the pelvis this frame (N); 0 for unassisted physics.
 float64 assist_force
+# Assist torque on the pelvis this frame (N·m).
+float64 assist_torque
+# assist_force as a share of body weight.
+float64 assist_force_bw
+# Largest assist force of this pedestrian so far (N).
+float64 assist_force_peak
+# Share of this pedestrian's physics frames so far with the assist force above 5 % of body weight.
+float64 assist_duty
+# The assist let go after a vehicle contact or an external impulse: pure physics until it holds again.
+bool assist_released
+# A vehicle touches the body this frame.
+bool vehicle_contact

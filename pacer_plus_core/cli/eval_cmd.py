@@ -10,9 +10,10 @@ from pathlib import Path
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``eval`` subcommand."""
     p = sub.add_parser("eval", help="run an evaluation suite (the paper's metrics)",
-                       description="Plan every case of a suite and score it: with --policy the policy runs in "
-                       "MuJoCo; without it the kinematic planner itself is scored (the baseline).")  # fmt: skip
-    p.add_argument("--policy", type=Path, help="policy.safetensors to run in MuJoCo")
+                       description="Plan every case of a suite and score it: the policy (the shipped one unless "
+                       "--policy names another) runs in MuJoCo with the assist its file records; with --kinematic "
+                       "the planner itself is scored (the baseline).")  # fmt: skip
+    p.add_argument("--policy", type=Path, help="policy.safetensors to run in MuJoCo (default: the shipped policy)")
     p.add_argument("--kinematic", action="store_true",
                    help="score the planner's reference alone (a baseline and the upper bound of tracking)")
     p.add_argument("--suite", default="standard",
@@ -27,9 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "velocities perturbed by 0.01 rad/s (seeded); a 20 s rollout is chaotic, so single rollouts "
                    "rank policies noisily; the aggregate is over all runs, each row has its repeat (default 1)")
     p.add_argument("--assist", type=float, metavar="SCALE",
-                   help="with --policy: run it with this virtual-assistant scale (0-1; 0 = unassisted physics) "
-                   "instead of the one it was trained with; every row reports its mean pelvis force "
-                   "(assist_force_n) and the report its scale (assist)")
+                   help="run the policy with this assist scale (0-1; 0 = unassisted physics) instead of the one "
+                   "its file records; every row and the aggregate report the assist's pelvis force (mean, p95, "
+                   "peak, share of body weight, duty) and the report its scale (assist)")
     p.add_argument("--out", type=Path, help="write report.json and table.md here")
     p.add_argument("--json", action="store_true", help="print the JSON report")
     p.set_defaults(run=run)
@@ -39,6 +40,7 @@ def run(args: argparse.Namespace) -> int:
     """Evaluate and report."""
     from pacer_plus_core.evaluation import load_suite, markdown_table, plot_report, run_suite, strip_series
     from pacer_plus_core.policy import Policy, check_assist
+    from pacer_plus_core.runtime.session import DEFAULT_POLICY
 
     cases = load_suite(args.suite)
     if args.cases:
@@ -47,12 +49,14 @@ def run(args: argparse.Namespace) -> int:
         if unknown:
             raise ValueError(f"unknown cases: {', '.join(sorted(unknown))}")
         cases = [c for c in cases if c.name in wanted]
-    if (args.policy is None) == (not args.kinematic):
-        raise ValueError("give --policy FILE or --kinematic (no trained policy ships yet)")
-    policy = Policy(args.policy) if args.policy else None
+    if args.policy is not None and args.kinematic:
+        raise ValueError("give --policy FILE or --kinematic, not both")
+    if not args.kinematic and args.policy is None and not DEFAULT_POLICY.is_file():
+        raise ValueError(f"no shipped policy at {DEFAULT_POLICY}: give --policy FILE or --kinematic")
+    policy = None if args.kinematic else Policy(args.policy or DEFAULT_POLICY)
     if args.assist is not None:
         if policy is None:
-            raise ValueError("--assist needs --policy")
+            raise ValueError("--assist needs a policy (not --kinematic)")
         policy.assist = check_assist(args.assist, "--assist")
     full = run_suite(cases, policy, args.stops, args.repeats)
     report = strip_series(full)

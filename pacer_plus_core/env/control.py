@@ -12,6 +12,52 @@ import numpy as np
 
 from pacer_plus_core import rotations as rot
 
+ASSIST_DUTY_BW = 0.05
+"""A frame counts towards the assist's duty (its disclosed share of frames) when the assist force
+exceeds this share of body weight."""
+
+
+class AssistTally:
+    """Running disclosure of the assist over many frames and pedestrians, in constant memory.
+
+    ``add`` takes one frame's assist forces (N) and body weights (N); ``figures`` gives the mean,
+    95th percentile (from 1 N bins), peak, mean share of body weight and duty, under the keys the
+    evaluation uses (``evaluation.ASSIST_KEYS``).
+    """
+
+    BINS = 5000
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.total = 0.0
+        self.total_bw = 0.0
+        self.busy = 0
+        self.peak = 0.0
+        self.hist = np.zeros(self.BINS, dtype=np.int64)
+
+    def add(self, force: np.ndarray, weight: np.ndarray) -> None:
+        """One frame: ``force (K,)`` assist force norms and ``weight (K,)`` body weights (N)."""
+        force = np.asarray(force, dtype=np.float64)
+        if not force.size:
+            return
+        self.count += force.size
+        self.total += float(force.sum())
+        self.total_bw += float((force / weight).sum())
+        self.busy += int((force > ASSIST_DUTY_BW * weight).sum())
+        self.peak = max(self.peak, float(force.max()))
+        np.add.at(self.hist, np.minimum(force.astype(np.int64), self.BINS - 1), 1)
+
+    def figures(self) -> dict[str, float | None]:
+        """``assist_force_n``, ``assist_force_p95_n``, ``assist_force_peak_n``, ``assist_force_bw``, ``assist_duty``."""
+        if not self.count:
+            return dict.fromkeys(("assist_force_n", "assist_force_p95_n", "assist_force_peak_n", "assist_force_bw",
+                                  "assist_duty"))  # fmt: skip
+        p95 = float(np.searchsorted(np.cumsum(self.hist), 0.95 * self.count)) + 0.5
+        return {"assist_force_n": round(self.total / self.count, 1),
+                "assist_force_p95_n": round(min(p95, self.peak), 1), "assist_force_peak_n": round(self.peak, 1),
+                "assist_force_bw": round(self.total_bw / self.count, 4),
+                "assist_duty": round(self.busy / self.count, 4)}  # fmt: skip
+
 
 def kd_over_kp(model: mujoco.MjModel) -> np.ndarray:
     """Per actuator, the joint damping over the position gain (s): the feed-forward shift."""

@@ -175,6 +175,10 @@ class PedestrianEnv:
         """Current virtual-assistant scale (the trainer's curriculum lowers it)."""
         self.assist_force = np.zeros(n)
         """Norm of the assist force applied in the last step per environment (N)."""
+        self.assist_torque = np.zeros(n)
+        """Norm of the assist torque applied in the last step per environment (N·m)."""
+        self.weight = self.spec.total_mass * -cv.GRAVITY[2]
+        """Body weight (N): the unit of the assist's disclosed share."""
         self.assisted = np.ones(n, dtype=bool)
         """Whether each environment's episode gets the assist (``assist_share``)."""
         self.push = np.zeros((n, 3))
@@ -339,7 +343,9 @@ class PedestrianEnv:
         if self.amp_reward_fn is not None:
             prev = BodyState(self._prev_pos.copy(), self._prev_rot.copy(), sim.vel, sim.angvel)
             amp = self.amp_reward_fn(prev, sim)
-        terms = reward_terms(sim, ref, ref, mask, traj_now, actions, self.prev_actions, power, cfg.reward, amp)
+        assist_bw = (self.assist_force + self.assist_torque) / self.weight
+        terms = reward_terms(sim, ref, ref, mask, traj_now, actions, self.prev_actions, power, cfg.reward, amp,
+                             assist_bw)  # fmt: skip
         ground = self.terrain.height_at(sim.pos[..., :2])
         reason = terminations(sim, ref, mask, traj_now, ground, self.steps, cfg.termination)
         if cfg.hard_start_share > 0:  # the counts behind hard-negative starts
@@ -392,6 +398,7 @@ class PedestrianEnv:
                 self._xfrc[:] = 0.0
                 self._xfrc[:, 1, :3] = self.push
                 self.assist_force[:] = 0.0
+                self.assist_torque[:] = 0.0
             return
         f1 = self.frame + 1
         ref_pos, ref_rot = self.pool.body.pos[f1, 0], self.pool.body.rot[f1, 0]
@@ -404,6 +411,7 @@ class PedestrianEnv:
         self._xfrc[:, 1, :3] = force + self.push
         self._xfrc[:, 1, 3:] = torque
         self.assist_force[:] = np.linalg.norm(force, axis=1)
+        self.assist_torque[:] = np.linalg.norm(torque, axis=1)
 
     # -- saving and restoring --------------------------------------------------------------------
     _STATE_FIELDS = ("frame", "steps", "mask", "mask_switch", "prev_actions", "_prev_pos", "_prev_rot", "push",

@@ -35,6 +35,9 @@ class RewardConfig:
             to the root), on every step whatever the mask (the gait's phase: the suite's walks fail
             when the feet drift out of step with the reference's footfalls); weight in the total
             (0: off, the earlier policies' reward).
+        assist_coef: weight of the assist penalty ``assist`` = −(|force| / body weight + |torque| /
+            (body weight · 1 m)) of the virtual assistant's pelvis wrench, so that a policy trained
+            under the assist learns to need as little of it as it can (0: off).
     """
 
     traj_scale: float = 2.0
@@ -57,6 +60,7 @@ class RewardConfig:
     local_pos: bool = False
     k_feet: float = 40.0
     w_feet: float = 0.0
+    assist_coef: float = 0.0
 
 
 def _masked_mean(values: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -76,11 +80,14 @@ def reward_terms(
     power: np.ndarray,
     cfg: RewardConfig,
     amp: np.ndarray | None = None,
+    assist_bw: np.ndarray | None = None,
 ) -> dict[str, np.ndarray]:
     """Every reward term ``(N,)`` by name, plus ``total``.
 
     Masked-out bodies contribute nothing: the imitation terms average over masked bodies only,
     and with no body masked ``motion`` equals 1 (nothing to track) so the total stays comparable.
+    ``assist_bw`` is the assist wrench as a share of body weight (force / W + torque / (W · 1 m)),
+    penalised with ``cfg.assist_coef``.
     """
     m = mask.astype(np.float64)
     if cfg.local_pos:
@@ -113,6 +120,9 @@ def reward_terms(
                       + cfg.w_amp * terms["amp"] + terms["energy"] + terms["smooth"] + cfg.alive_bonus)  # fmt: skip
     if cfg.w_feet:
         terms["total"] = terms["total"] + cfg.w_feet * terms["feet"]
+    if cfg.assist_coef and assist_bw is not None:
+        terms["assist"] = -cfg.assist_coef * assist_bw
+        terms["total"] = terms["total"] + terms["assist"]
     return terms
 
 

@@ -20,6 +20,7 @@ import numpy as np
 import yaml
 
 from pacer_plus_core import conventions as cv
+from pacer_plus_core.env import control
 from pacer_plus_core.metrics import distribution, tracking
 from pacer_plus_core.metrics import foot as foot_metrics
 from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
@@ -229,7 +230,7 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0, pla
     ended = None  # why a policy rollout stopped before the case's end (fall, tracking, trajectory)
     if policy is None:
         pos, rot, alive = ref_pos, ref_rot, True
-        assist_n = 0.0
+        assist = assist_figures(np.zeros(1), 1.0)
     else:
         steps = ref.num_frames - 1
         env, obs = case_env(policy, terrain, mask, result, steps, stops)
@@ -250,7 +251,7 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0, pla
             pos_l.append(pos[0])
             rot_l.append(quat[0])
         pos, rot = np.stack(pos_l), np.stack(rot_l)
-        assist_n = float(np.mean(assist_l))
+        assist = assist_figures(np.array(assist_l), env.weight)
     n = len(pos)
     soles = sole_positions(pos, rot)
     soles[..., 2] -= terrain.height_at(soles[..., :2])
@@ -258,10 +259,32 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0, pla
                        soles)  # fmt: skip
     joint_err = np.linalg.norm(pos - ref_pos[:n], axis=-1).mean(axis=0) * 1000.0
     return {"case": case.name, "frames": n, "frames_planned": ref.num_frames, **metrics,
-            "assist_force_n": round(assist_n, 1), "ended_by": ended,
+            **assist, "ended_by": ended,
             "joint_error_mm": dict(zip(cv.BODY_NAMES, joint_err.round(2).tolist(), strict=True)),
             "_series": {"root_xy": pos[:, 0, :2], "target_xy": traj.position(result.times[:n]), "pos": pos,
                         "fps": fps}}  # fmt: skip
+
+
+ASSIST_KEYS = ("assist_force_n", "assist_force_p95_n", "assist_force_peak_n", "assist_force_bw", "assist_duty")
+"""The assist's disclosed figures in every row and aggregate (``assist_figures``)."""
+
+
+def assist_figures(force: np.ndarray, weight: float) -> dict[str, float]:
+    """The assist's pelvis force over a rollout, disclosed.
+
+    Args:
+        force: ``(T,)`` assist force norm per frame (N).
+        weight: body weight (N).
+
+    Returns:
+        ``assist_force_n`` (mean), ``assist_force_p95_n``, ``assist_force_peak_n``,
+        ``assist_force_bw`` (the mean over body weight) and ``assist_duty`` (share of frames above
+        ``env.control.ASSIST_DUTY_BW`` of body weight).
+    """
+    f = np.asarray(force, dtype=np.float64)
+    return {"assist_force_n": round(float(f.mean()), 1), "assist_force_p95_n": round(float(np.percentile(f, 95)), 1),
+            "assist_force_peak_n": round(float(f.max()), 1), "assist_force_bw": round(float(f.mean()) / weight, 4),
+            "assist_duty": round(float(np.mean(f > control.ASSIST_DUTY_BW * weight)), 4)}  # fmt: skip
 
 
 @functools.cache
@@ -314,7 +337,7 @@ def aggregate(rows: list[dict]) -> dict:
     agg = {"success_rate": float(np.mean([r["success"] for r in rows])) if rows else None, "cases": len(rows),
            "errors": len(errors),
            "frames_mean": float(np.mean([r["frames"] for r in rows])) if rows else None}  # fmt: skip
-    for k in ("traj_error_m", "fs_mm", "fl_mm", "penetration_mm", "vel_err", "acc_err", "jitter", "assist_force_n"):
+    for k in ("traj_error_m", "fs_mm", "fl_mm", "penetration_mm", "vel_err", "acc_err", "jitter", *ASSIST_KEYS):
         agg[k] = mean(k)
     for k in ("mpjpe_mm", "gmpjpe_mm"):
         agg[k] = {p: mean(k, p) for p in PARTS}
@@ -423,10 +446,14 @@ def markdown_table(report: dict) -> str:
                      f"{ph['contact_timeconst']:g} s (refsafe {'on' if ph['refsafe'] else 'off'}), as the policy "
                      "file records.")  # fmt: skip
     if report.get("assist"):
-        force = "-" if a.get("assist_force_n") is None else f"{a['assist_force_n']:.1f}"
+        def g(key, fmt):
+            return "-" if a.get(key) is None else format(a[key], fmt)
+
         lines.append("")
-        lines.append(f"Assisted: virtual-assistant scale {report['assist']:g}, mean pelvis force {force} N "
-                     "(not unassisted physics).")  # fmt: skip
+        lines.append(f"Assisted: assist scale {report['assist']:g}; pelvis force mean {g('assist_force_n', '.1f')} N "
+                     f"({g('assist_force_bw', '.1%')} of body weight), p95 {g('assist_force_p95_n', '.1f')} N, "
+                     f"peak {g('assist_force_peak_n', '.1f')} N, above 5 % of body weight in "
+                     f"{g('assist_duty', '.1%')} of frames (not unassisted physics).")  # fmt: skip
     if report.get("stops") == "falls":
         lines.append("")
         lines.append("Stops: falls only (tracking and trajectory bounds off; success = no fall and PHC's 0.5 m mean "

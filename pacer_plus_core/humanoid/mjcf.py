@@ -23,6 +23,13 @@ MUJOCO_CONTACT_TIMECONST = 0.02
 """MuJoCo's default ``solref`` time constant (s): the contacts of every policy file before session 15."""
 
 
+SOLVERS = {"newton": "Newton", "pgs": "PGS", "cg": "CG"}
+"""Solver names of ``PhysicsConfig.solver`` and their MJCF spelling."""
+
+LEGACY_SOLVER = "newton"
+"""The solver of every policy file and run that predates ``PhysicsConfig.solver``."""
+
+
 @dataclass(frozen=True)
 class PhysicsConfig:
     """How a body is simulated: the physics rate and the stiffness of its contacts.
@@ -33,17 +40,21 @@ class PhysicsConfig:
             contact sinks under load: about 5 mm under a walking foot at MuJoCo's default 0.02 s.
         refsafe: MuJoCo's guard that raises a time constant below two physics steps to two steps;
             off, a stiffer contact than ``2 · dt`` is simulated as given.
+        solver: MuJoCo's constraint solver, one of ``SOLVERS`` (``conventions.PHYSICS_SOLVER``).
     """
 
     substeps: int = cv.PHYSICS_SUBSTEPS
     contact_timeconst: float = cv.CONTACT_TIMECONST
     refsafe: bool = cv.CONTACT_REFSAFE
+    solver: str = cv.PHYSICS_SOLVER
 
     def __post_init__(self) -> None:
         if int(self.substeps) != self.substeps or self.substeps < 1:
             raise ValueError(f"physics substeps must be a positive integer, got {self.substeps!r}")
         if not self.contact_timeconst > 0.0:
             raise ValueError(f"contact time constant must be > 0 s, got {self.contact_timeconst!r}")
+        if self.solver not in SOLVERS:
+            raise ValueError(f"physics solver must be one of {', '.join(SOLVERS)}, got {self.solver!r}")
 
     @property
     def dt(self) -> float:
@@ -59,7 +70,7 @@ class PhysicsConfig:
     def legacy(cls, hz: float) -> PhysicsConfig:
         """The physics of a policy file that recorded only its rate (MuJoCo's default contacts)."""
         substeps = max(1, round(hz / cv.CONTROL_HZ))
-        return cls(substeps=substeps, contact_timeconst=MUJOCO_CONTACT_TIMECONST, refsafe=True)
+        return cls(substeps=substeps, contact_timeconst=MUJOCO_CONTACT_TIMECONST, refsafe=True, solver=LEGACY_SOLVER)
 
 
 def format_numbers(values) -> str:
@@ -140,7 +151,7 @@ def to_mjcf(spec: BodySpec, *, floor: bool = True, fixed_base: bool = False, mod
         {
             "timestep": f"{physics.dt:.10g}",
             "integrator": "implicitfast",
-            "solver": "Newton",
+            "solver": SOLVERS[physics.solver],
             "cone": "pyramidal",
             "gravity": format_numbers(cv.GRAVITY),
         },

@@ -11,7 +11,7 @@ from safetensors import SafetensorError, safe_open
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.layout import observation_layout, observation_size
-from pacer_plus_core.humanoid.mjcf import PhysicsConfig
+from pacer_plus_core.humanoid.mjcf import LEGACY_SOLVER, PhysicsConfig
 
 LEGACY_PHYSICS_HZ = 60.0
 """The physics rate of policy files written before they recorded theirs."""
@@ -28,7 +28,7 @@ def _config_physics(env: dict) -> PhysicsConfig | None:
     if stored is None:
         return None
     return PhysicsConfig(substeps=int(stored["substeps"]), contact_timeconst=float(stored["contact_timeconst"]),
-                         refsafe=bool(stored["refsafe"]))  # fmt: skip
+                         refsafe=bool(stored["refsafe"]), solver=str(stored.get("solver", LEGACY_SOLVER)))  # fmt: skip
 
 
 def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int, path: str | Path,

@@ -57,6 +57,8 @@ def typestore():
 _TS = typestore()
 T = _TS.types
 STATE_ARRAY = "pacer_plus/msg/PedestrianStateArray"
+STATE_NUMBERS = 20
+"""Numbers per pedestrian in a ``PedestrianStateArray`` template (``_states_builder``)."""
 _ZERO = QosTime(sec=0, nsec=0)
 
 
@@ -225,17 +227,17 @@ def _markers_builder(pids: tuple[str, ...], frame_id: str, indices: tuple[int, .
 def _states_builder(pids: tuple[str, ...], flags: tuple, frame_id: str):
     """``PedestrianStateArray`` builder.
 
-    Per pedestrian 16 numbers: pelvis position, w-first rotation, linear and angular velocity,
-    trajectory and tracking error, assist force.
+    Per pedestrian 20 numbers: pelvis position, w-first rotation, linear and angular velocity,
+    trajectory and tracking error, assist force, torque, share of body weight, peak and duty.
     """
 
     def build(values, sec, nsec):
-        v = values.reshape(len(pids), 16)
+        v = values.reshape(len(pids), STATE_NUMBERS)
         v3, st = T["geometry_msgs/msg/Vector3"], T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec)
         items = []
         for i, pid in enumerate(pids):
             x = v[i]
-            mode, fallen, recovering, falls = flags[i]
+            mode, fallen, recovering, falls, released, touched = flags[i]
             pose = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=x[0], y=x[1], z=x[2]),
                                                orientation=T["geometry_msgs/msg/Quaternion"](x=x[4], y=x[5], z=x[6],
                                                                                              w=x[3]))  # fmt: skip
@@ -243,7 +245,9 @@ def _states_builder(pids: tuple[str, ...], flags: tuple, frame_id: str):
                                                  angular=v3(x=x[10], y=x[11], z=x[12]))  # fmt: skip
             items.append(T["pacer_plus/msg/PedestrianState"](
                 id=pid, mode=mode, pose=pose, twist=twist, fallen=fallen, recovering=recovering, falls=falls,
-                trajectory_error=x[13], tracking_error=x[14], assist_force=x[15]))  # fmt: skip
+                trajectory_error=x[13], tracking_error=x[14], assist_force=x[15], assist_torque=x[16],
+                assist_force_bw=x[17], assist_force_peak=x[18], assist_duty=x[19], assist_released=released,
+                vehicle_contact=touched))  # fmt: skip
         return T[STATE_ARRAY](header=T["std_msgs/msg/Header"](stamp=st, frame_id=frame_id), pedestrians=items)
 
     return build
@@ -316,14 +320,17 @@ class FrameEncoder:
 
     def _states(self, t: float, states: Sequence) -> bytes:
         pids = tuple(s.pid for s in states)
-        flags = tuple((0 if str(s.mode) == "physics" else 1, bool(s.fallen), bool(s.recovering), int(s.falls))
+        flags = tuple((0 if str(s.mode) == "physics" else 1, bool(s.fallen), bool(s.recovering), int(s.falls),
+                       bool(s.assist_released), bool(s.vehicle_contact))
                       for s in states)  # fmt: skip
         # the discrete fields are part of the template's key: they change rarely (a fall, a mode switch)
-        tpl = self._template(("states", pids, flags), _states_builder(pids, flags, self.frame_id), 16 * len(pids),
-                             STATE_ARRAY)  # fmt: skip
+        tpl = self._template(("states", pids, flags), _states_builder(pids, flags, self.frame_id),
+                             STATE_NUMBERS * len(pids), STATE_ARRAY)  # fmt: skip
         values = np.concatenate([np.stack([s.pos[0] for s in states]), np.stack([s.rot[0] for s in states]),
                                  np.stack([s.vel for s in states]), np.stack([s.angvel for s in states]),
-                                 np.array([[s.traj_error, s.tracking_error, s.assist_force] for s in states])],
+                                 np.array([[s.traj_error, s.tracking_error, s.assist_force,
+                                            s.assist_torque, s.assist_force_bw, s.assist_peak, s.assist_duty]
+                                           for s in states])],
                                 axis=1)  # fmt: skip
         return tpl.serialize(values, t)
 

@@ -66,7 +66,10 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
 
     Returns the summary: ``pedestrians``, ``sim_seconds``, ``wall_seconds``, ``realtime_factor``
     (simulated over wall seconds of simulation and recording, rendering excluded), ``falls``, ``bag``,
-    ``video``, per-stage seconds, modes, warnings, ``interrupted``.
+    ``video``, per-stage seconds, modes, warnings, ``interrupted``, and the assist disclosed over
+    every physics pedestrian-frame (``Simulation.assist_figures``: ``assist`` scale,
+    ``assist_force_n`` mean, ``assist_force_p95_n``, ``assist_force_peak_n``, ``assist_force_bw``,
+    ``assist_duty``, ``assist_releases``).
     """
     from tqdm import tqdm
 
@@ -159,7 +162,7 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
         "falls": int(sum(p.falls for p in states.values())), "bag": str(bag_path),
         "video": str(video) if video is not None and render_s else None, "messages": int(sum(rec.counts.values())),
         "modes": modes, "policy": getattr(policy, "path", None) and str(policy.path),
-        "assist": float(policy.assist) if policy is not None else None,
+        **sim.assist_figures(),
         "stage_seconds": {**{k: round(v, 3) for k, v in sim.timing.items()}, "recording": round(t_record, 3),
                           "rendering": round(render_s, 3)},
         "warnings": warnings, "interrupted": interrupted,

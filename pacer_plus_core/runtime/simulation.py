@@ -10,6 +10,14 @@
 * **kinematic**: the planner's reference is played directly (no physics): the cheap level of detail,
   and the fallback when no policy is given — said loudly through ``logging`` and in every state.
 
+**Gated assist.** A physics pedestrian runs with the capped pelvis wrench its policy file records
+(``Policy.assist``; ``env.control.assist_wrench``), the way games keep physical characters up with
+capped drives. The assist lets go at once — within the control frame — when the body touches a
+vehicle or takes an external impulse above ``assist_release_impulse`` (``push``), and stays off
+until the body has been undisturbed and upright for ``assist_rearm_s``: meanwhile it moves under pure
+physics, and a fall is a real fall. Every state reports the wrench (force, torque, share of body
+weight, the pedestrian's peak and duty so far) and whether it was released.
+
 A fallen physics pedestrian (a non-foot body near the ground, the training termination's test) is
 flagged, left to fall for ``recover_after`` seconds, then re-initialised on its path from the
 planner's pose and flagged ``recovering`` for a second. Switching modes is seamless: kinematic →
@@ -48,6 +56,11 @@ log = logging.getLogger("pacer_plus.runtime")
 BLEND_S = 0.5
 """Seconds over which a kinematic pedestrian's offset from its last shown pose to a new reference decays."""
 NO_POLICY = "no policy loaded: physics pedestrians run KINEMATIC (planner playback, no physics)"
+ASSIST_RELEASE_IMPULSE = 15.0
+"""External impulse (N·s) above which the assist lets go: about a 0.2 m/s change of a 70 kg body's
+speed, far below a car's hit and above the pushes a walking pedestrian shrugs off."""
+ASSIST_REARM_S = 1.0
+"""Seconds undisturbed and upright after which a released assist takes hold again."""
 
 
 class Mode(enum.StrEnum):
@@ -72,8 +85,16 @@ class PedestrianState:
         falls: falls so far.
         traj_error: pelvis xy distance to where the trajectory is now (m).
         tracking_error: mean body position error to the reference (m).
-        assist_force: the virtual assistant's pelvis force this frame (N; 0 for unassisted policies).
+        assist_force: the assist's pelvis force this frame (N; 0 for unassisted policies).
         warnings: problems met while planning this pedestrian (e.g. content that failed).
+        assist_torque: the assist's pelvis torque this frame (N·m).
+        assist_force_bw: ``assist_force`` as a share of body weight.
+        assist_peak: the largest assist force of this pedestrian so far (N).
+        assist_duty: share of this pedestrian's physics frames so far with the assist force above
+            ``control.ASSIST_DUTY_BW`` of body weight.
+        assist_released: the assist has let go after a vehicle contact or an impulse and not yet
+            taken hold again (the body is under pure physics).
+        vehicle_contact: a vehicle touches the body this frame.
     """
 
     pid: str
@@ -91,6 +112,12 @@ class PedestrianState:
     tracking_error: float
     assist_force: float
     warnings: tuple[str, ...] = ()
+    assist_torque: float = 0.0
+    assist_force_bw: float = 0.0
+    assist_peak: float = 0.0
+    assist_duty: float = 0.0
+    assist_released: bool = False
+    vehicle_contact: bool = False
 
     @property
     def qpos(self) -> np.ndarray:
@@ -125,6 +152,13 @@ class _Pedestrian:
     falls: int = 0
     blend: tuple[np.ndarray, np.ndarray, np.ndarray, int] | None = None  # offsets (pos, rot, hinge), start tick
     assist_force: float = 0.0
+    assist_torque: float = 0.0
+    assist_peak: float = 0.0
+    assist_frames: int = 0  # physics frames so far
+    assist_busy: int = 0  # of those, frames above control.ASSIST_DUTY_BW of body weight
+    released_at: float | None = None  # when the assist let go (None: holding)
+    disturbed_at: float = -np.inf  # the last vehicle contact or impulse
+    impulse: np.ndarray | None = None  # an external push to apply over the next frame (N·s)
     vehicle_contact: bool = False
     warnings: list[str] = field(default_factory=list)
 
@@ -141,10 +175,14 @@ class Simulation:
             physics and the deterministic policy are not random).
         vehicle_slots: kinematic car boxes in each physics pedestrian's world; ``set_vehicles``
             places the nearest ones around each pedestrian, and contacts are counted.
+        assist_release_impulse: an external impulse above this (N·s, ``push``) releases the assist;
+            a vehicle contact always does.
+        assist_rearm_s: seconds undisturbed and upright before a released assist holds again.
     """
 
     def __init__(self, terrain: Terrain | str = "flat", policy=None, threads: int = 2, recover_after: float = 1.0,
-                 seed: int = 0, vehicle_slots: int = 0) -> None:  # fmt: skip
+                 seed: int = 0, vehicle_slots: int = 0, assist_release_impulse: float = ASSIST_RELEASE_IMPULSE,
+                 assist_rearm_s: float = ASSIST_REARM_S) -> None:  # fmt: skip
         from pacer_plus_core.policy import Policy
 
         self.terrain = make_terrain(terrain, seed=seed) if isinstance(terrain, str) else terrain
@@ -152,6 +190,17 @@ class Simulation:
         self.env_cfg = EnvConfig(**self.policy.env_overrides()) if self.policy is not None else EnvConfig()
         self.termination = TerminationConfig()
         self.recover_after = recover_after
+        if not (assist_release_impulse > 0.0 and assist_rearm_s >= 0.0):
+            raise ValueError(f"assist_release_impulse must be > 0 N·s and assist_rearm_s >= 0 s, got "
+                             f"{assist_release_impulse!r}, {assist_rearm_s!r}")  # fmt: skip
+        self.assist_release_impulse = float(assist_release_impulse)
+        self.assist_rearm_s = float(assist_rearm_s)
+        self.falls = 0
+        """Falls of physics pedestrians so far (those removed since included)."""
+        self.assist_releases = 0
+        """Times an assist let go (vehicle contacts and impulses) so far."""
+        self.assist_tally = control.AssistTally()
+        """The assist's force over every physics pedestrian-frame so far (``assist_figures``)."""
         self.vehicle_slots = vehicle_slots
         self._vehicles = np.zeros((0, 7))  # x, y, yaw, length, width, height, ground z
         self.vehicle_contacts = 0
@@ -160,6 +209,7 @@ class Simulation:
         self.tick = 0
         self.pedestrians: dict[str, _Pedestrian] = {}
         self._models: dict[BodyParams, tuple[mujoco.MjModel, np.ndarray, np.ndarray, np.ndarray]] = {}
+        self._models_weight: dict[BodyParams, float] = {}
         self._pool = ThreadPoolExecutor(max_workers=max(1, threads)) if threads > 1 else None
         self.threads = max(1, threads)
         self.timing = {"planner": 0.0, "observations": 0.0, "inference": 0.0, "physics": 0.0, "kinematic": 0.0}
@@ -222,6 +272,30 @@ class Simulation:
     def remove(self, pid: str) -> None:
         """Drop a pedestrian (unknown ids are ignored)."""
         self.pedestrians.pop(str(pid), None)
+
+    def push(self, pid: str, impulse) -> None:
+        """Push a physics pedestrian's pelvis with ``impulse`` (N·s, world frame) over the next frame.
+
+        Above ``assist_release_impulse`` the assist lets go before the push lands. A kinematic
+        pedestrian ignores pushes.
+        """
+        p = self._get(pid)
+        impulse = np.asarray(impulse, dtype=np.float64).reshape(-1)
+        if impulse.shape != (3,) or not np.all(np.isfinite(impulse)):
+            raise ValueError(f"pedestrian {pid}: impulse must be 3 finite numbers (N·s), got {impulse.tolist()}")
+        if not self._physics(p):
+            return
+        p.impulse = impulse if p.impulse is None else p.impulse + impulse
+        if float(np.linalg.norm(p.impulse)) > self.assist_release_impulse:
+            self._release(p, "an impulse")
+
+    def _release(self, p: _Pedestrian, why: str) -> None:
+        """Let go of ``p``'s assist now (it stays off until ``assist_rearm_s`` after the last disturbance)."""
+        p.disturbed_at = self.time
+        if p.released_at is None and self.policy is not None and self.policy.assist > 0.0:
+            p.released_at = self.time
+            self.assist_releases += 1
+            log.info("pedestrian %s: assist released at t=%.2f s (%s)", p.pid, self.time, why)
 
     def _get(self, pid: str) -> _Pedestrian:
         try:
@@ -353,7 +427,7 @@ class Simulation:
         elif mode is Mode.KINEMATIC:
             self._start_blend(p, (p.pos.copy(), p.rot.copy(), p.hinge.copy()))
             p.data = p.model = None
-            p.fallen_at = None
+            p.fallen_at = p.released_at = None
 
     # -- stepping ---------------------------------------------------------------------------------
     def step(self) -> None:
@@ -391,7 +465,7 @@ class Simulation:
                 quat = rot.quat_mul(rot.quat_slerp(ident, d_rot, np.full(cv.NUM_BODIES, keep)), quat)
                 hinge = hinge + keep * d_hinge
         p.pos, p.rot, p.hinge = pos, quat, hinge  # views of the plan (read-only use) unless blended
-        p.assist_force = 0.0
+        p.assist_force = p.assist_torque = 0.0
 
     def _step_physics(self, peds: list[_Pedestrian]) -> None:
         import time as _time
@@ -429,7 +503,11 @@ class Simulation:
         ctrl = control.pd_targets(actions, hinge, hinge_vel, ratio, cfg.action_scale, cfg.residual_actions,
                                   cfg.feedforward, lo, hi)  # fmt: skip
         assist = self.policy.assist
-        helped = np.array([p.fallen_at is None for p in peds]) if assist > 0.0 else np.zeros(len(peds), dtype=bool)
+        if self.vehicle_slots:  # a car about to touch a body releases its assist before this frame's physics
+            self._place_vehicles(peds)
+            self._release_on_contact(peds)
+        helped = np.array([p.fallen_at is None and p.released_at is None for p in peds])
+        helped &= assist > 0.0
         if helped.any():
             datas = [p.data for p in peds]
             qvel = np.stack([d.qvel[:6] for d in datas])
@@ -445,15 +523,19 @@ class Simulation:
             torque[~helped] = 0.0
         else:
             force = torque = np.zeros((len(peds), 3))
-        force_norm = np.linalg.norm(force, axis=1)
+        force_norm, torque_norm = np.linalg.norm(force, axis=1), np.linalg.norm(torque, axis=1)
         for i, p in enumerate(peds):
             d = p.data
             d.ctrl[:] = ctrl[i]
-            d.xfrc_applied[1, :3], d.xfrc_applied[1, 3:] = force[i], torque[i]
-            p.assist_force = float(force_norm[i])
+            push = np.zeros(3) if p.impulse is None else p.impulse / cv.CONTROL_DT
+            p.impulse = None
+            d.xfrc_applied[1, :3], d.xfrc_applied[1, 3:] = force[i] + push, torque[i]
+            p.assist_force, p.assist_torque = float(force_norm[i]), float(torque_norm[i])
+            p.assist_peak = max(p.assist_peak, p.assist_force)
+            p.assist_frames += 1
+            p.assist_busy += int(p.assist_force > control.ASSIST_DUTY_BW * self._weight(p))
+        self.assist_tally.add(force_norm, np.array([self._weight(p) for p in peds]))
         t3 = _time.perf_counter()
-        if self.vehicle_slots:
-            self._place_vehicles(peds)
         self._run_physics(peds)
         if self.vehicle_slots:
             self._count_contacts(peds)
@@ -474,12 +556,16 @@ class Simulation:
             if p.fallen_at is None:
                 if down[i]:
                     p.fallen_at, p.falls = now, p.falls + 1
+                    self.falls += 1
                     log.info("pedestrian %s fell at t=%.2f s", p.pid, now)
             elif now - p.fallen_at >= self.recover_after:
                 f = self._frame(p)
                 self._init_physics(p, f)
                 self._start_from_reference_velocities(p, f)
-                p.fallen_at, p.recovered_at = None, now
+                p.fallen_at, p.recovered_at, p.released_at = None, now, None
+            if (p.released_at is not None and p.fallen_at is None and not p.vehicle_contact
+                    and now - p.disturbed_at >= self.assist_rearm_s):  # undisturbed and upright again
+                p.released_at = None
         self.timing["observations"] += (t1 - t0) + (t3 - t2) + (_time.perf_counter() - t4)
         self.timing["inference"] += t2 - t1
         self.timing["physics"] += t4 - t3
@@ -522,20 +608,36 @@ class Simulation:
             m.geom_aabb[gids, 3:] = half
             m.geom_rbound[gids] = np.linalg.norm(half, axis=1)
 
+    @staticmethod
+    def _touches_vehicle(p: _Pedestrian) -> bool:
+        """Whether a car box touches (or is within contact margin of) the body in ``p``'s world now."""
+        model, d = p.model, p.data
+        geoms = d.contact.geom[: d.ncon]
+        bodies = model.geom_bodyid[geoms] if len(geoms) else np.zeros((0, 2), dtype=int)
+        car = bodies > cv.NUM_BODIES
+        return bool(np.any(car.any(axis=1) & ~car.all(axis=1) & (bodies > 0).all(axis=1)))
+
+    def _release_on_contact(self, peds: list[_Pedestrian]) -> None:
+        """Before a frame's physics: collide the placed cars with each body and let go where they touch."""
+        for p in peds:
+            mujoco.mj_kinematics(p.model, p.data)  # the cars were just moved
+            mujoco.mj_collision(p.model, p.data)
+            if self._touches_vehicle(p):
+                self._release(p, "vehicle contact")
+
     def _count_contacts(self, peds: list[_Pedestrian]) -> None:
         for p in peds:
-            model = p.model
-            d = p.data
-            geoms = d.contact.geom[: d.ncon]
-            bodies = model.geom_bodyid[geoms] if len(geoms) else np.zeros((0, 2), dtype=int)
-            car = bodies > cv.NUM_BODIES
-            hit = bool(np.any(car.any(axis=1) & ~car.all(axis=1) & (bodies > 0).all(axis=1)))
-            if hit and not p.vehicle_contact:
-                self.vehicle_contacts += 1
-                log.info("pedestrian %s hit by a vehicle at t=%.2f s", p.pid, self.time)
-                if p.fallen_at is None:  # no assist, no balance: the body takes the hit (recovered later)
-                    p.fallen_at = self.time
+            hit = self._touches_vehicle(p)
+            if hit:
+                self._release(p, "vehicle contact")
+                if not p.vehicle_contact:
+                    self.vehicle_contacts += 1
+                    log.info("pedestrian %s hit by a vehicle at t=%.2f s", p.pid, self.time)
             p.vehicle_contact = hit
+
+    def _weight(self, p: _Pedestrian) -> float:
+        """Body weight of ``p`` (N)."""
+        return float(self._models_weight.setdefault(p.body, design_body(p.body).total_mass * -cv.GRAVITY[2]))
 
     def _run_physics(self, peds: list[_Pedestrian]) -> None:
         substeps = self.env_cfg.physics.substeps  # the physics the policy was trained with
@@ -554,6 +656,15 @@ class Simulation:
         list(self._pool.map(run, chunks))
 
     # -- reading out --------------------------------------------------------------------------------
+    def assist_figures(self) -> dict:
+        """The assist over every physics pedestrian-frame so far, its releases and its scale.
+
+        Keys: ``env.control.AssistTally.figures``'s (None without physics frames),
+        ``assist_releases`` and ``assist`` (the policy's scale; None without a policy).
+        """
+        scale = None if self.policy is None else float(self.policy.assist)
+        return {**self.assist_tally.figures(), "assist_releases": self.assist_releases, "assist": scale}
+
     def states(self) -> list[PedestrianState]:
         """Every active pedestrian's state now (computed in one batch)."""
         peds = [p for p in self.pedestrians.values() if p.active]
@@ -575,7 +686,11 @@ class Simulation:
             out.append(PedestrianState(
                 p.pid, Mode.PHYSICS if physics else Mode.KINEMATIC, p.pos, p.rot, p.hinge, p.hinge_vel, vel[i],
                 angvel[i], p.fallen_at is not None, p.recovered_at is not None, p.falls, float(traj_err[i]),
-                float(track_err[i]), p.assist_force, warnings))  # fmt: skip
+                float(track_err[i]), p.assist_force if physics else 0.0, warnings,
+                assist_torque=p.assist_torque if physics else 0.0,
+                assist_force_bw=p.assist_force / self._weight(p) if physics else 0.0,
+                assist_peak=p.assist_peak, assist_duty=p.assist_busy / max(p.assist_frames, 1),
+                assist_released=p.released_at is not None, vehicle_contact=p.vehicle_contact))  # fmt: skip
         return out
 
     def close(self) -> None:

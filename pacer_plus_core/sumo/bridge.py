@@ -638,6 +638,7 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
 
     from tqdm import tqdm
 
+    from pacer_plus_core.humanoid import build_humanoid
     from pacer_plus_core.recording import BagRecorder
 
     out = Path(out)
@@ -647,6 +648,8 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
         shutil.rmtree(bag_path)
     rec = BagRecorder(bag_path)
     rec.add_static(0.0)
+    announced: set[str] = set()
+    urdfs: dict = {}
     bridge = None
     t0 = time.perf_counter()
     frames = round(duration * cv.CONTROL_HZ)
@@ -663,6 +666,14 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
                 break
             t = bridge.sim.time
             states = bridge.sim.states()
+            for s in states:  # each taken-over pedestrian's body and path, once, as run's bag has them
+                if s.pid not in announced:
+                    announced.add(s.pid)
+                    ped = bridge.sim.pedestrians[s.pid]
+                    if ped.body not in urdfs:
+                        urdfs[ped.body] = build_humanoid(ped.body.height, ped.body.mass, ped.body.sex).urdf()
+                    pts = ped.trajectory.points
+                    rec.add_pedestrian(s.pid, t, urdfs[ped.body], pts, bridge.sim.terrain.height_at(pts))
             rec.write_frame(t, states)
             rec.write_raw("/sumo/markers", "visualization_msgs/msg/MarkerArray", t, agent_markers_cdr(bridge, t))
             done = k + 1
@@ -696,6 +707,8 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
             "content_events": st.content_events, "handovers": st.handovers_out,
             "handovers_in": st.handovers_in, "clean_handovers": st.clean_handovers_out,
             "contacts": bridge.sim.vehicle_contacts,
+            "falls": bridge.sim.falls,
+            **bridge.sim.assist_figures(),
             "sumo_collisions": st.collisions, "errors": len(st.errors), "error_messages": st.errors,
             "sim_seconds": round(done / cv.CONTROL_HZ, 2), "wall_seconds": round(wall, 2),
             "realtime_factor": round(done / cv.CONTROL_HZ / max(wall, 1e-9), 3),

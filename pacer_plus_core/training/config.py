@@ -255,12 +255,17 @@ LEGACY_RUN_PHYSICS_HZ = 120.0
 def with_recorded_physics(config: dict) -> dict:
     """A saved run config (``checkpoint.json``'s) with ``env.physics`` filled in if it predates the field.
 
-    Those runs simulated at ``LEGACY_RUN_PHYSICS_HZ`` with MuJoCo's default contacts.
+    Those runs simulated at ``LEGACY_RUN_PHYSICS_HZ`` with MuJoCo's default contacts; runs whose
+    physics predates ``PhysicsConfig.solver`` solved with ``LEGACY_SOLVER``.
     """
-    from pacer_plus_core.humanoid.mjcf import PhysicsConfig
+    from pacer_plus_core.humanoid.mjcf import LEGACY_SOLVER, PhysicsConfig
 
-    if "physics" in config.get("env", {}):
-        return config
+    stored = config.get("env", {}).get("physics")
+    if stored is not None:
+        if "solver" in stored:
+            return config
+        physics = {**stored, "solver": LEGACY_SOLVER}
+        return {**config, "env": {**config["env"], "physics": physics}}
     legacy = dataclasses.asdict(PhysicsConfig.legacy(LEGACY_RUN_PHYSICS_HZ))
     return {**config, "env": {**config.get("env", {}), "physics": legacy}}
 

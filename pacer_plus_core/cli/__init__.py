@@ -13,11 +13,13 @@ from pacer_plus_core.cli import (
     humanoid_cmd,
     motion_cmd,
     plan_cmd,
+    replay_cmd,
     sumo_cmd,
     train_cmd,
 )
 
-_COMMANDS = (demo_cmd, humanoid_cmd, motion_cmd, plan_cmd, train_cmd, eval_cmd, bench_cmd, bag_cmd, sumo_cmd)
+_COMMANDS = (demo_cmd, humanoid_cmd, motion_cmd, plan_cmd, train_cmd, eval_cmd, bench_cmd, bag_cmd, sumo_cmd,
+             replay_cmd)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -4,7 +4,7 @@
 name: crossing            # optional
 duration: 20              # simulated seconds
 seed: 0
-terrain: {kind: curb, seed: 0}          # or just: curb
+terrain: {kind: curb, seed: 0, size: 20} # or just: curb; size: side in m (of each tile for mixed)
 camera: {mode: follow, target: crosser}  # or {mode: fixed, lookat: [0, 0, 0.8], distance: 12, ...}
 pedestrians:
   - id: crosser
@@ -15,6 +15,7 @@ pedestrians:
     content_start: 1.0                  # seconds along the path (default 0.5)
     parts: right_arm                    # a body-part preset or a list of body / joint names
     start: 0.0                          # seconds
+    end: 12.0                           # optional: leaves the scene then (s; default: stays)
     mode: physics                       # or kinematic
 ```
 
@@ -58,6 +59,7 @@ class PedestrianEntry:
     start: float = 0.0
     mode: Mode = Mode.PHYSICS
     content_start: float | None = None
+    end: float | None = None
 
 
 @dataclass(frozen=True)
@@ -72,10 +74,11 @@ class Scenario:
     terrain_seed: int
     pedestrians: tuple[PedestrianEntry, ...]
     camera: dict = field(default_factory=dict)
+    terrain_size: float = 20.0
 
 
 _TOP = {"name", "duration", "seed", "terrain", "camera", "pedestrians"}
-_PED = {"id", "body", "path", "speed", "times", "content", "content_start", "parts", "start", "mode"}
+_PED = {"id", "body", "path", "speed", "times", "content", "content_start", "parts", "start", "end", "mode"}
 _BODY = {"height", "mass", "sex"}
 _CAMERA = {"mode", "target", "lookat", "distance", "azimuth", "elevation"}
 
@@ -208,6 +211,11 @@ def _pedestrian(c: _Checker, doc, i: int, base: Path | None) -> PedestrianEntry 
     content = _content(c, doc.get("content"), pre + "content", base)
     parts = _parts(c, doc.get("parts"), pre + "parts")
     start = c.number(doc.get("start", 0.0), pre + "start", 0.0, 1e6)
+    end = None
+    if "end" in doc:
+        end = c.number(doc["end"], pre + "end", 0.0, 1e6)
+        if end is not None and start is not None and end <= start:
+            c.error(pre + "end", f"must be after start ({start:g} s), got {end:g}")
     content_start = None
     if "content_start" in doc:
         content_start = c.number(doc["content_start"], pre + "content_start", 0.0, 1e6)
@@ -218,7 +226,7 @@ def _pedestrian(c: _Checker, doc, i: int, base: Path | None) -> PedestrianEntry 
         mode = Mode.PHYSICS
     if traj is None or start is None:
         return None
-    return PedestrianEntry(pid, traj, body, content, parts, start, mode, content_start)
+    return PedestrianEntry(pid, traj, body, content, parts, start, mode, content_start, end)
 
 
 def parse_scenario(doc, where: str = "<scenario>", base: Path | None = None) -> Scenario:
@@ -233,10 +241,11 @@ def parse_scenario(doc, where: str = "<scenario>", base: Path | None = None) -> 
         c.error("seed", f"expected an integer, got {seed!r}")
         seed = 0
     terrain = doc.get("terrain", "flat")
-    t_kind, t_seed = terrain, 0
+    t_kind, t_seed, t_size = terrain, 0, 20.0
     if isinstance(terrain, dict):
-        c.unknown(terrain, {"kind", "seed"}, "terrain.")
+        c.unknown(terrain, {"kind", "seed", "size"}, "terrain.")
         t_kind, t_seed = terrain.get("kind", "flat"), terrain.get("seed", 0)
+        t_size = c.number(terrain.get("size", 20.0), "terrain.size", 2.0, 2000.0) or 20.0
     try:
         kind = TerrainKind(t_kind)
     except ValueError:
@@ -264,7 +273,7 @@ def parse_scenario(doc, where: str = "<scenario>", base: Path | None = None) -> 
     if c.errors:
         raise ScenarioError("\n".join(c.errors))
     return Scenario(str(doc.get("name", Path(where).stem)), Path(where) if base else None, float(duration),
-                    int(seed), kind, int(t_seed), tuple(peds), dict(camera))  # fmt: skip
+                    int(seed), kind, int(t_seed), tuple(peds), dict(camera), float(t_size))  # fmt: skip
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -11,6 +11,7 @@ import logging
 import shutil
 import signal
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from pacer_plus_core import conventions as cv
@@ -61,7 +62,8 @@ def resolve_policy(spec: str | None, assist: float | None = None):
 
 
 def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None, seconds: float | None = None,
-                progress: bool = True, video_fps: int | None = None) -> dict:  # fmt: skip
+                progress: bool = True, video_fps: int | None = None,
+                observer: Callable[[float, list], None] | None = None) -> dict:  # fmt: skip
     """Simulate ``scenario`` with ``policy`` into ``out/bag`` (replaced), optionally render ``video``.
 
     Returns the summary: ``pedestrians``, ``sim_seconds``, ``wall_seconds``, ``realtime_factor``
@@ -69,7 +71,8 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
     ``video``, per-stage seconds, modes, warnings, ``interrupted``, and the assist disclosed over
     every physics pedestrian-frame (``Simulation.assist_figures``: ``assist`` scale,
     ``assist_force_n`` mean, ``assist_force_p95_n``, ``assist_force_peak_n``, ``assist_force_bw``,
-    ``assist_duty``, ``assist_releases``).
+    ``assist_duty``, ``assist_releases``). ``observer(time, states)`` is called after every frame
+    (e.g. to score the replayed paths).
     """
     from tqdm import tqdm
 
@@ -82,7 +85,7 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
     if bag_path.exists():
         shutil.rmtree(bag_path)
     duration = float(seconds if seconds is not None else scenario.duration)
-    terrain = make_terrain(scenario.terrain, seed=scenario.terrain_seed)
+    terrain = make_terrain(scenario.terrain, seed=scenario.terrain_seed, size=scenario.terrain_size)
     sim = Simulation(terrain, policy=policy, seed=scenario.seed)
     t0 = time.perf_counter()
     for p in scenario.pedestrians:
@@ -101,6 +104,8 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
     interrupted = False
     rec = BagRecorder(bag_path)
     rec.add_static(0.0)
+    leaving = {p.pid: p.end for p in scenario.pedestrians if p.end is not None}
+    gone: dict = {}  # pedestrians that left the scene: (their record, their mode)
     done = 0
     stop = []  # SIGINT ends the run after the current frame, so the bag never holds half a frame
     try:
@@ -111,6 +116,10 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
         for k in tqdm(range(frames), desc="simulate", unit="frame", disable=not progress):
             if stop:
                 raise KeyboardInterrupt
+            for pid in [pid for pid, end in leaving.items() if end <= sim.time + 1e-9]:
+                gone[pid] = (sim.pedestrians[pid], sim.mode_of(pid))
+                sim.remove(pid)  # leaves the scene (its ``end``)
+                del leaving[pid]
             sim.step()
             states = sim.states()
             a = time.perf_counter()
@@ -126,6 +135,8 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
             rec.write_frame(sim.time, states)
             done = k + 1  # this frame is in the bag
             t_record += time.perf_counter() - a
+            if observer is not None:
+                observer(sim.time, states)
             if video is not None and k % every == 0:
                 video_frames.append([(sim.model_of(s.pid), s.qpos) for s in states])
                 tgt = next((s.pos[0] for s in states if s.pid == target), None)
@@ -151,8 +162,9 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
                                 follow=follow if target else None, progress=progress,
                                 size=(270, 480) if gif else (360, 640))  # fmt: skip
         render_s = time.perf_counter() - a
-    states = {p.pid: p for p in sim.pedestrians.values()}
-    modes = {m.value: sum(1 for pid in states if sim.mode_of(pid) is m) for m in Mode}
+    every_mode = {pid: m for pid, (_, m) in gone.items()} | {pid: sim.mode_of(pid) for pid in sim.pedestrians}
+    states = {pid: p for pid, (p, _) in gone.items()} | dict(sim.pedestrians)
+    modes = {m.value: sum(1 for v in every_mode.values() if v is m) for m in Mode}
     warnings = sorted({w for p in states.values() for w in p.warnings})
     if policy is None and any(p.mode is Mode.PHYSICS for p in scenario.pedestrians):
         warnings.insert(0, "no policy: physics pedestrians ran KINEMATIC (planner playback, no physics)")

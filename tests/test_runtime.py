@@ -306,3 +306,57 @@ def test_a_path_that_leaves_the_terrain_is_warned_about(caplog):
     assert "pedestrian out: path leaves the 20 x 20 m terrain at (10." in caplog.text
     sim.step()  # and the simulation goes on
     assert {s.pid for s in sim.states()} == {"in", "out"}
+
+
+def _car_and_walker(policy, car: bool, frames: int = 150):
+    """A pedestrian walking +x at 1.2 m/s; with ``car`` a car box drives -y at 5 m/s across its path."""
+    sim = Simulation("flat", policy=policy, vehicle_slots=1, threads=1)
+    sim.add("p", Trajectory.from_waypoints(np.array([[0.0, 0.0], [9.0, 0.0]]), speed=1.2))
+    out = []
+    for _ in range(frames):
+        y = 8.0 - 5.0 * max(0.0, sim.time - 1.9)  # reaches the path after ~3 s
+        sim.set_vehicles(np.array([[4.2, y, -math.pi / 2]]) if car else np.zeros((0, 3)))
+        sim.step()
+        out.append(sim.states()[0])
+    return sim, out
+
+
+def test_a_car_releases_the_assist_at_first_contact_and_the_body_takes_the_hit():
+    """The shipped policy with its file's assist: walking alone it stays up; a car driven into it
+    releases the assist in the frame of first contact, displaces the body and is flagged."""
+    from pacer_plus_core.runtime.session import DEFAULT_POLICY
+
+    policy = Policy(DEFAULT_POLICY)
+    assert policy.assist > 0.0  # the shipped physics mode is assisted, and says so
+    _, alone = _car_and_walker(policy, car=False)
+    assert not any(s.fallen for s in alone) and alone[-1].falls == 0
+    assert not any(s.assist_released for s in alone) and alone[-1].assist_force > 0.0
+    sim, hit = _car_and_walker(policy, car=True)
+    first = next(k for k, s in enumerate(hit) if s.vehicle_contact)
+    assert hit[first].assist_released and hit[first + 1].assist_force == 0.0  # let go at once
+    assert not any(s.assist_released for s in hit[:first])
+    assert sim.vehicle_contacts >= 1 and sim.assist_releases >= 1
+    shift = max(abs(h.pos[0, 1] - a.pos[0, 1]) for h, a in zip(hit[first:first + 30], alone[first:first + 30]))
+    assert shift > 0.15  # the body is displaced sideways by the car
+    assert any(s.fallen for s in hit[first:]) or any(s.assist_released for s in hit[first + 5 : first + 20])
+
+
+def test_an_impulse_above_the_threshold_releases_the_assist(untrained):
+    from pacer_plus_core.runtime.session import resolve_policy
+
+    sim = Simulation("flat", policy=resolve_policy(str(untrained.path), assist=0.8), assist_rearm_s=0.5)
+    sim.add("p", _walk())
+    for _ in range(5):
+        sim.step()
+    sim.push("p", [5.0, 0.0, 0.0])  # below the threshold: held
+    sim.step()
+    assert not sim.states()[0].assist_released
+    sim.push("p", [0.0, 40.0, 0.0])
+    sim.step()
+    s = sim.states()[0]
+    assert s.assist_released and s.assist_force == 0.0 and sim.assist_releases == 1
+    with pytest.raises(ValueError, match="impulse"):
+        sim.push("p", [float("nan"), 0.0, 0.0])
+    figures = sim.assist_figures()
+    assert figures["assist"] == 0.8 and figures["assist_releases"] == 1
+    assert figures["assist_force_peak_n"] >= figures["assist_force_p95_n"] >= 0.0

@@ -160,6 +160,7 @@ class _Pedestrian:
     disturbed_at: float = -np.inf  # the last vehicle contact or impulse
     impulse: np.ndarray | None = None  # an external push to apply over the next frame (N·s)
     vehicle_contact: bool = False
+    touched: bool = False  # a car touched the body before this frame's physics
     warnings: list[str] = field(default_factory=list)
 
 
@@ -622,12 +623,14 @@ class Simulation:
         for p in peds:
             mujoco.mj_kinematics(p.model, p.data)  # the cars were just moved
             mujoco.mj_collision(p.model, p.data)
-            if self._touches_vehicle(p):
+            p.touched = self._touches_vehicle(p)
+            if p.touched:
                 self._release(p, "vehicle contact")
 
     def _count_contacts(self, peds: list[_Pedestrian]) -> None:
         for p in peds:
-            hit = self._touches_vehicle(p)
+            hit = p.touched or self._touches_vehicle(p)  # before or after this frame's physics
+            p.touched = False
             if hit:
                 self._release(p, "vehicle contact")
                 if not p.vehicle_contact:

@@ -38,6 +38,14 @@ def scene_model(spec: BodySpec, terrain: Terrain, vehicles: int = 0,
     if asset is None:
         asset = ET.Element("asset")
         root.insert(3, asset)
+    # what a render shows (a sky, even light); nothing here touches the dynamics
+    ET.SubElement(asset, "texture", {"name": "sky", "type": "skybox", "builtin": "gradient", "rgb1": "0.55 0.7 0.88",
+                                     "rgb2": "0.93 0.95 0.98", "width": "256", "height": "1536"})  # fmt: skip
+    visual = root.find("visual")
+    if visual is None:
+        visual = ET.Element("visual")
+        root.insert(3, visual)
+    ET.SubElement(visual, "headlight", {"ambient": "0.45 0.45 0.45", "diffuse": "0.5 0.5 0.5", "specular": "0.1 0.1 0.1"})
     ET.SubElement(asset, "texture", {"name": "grid", "type": "2d", "builtin": "checker", "width": "256",
                                      "height": "256", "rgb1": "0.62 0.63 0.66", "rgb2": "0.5 0.52 0.55"})
     ET.SubElement(asset, "material", {"name": "ground", "texture": "grid", "texrepeat": f"{sx / 2:.6g} {sy / 2:.6g}",

@@ -294,8 +294,10 @@ def load_scenario(path: str | Path) -> Scenario:
 def random_street(pedestrians: int = 6, seconds: float = 12.0, seed: int = 0) -> Scenario:
     """The demo's street (seeded).
 
-    A curb; people walk both sidewalk directions, every third crosses the road and steps up the
-    curb; each shows a gesture.
+    A curb terrain (road for y < 0, one sidewalk 10-20 cm up for y > 0). Sidewalk walkers go both
+    ways along it, each path long enough to keep walking for the whole run; every third pedestrian
+    walks along the road and then crosses, stepping up the curb onto the sidewalk; each shows a
+    gesture.
     """
     if not (1 <= pedestrians <= 1000) or not (0 < seconds <= 3600):
         raise ScenarioError("pedestrians must be 1-1000 and seconds 0-3600")
@@ -303,15 +305,21 @@ def random_street(pedestrians: int = 6, seconds: float = 12.0, seed: int = 0) ->
     gestures = ["wave_right", "phone_call_left", "texting", "look_around", "point_right", "carry_bag_right"]
     peds = []
     for i in range(pedestrians):
-        y = rng.uniform(1.0, 8.0) if i % 3 else rng.uniform(-7.0, -1.0)
-        x0 = rng.uniform(-8.0, -2.0)
-        pts = [[x0, y], [x0 + rng.uniform(4, 8), y + rng.uniform(-0.5, 0.5)]]
-        if i % 3 == 0:  # crossers: from the road up the curb onto the sidewalk
-            pts.append([pts[-1][0] + 1.0, rng.uniform(3.0, 7.0)])
-        traj = Trajectory.from_waypoints(np.array(pts), speed=float(rng.uniform(0.8, 1.5)))
+        speed = float(rng.uniform(0.8, 1.5))
+        way = 1.0 if i % 2 else -1.0  # both directions
+        length = min(speed * seconds + 1.0, 16.0)  # walking to the end of the run (the terrain is 20 m)
+        if i % 3:  # sidewalk walkers
+            y = rng.uniform(1.5, 8.0)
+            x0 = -way * length / 2 + rng.uniform(-0.5, 0.5)
+            pts = [[x0, y], [x0 + way * length, y + rng.uniform(-0.5, 0.5)]]
+        else:  # crossers: along the road, then up the curb onto the sidewalk
+            y, x0 = rng.uniform(-6.0, -2.0), -way * rng.uniform(4.0, 7.0)
+            turn = x0 + way * rng.uniform(2.0, 4.0)
+            pts = [[x0, y], [turn, y], [turn + way * 1.0, rng.uniform(3.0, 7.0)]]
+        traj = Trajectory.from_waypoints(np.array(pts), speed=speed)
         body = BodyParams(height=float(rng.uniform(1.55, 1.90)), mass=float(rng.uniform(50, 90)),
                           sex=Sex.FEMALE if i % 2 else Sex.MALE)  # fmt: skip
         peds.append(PedestrianEntry(str(i), traj, body, gestures[i % len(gestures)],
                                     content_start=float(rng.uniform(0.5, 3.0))))  # fmt: skip
-    camera = {"mode": "fixed", "lookat": [0.0, 1.0, 0.6], "distance": 12.0, "azimuth": 120.0, "elevation": -28.0}
+    camera = {"mode": "fixed", "lookat": [0.0, 1.0, 0.6], "distance": 9.0, "azimuth": 120.0, "elevation": -25.0}
     return Scenario("demo", None, float(seconds), seed, TerrainKind.CURB, seed, tuple(peds), camera)

@@ -160,7 +160,7 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
         fixed = None if target else scenario.camera
         render_pedestrian_video(video_frames, scene, video, fps=cv.CONTROL_HZ / every, camera=fixed,
                                 follow=follow if target else None, progress=progress,
-                                size=(270, 480) if gif else (360, 640))  # fmt: skip
+                                size=(360, 640) if gif else (540, 960))  # fmt: skip
         render_s = time.perf_counter() - a
     every_mode = {pid: m for pid, (_, m) in gone.items()} | {pid: sim.mode_of(pid) for pid in sim.pedestrians}
     states = {pid: p for pid, (p, _) in gone.items()} | dict(sim.pedestrians)

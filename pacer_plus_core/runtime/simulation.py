@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
+import torch
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
@@ -213,6 +214,9 @@ class Simulation:
         self._models_weight: dict[BodyParams, float] = {}
         self._pool = ThreadPoolExecutor(max_workers=max(1, threads)) if threads > 1 else None
         self.threads = max(1, threads)
+        # inference batches are small (one row per physics pedestrian): one torch thread is 2-3x faster
+        # than two competing with the physics threads for the same cores (docs/performance.md)
+        torch.set_num_threads(1)
         self.timing = {"planner": 0.0, "observations": 0.0, "inference": 0.0, "physics": 0.0, "kinematic": 0.0}
         if self.policy is None:
             log.warning(NO_POLICY)
@@ -640,7 +644,9 @@ class Simulation:
 
     def _weight(self, p: _Pedestrian) -> float:
         """Body weight of ``p`` (N)."""
-        return float(self._models_weight.setdefault(p.body, design_body(p.body).total_mass * -cv.GRAVITY[2]))
+        if p.body not in self._models_weight:
+            self._models_weight[p.body] = design_body(p.body).total_mass * -cv.GRAVITY[2]
+        return self._models_weight[p.body]
 
     def _run_physics(self, peds: list[_Pedestrian]) -> None:
         substeps = self.env_cfg.physics.substeps  # the physics the policy was trained with

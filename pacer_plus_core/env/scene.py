@@ -45,7 +45,8 @@ def scene_model(spec: BodySpec, terrain: Terrain, vehicles: int = 0,
     if visual is None:
         visual = ET.Element("visual")
         root.insert(3, visual)
-    ET.SubElement(visual, "headlight", {"ambient": "0.45 0.45 0.45", "diffuse": "0.5 0.5 0.5", "specular": "0.1 0.1 0.1"})
+    ET.SubElement(visual, "headlight", {"ambient": "0.45 0.45 0.45", "diffuse": "0.5 0.5 0.5",
+                                        "specular": "0.1 0.1 0.1"})  # fmt: skip
     ET.SubElement(asset, "texture", {"name": "grid", "type": "2d", "builtin": "checker", "width": "256",
                                      "height": "256", "rgb1": "0.62 0.63 0.66", "rgb2": "0.5 0.52 0.55"})
     ET.SubElement(asset, "material", {"name": "ground", "texture": "grid", "texrepeat": f"{sx / 2:.6g} {sy / 2:.6g}",

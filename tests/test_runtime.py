@@ -336,7 +336,8 @@ def test_a_car_releases_the_assist_at_first_contact_and_the_body_takes_the_hit()
     assert hit[first].assist_released and hit[first + 1].assist_force == 0.0  # let go at once
     assert not any(s.assist_released for s in hit[:first])
     assert sim.vehicle_contacts >= 1 and sim.assist_releases >= 1
-    shift = max(abs(h.pos[0, 1] - a.pos[0, 1]) for h, a in zip(hit[first : first + 30], alone[first : first + 30], strict=True))
+    pairs = zip(hit[first : first + 30], alone[first : first + 30], strict=True)
+    shift = max(abs(h.pos[0, 1] - a.pos[0, 1]) for h, a in pairs)
     assert shift > 0.15  # the body is displaced sideways by the car
     assert any(s.fallen for s in hit[first:]) or any(s.assist_released for s in hit[first + 5 : first + 20])
 

@@ -45,6 +45,7 @@ def scene_model(spec: BodySpec, terrain: Terrain, vehicles: int = 0,
     if visual is None:
         visual = ET.Element("visual")
         root.insert(3, visual)
+    ET.SubElement(visual, "global", {"offwidth": "1920", "offheight": "1080"})  # videos up to 1920 x 1080
     ET.SubElement(visual, "headlight", {"ambient": "0.45 0.45 0.45", "diffuse": "0.5 0.5 0.5",
                                         "specular": "0.1 0.1 0.1"})  # fmt: skip
     ET.SubElement(asset, "texture", {"name": "grid", "type": "2d", "builtin": "checker", "width": "256",

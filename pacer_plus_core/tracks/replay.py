@@ -28,15 +28,20 @@ TERRAIN_MARGIN = 5.0
 
 def replay_scenario(paths: list[ReplayPath], terrain: TerrainKind | str = TerrainKind.FLAT,
                     mode: Mode | str = Mode.KINEMATIC, name: str = "replay") -> Scenario:  # fmt: skip
-    """The scenario that replays ``paths``: terrain centred on the map origin, large enough for all."""
+    """The scenario that replays ``paths``: terrain centred on the map origin, large enough for all;
+    the camera looks at the middle of where people walk from far enough to see them all.
+    """
     extent = max(float(np.abs(p.trajectory.points).max()) for p in paths)
+    pts = np.concatenate([p.trajectory.points for p in paths])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    centre, span = (lo + hi) / 2, float(np.linalg.norm(hi - lo))
     ends = [p.start + float(p.trajectory.times[-1]) for p in paths]
     peds = tuple(PedestrianEntry(p.pid, p.trajectory, start=p.start, mode=Mode(mode), end=end + LINGER_S)
                  for p, end in zip(paths, ends, strict=True))  # fmt: skip
     duration = min(max(ends) + LINGER_S, 3600.0)
     return Scenario(name, None, duration, 0, TerrainKind(terrain), 0, peds,
-                    {"mode": "fixed", "lookat": [0.0, 0.0, 0.8], "distance": max(8.0, 1.6 * extent),
-                     "elevation": -35.0},
+                    {"mode": "fixed", "lookat": [float(centre[0]), float(centre[1]), 0.8],
+                     "distance": max(5.0, 0.55 * span), "elevation": -30.0},
                     terrain_size=2.0 * (extent + TERRAIN_MARGIN))  # fmt: skip
 
 

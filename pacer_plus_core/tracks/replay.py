@@ -28,8 +28,10 @@ TERRAIN_MARGIN = 5.0
 
 def replay_scenario(paths: list[ReplayPath], terrain: TerrainKind | str = TerrainKind.FLAT,
                     mode: Mode | str = Mode.KINEMATIC, name: str = "replay") -> Scenario:  # fmt: skip
-    """The scenario that replays ``paths``: terrain centred on the map origin, large enough for all;
-    the camera looks at the middle of where people walk from far enough to see them all.
+    """The scenario that replays ``paths``.
+
+    The terrain is centred on the map origin and large enough for every path; the camera looks at
+    the middle of where people walk from far enough to see them all.
     """
     extent = max(float(np.abs(p.trajectory.points).max()) for p in paths)
     pts = np.concatenate([p.trajectory.points for p in paths])

@@ -220,8 +220,8 @@ class PedestrianNode(Node):
     def _on_path(self, pid: str, msg) -> None:
         try:
             traj = path_to_trajectory(msg, self.frame_id, float(self._param("default_speed")))
-            if pid in self.sim.pedestrians:
-                self.sim.update(pid, trajectory=traj)
+            if pid in self.sim.pedestrians:  # planned off the publishing loop; a repeated path costs nothing
+                self.sim.request_path(pid, traj)
             else:
                 d = self._defaults()
                 self._spawn(pid, traj, BodyParams(d["height"], d["mass"], Sex(d["sex"])), None, None, 0.0, None)

@@ -361,3 +361,35 @@ def test_an_impulse_above_the_threshold_releases_the_assist(untrained):
     figures = sim.assist_figures()
     assert figures["assist"] == 0.8 and figures["assist_releases"] == 1
     assert figures["assist_force_peak_n"] >= figures["assist_force_p95_n"] >= 0.0
+
+
+def test_a_new_path_is_planned_off_the_loop_and_the_newest_wins():
+    """``request_path``: steps keep their pace while paths arrive every frame; identical paths cost
+    nothing; the last path requested is the one followed in the end."""
+    import time
+
+    sim = Simulation("flat")
+    sim.add("a", _walk(), mode="kinematic")
+    t0 = time.perf_counter()
+    sim.update("a", trajectory=_walk(0.5))  # a synchronous re-plan, for scale
+    sync = time.perf_counter() - t0
+    assert not sim.request_path("a", _walk(0.5))  # the path it follows: nothing to do
+    worst, last = 0.0, None
+    for k in range(40):
+        last = _walk(1.0 + 0.01 * k)
+        assert sim.request_path("a", last)
+        assert not sim.request_path("a", last)  # re-published unchanged: nothing to do
+        t0 = time.perf_counter()
+        sim.step()
+        worst = max(worst, time.perf_counter() - t0)
+    assert worst < 0.5 * sync, (worst, sync)  # no step waited for a plan
+    for _ in range(100):
+        if not sim._pending:
+            break
+        time.sleep(0.05)
+    sim.step()
+    assert np.array_equal(sim.pedestrians["a"].trajectory.points, last.points)
+    for _ in range(40):
+        sim.step()
+    assert abs(sim.states()[0].pos[0, 1] - last.points[0, 1]) < 0.1  # walking the newest path
+    sim.close()

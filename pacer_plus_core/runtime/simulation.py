@@ -165,6 +165,11 @@ class _Pedestrian:
     warnings: list[str] = field(default_factory=list)
 
 
+def _same_path(a: Trajectory, b: Trajectory) -> bool:
+    """Whether two trajectories have the same times and points (exactly)."""
+    return a.times.shape == b.times.shape and np.array_equal(a.times, b.times) and np.array_equal(a.points, b.points)
+
+
 class Simulation:
     """Pedestrians on one terrain, stepped together at 30 Hz (see the module docstring).
 
@@ -212,6 +217,10 @@ class Simulation:
         self.pedestrians: dict[str, _Pedestrian] = {}
         self._models: dict[BodyParams, tuple[mujoco.MjModel, np.ndarray, np.ndarray, np.ndarray]] = {}
         self._models_weight: dict[BodyParams, float] = {}
+        self._planner_pool: ThreadPoolExecutor | None = None  # background re-plans (request_path)
+        self._pending: dict[str, tuple] = {}  # pid -> (seq, tick requested, trajectory, future)
+        self._requested: dict[str, Trajectory] = {}  # pid -> the newest path requested, still planning
+        self._plan_seq = 0
         self._pool = ThreadPoolExecutor(max_workers=max(1, threads)) if threads > 1 else None
         self.threads = max(1, threads)
         # inference batches are small (one row per physics pedestrian): one torch thread is 2-3x faster
@@ -256,6 +265,9 @@ class Simulation:
                clear_content: bool = False) -> None:  # fmt: skip
         """Change a pedestrian's path, content, parts or mode from now on (re-planned, no pop)."""
         p = self._get(pid)
+        if trajectory is not None:  # the newest path wins over one still planning in the background
+            self._pending.pop(p.pid, None)
+            self._requested.pop(p.pid, None)
         replan = trajectory is not None or content is not None or parts is not None or clear_content
         if content is not None or clear_content:
             p.content = content
@@ -275,8 +287,10 @@ class Simulation:
             self._switch(p, Mode(mode))
 
     def remove(self, pid: str) -> None:
-        """Drop a pedestrian (unknown ids are ignored)."""
+        """Drop a pedestrian (unknown ids are ignored; a re-plan still running for it is dropped)."""
         self.pedestrians.pop(str(pid), None)
+        self._pending.pop(str(pid), None)
+        self._requested.pop(str(pid), None)
 
     def push(self, pid: str, impulse) -> None:
         """Push a physics pedestrian's pelvis with ``impulse`` (N·s, world frame) over the next frame.
@@ -326,21 +340,30 @@ class Simulation:
 
     def _plan(self, p: _Pedestrian, traj: Trajectory, offset_tick: int, content_start: float | None = None) -> None:
         """Plan ``traj`` for ``p``; trajectory time 0 is at ``offset_tick``; content from ``content_start``."""
+        result, warnings = self._compute_plan(p, traj, content_start)
+        for w in warnings:
+            self._warn(p, w)
+        self._apply_plan(p, result, offset_tick)
+
+    def _compute_plan(self, p: _Pedestrian, traj: Trajectory,
+                      content_start: float | None = None) -> tuple[PlanResult, list[str]]:  # fmt: skip
+        """The plan of ``traj`` with ``p``'s content, and the warnings met; changes nothing (thread-safe)."""
         import time as _time
 
         t0 = _time.perf_counter()
+        warnings = []
         at = traj.position(np.linspace(traj.times[0], traj.times[-1], max(2, int(traj.duration * 10) + 1)))
         off = ~self.terrain.contains(at)
         if off.any():  # beyond the border there is no ground: a physics body falls there, over and over
             x, y = at[int(np.argmax(off))]
-            self._warn(p, f"path leaves the {' x '.join(f'{v:g}' for v in self.terrain.size)} m terrain at "
-                          f"({x:.1f}, {y:.1f}) m; beyond its border there is no ground")  # fmt: skip
+            warnings.append(f"path leaves the {' x '.join(f'{v:g}' for v in self.terrain.size)} m terrain at "
+                            f"({x:.1f}, {y:.1f}) m; beyond its border there is no ground")  # fmt: skip
         clip, part = None, None
         if p.content is not None:
             try:
                 clip, part = self._resolve(p.content)
             except (ValueError, OSError) as exc:
-                self._warn(p, f"content {p.content!r} dropped ({exc})")
+                warnings.append(f"content {p.content!r} dropped ({exc})")
         part = p.parts or part
         begin = float(traj.times[0]) + 0.5 if content_start is None else content_start
         duration = None  # the planner's default: the trajectory plus 1 s
@@ -352,13 +375,64 @@ class Simulation:
         except ValueError as exc:
             if clip is None:
                 raise
-            self._warn(p, f"content {p.content!r} dropped ({exc})")
+            warnings.append(f"content {p.content!r} dropped ({exc})")
             result = plan(traj, height_fn=self.terrain)
+        self.timing["planner"] += _time.perf_counter() - t0
+        return result, warnings
+
+    def _apply_plan(self, p: _Pedestrian, result: PlanResult, offset_tick: int) -> None:
         p.result = result
         p.pool = pool_from_plans([result])
         p.offset_tick = offset_tick
         p.plan_start_tick = offset_tick + round(float(result.start_time) * cv.CONTROL_HZ)
-        self.timing["planner"] += _time.perf_counter() - t0
+
+    # -- re-planning off the loop -------------------------------------------------------------------
+    def request_path(self, pid: str, trajectory: Trajectory) -> bool:
+        """Move a pedestrian onto a new path without stalling ``step``: planned in a background thread.
+
+        The pedestrian keeps following its current plan until the new one is ready (applied at the
+        start of the next ``step`` after it is done; a kinematic body blends in as ``update`` does,
+        trajectory times counting from this call). The newest request wins: one still planning
+        when a newer one arrives is dropped when it finishes. A path identical to the one
+        followed or last requested (same times and points) costs nothing.
+
+        Returns:
+            Whether a plan was started (False for an identical path).
+        """
+        p = self._get(pid)
+        last = self._requested.get(p.pid, p.trajectory)
+        if _same_path(last, trajectory):
+            return False
+        self._requested[p.pid] = trajectory
+        if self._planner_pool is None:
+            self._planner_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pacer-plan")
+        self._plan_seq += 1
+        seq, tick = self._plan_seq, self.tick
+        self._pending[p.pid] = (seq, tick, trajectory, self._planner_pool.submit(self._compute_plan, p, trajectory))
+        return True
+
+    def _collect_plans(self) -> None:
+        """Apply the background plans that are done (only each pedestrian's newest request)."""
+        for pid, (_seq, tick, traj, fut) in list(self._pending.items()):
+            if not fut.done():
+                continue
+            del self._pending[pid]
+            self._requested.pop(pid, None)
+            p = self.pedestrians.get(pid)
+            if p is None:  # removed meanwhile
+                continue
+            try:
+                result, warnings = fut.result()
+            except ValueError as exc:
+                self._warn(p, f"path dropped ({exc})")
+                continue
+            for w in warnings:
+                self._warn(p, w)
+            shown = (p.pos.copy(), p.rot.copy(), p.hinge.copy())
+            p.trajectory = traj
+            self._apply_plan(p, result, offset_tick=tick)
+            if p.active and not self._physics(p):
+                self._start_blend(p, shown)
 
     @staticmethod
     def _warn(p: _Pedestrian, text: str) -> None:
@@ -439,6 +513,8 @@ class Simulation:
         """Advance every pedestrian by one 30 Hz frame."""
         import time as _time
 
+        if self._pending:
+            self._collect_plans()
         self.tick += 1
         for p in self.pedestrians.values():
             if not p.active and p.start_time <= self.time + 1e-9:
@@ -703,10 +779,14 @@ class Simulation:
         return out
 
     def close(self) -> None:
-        """Stop the worker threads."""
+        """Stop the worker threads (a background plan still running is waited for and dropped)."""
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
+        if self._planner_pool is not None:
+            self._planner_pool.shutdown(wait=True)
+            self._planner_pool = None
+        self._pending.clear()
 
     def __enter__(self) -> Simulation:
         return self

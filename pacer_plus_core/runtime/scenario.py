@@ -89,12 +89,15 @@ class _Checker:
         self.errors: list[str] = []
 
     def error(self, fld: str, reason: str) -> None:
-        self.errors.append(f"{self.where}: {fld}: {reason}")
+        # one line per problem, whatever the file holds (a key or value with a line break)
+        line = f"{self.where}: {fld}: {reason}"
+        self.errors.append("".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in line))
 
     def unknown(self, mapping: dict, allowed: set[str], prefix: str) -> None:
         for k in mapping:
             if k not in allowed:
                 self.error(f"{prefix}{k}", f"unknown field (valid: {', '.join(sorted(allowed))})")
+                continue
 
     def number(self, value, fld: str, lo: float = -math.inf, hi: float = math.inf) -> float | None:
         if isinstance(value, bool) or not isinstance(value, int | float):

@@ -80,6 +80,14 @@ def _read(path: Path) -> dict[str, np.ndarray]:
         raise MotionError(f"{path}: not a readable .npz file ({exc})") from None
 
 
+def _floats(data, key: str, path: Path) -> np.ndarray:
+    """``data[key]`` as float64, or a ``MotionError`` naming the key (strings, objects, ...)."""
+    try:
+        return np.asarray(data[key]).astype(np.float64)
+    except (TypeError, ValueError):
+        raise MotionError(f"{path}: {key}: not numbers (dtype {np.asarray(data[key]).dtype})") from None
+
+
 def load_smpl_npz(
     path: str | Path, up: str = "z", threshold: float = DEFAULT_CONFIDENCE_THRESHOLD, name: str | None = None
 ) -> MotionClip:
@@ -93,7 +101,7 @@ def load_smpl_npz(
     missing = [k for k in ("poses", "trans") if k not in data]
     if missing:
         raise MotionError(f"{path}: missing {', '.join(missing)} (keys present: {', '.join(sorted(data)) or 'none'})")
-    poses, trans = data["poses"].astype(np.float64), data["trans"].astype(np.float64)
+    poses, trans = _floats(data, "poses", path), _floats(data, "trans", path)
     if poses.ndim != 2 or poses.shape[1] < 72:
         raise MotionError(f"{path}: poses must be (T, >=72), got {poses.shape}")
     if trans.shape != (poses.shape[0], 3):
@@ -105,10 +113,13 @@ def load_smpl_npz(
     fps_key = next((k for k in ("mocap_framerate", "mocap_frame_rate", "fps") if k in data), None)
     if fps_key is None:
         raise MotionError(f"{path}: no frame rate (mocap_framerate or fps)")
-    fps = float(np.asarray(data[fps_key]).reshape(-1)[0])
+    fps_values = _floats(data, fps_key, path).reshape(-1)
+    if fps_values.size == 0 or not (np.isfinite(fps_values[0]) and fps_values[0] > 0):
+        raise MotionError(f"{path}: {fps_key} must be a positive number")
+    fps = float(fps_values[0])
     confidence = None
     if "confidence" in data:
-        confidence = data["confidence"].astype(np.float64)
+        confidence = _floats(data, "confidence", path)
         if confidence.shape != (poses.shape[0], 24):
             raise MotionError(f"{path}: confidence must be ({poses.shape[0]}, 24), got {confidence.shape}")
         if not np.all(np.isfinite(confidence)):

@@ -62,10 +62,10 @@ scalars = st.one_of(st.none(), st.booleans(), numbers, st.text(max_size=8))
 values = st.recursive(scalars, lambda c: st.one_of(st.lists(c, max_size=4), st.dictionaries(st.text(max_size=6), c,
                                                                                             max_size=4)),
                       max_leaves=12)  # fmt: skip
+PED_FIELDS = ("id", "speed", "times", "start", "end", "mode", "parts", "body")
 pedestrian = st.fixed_dictionaries({"path": st.one_of(values, st.lists(st.lists(numbers, min_size=2, max_size=2),
                                                                        max_size=4))},
-                                   optional={k: values for k in ("id", "speed", "times", "start", "end", "mode", "parts",
-                                                                 "body")})  # fmt: skip
+                                   optional=dict.fromkeys(PED_FIELDS, values))  # fmt: skip
 
 
 @FAST

@@ -126,6 +126,7 @@ class PedestrianNode(Node):
         self._urdf: dict[BodyParams, str] = {}
         self._ped_pubs: dict[str, tuple] = {}
         self._subs: dict[str, list] = {}
+        self._last_motion: dict[str, tuple] = {}  # pid -> the last motion content applied (names, rows, times)
         self.tf_pub = self.create_publisher(TFMessage, "/tf", 100)
         self.tf_static_pub = self.create_publisher(TFMessage, "/tf_static", LATCHED)
         self.marker_pub = self.create_publisher(MarkerArray, f"{self.prefix}/markers", 10)
@@ -230,10 +231,15 @@ class PedestrianNode(Node):
 
     def _on_motion(self, pid: str, msg) -> None:
         try:
+            key = (tuple(msg.joint_names), tuple((tuple(pt.positions), pt.time_from_start.sec,
+                                                  pt.time_from_start.nanosec) for pt in msg.points))  # fmt: skip
+            if self._last_motion.get(pid) == key and pid in self.sim.pedestrians:
+                return  # re-published unchanged: nothing to re-plan
             clip, bodies = joint_trajectory_to_clip(msg)
             if pid not in self.sim.pedestrians:
                 raise MessageError(f"no pedestrian {pid!r} yet (publish its path first)")
             self.sim.update(pid, content=clip, parts=bodies)
+            self._last_motion[pid] = key
         except (MessageError, ValueError, KeyError) as exc:
             self._warn(f"{self.prefix}/{pid}/motion rejected: {exc}")
 
@@ -314,6 +320,7 @@ class PedestrianNode(Node):
             self.bridge.remove_pedestrian(pid)
         else:
             self.sim.remove(pid)
+        self._last_motion.pop(pid, None)
         # the topics stay until shutdown; a DELETE marker clears the body in viewers
         marker = Marker(header=Header(frame_id=self.frame_id), ns="pedestrians", id=self.encoder.marker_id(pid),
                         action=Marker.DELETE)  # fmt: skip

@@ -393,3 +393,20 @@ def test_a_new_path_is_planned_off_the_loop_and_the_newest_wins():
         sim.step()
     assert abs(sim.states()[0].pos[0, 1] - last.points[0, 1]) < 0.1  # walking the newest path
     sim.close()
+
+
+def test_add_many_plans_in_worker_processes_the_same_plans_as_add():
+    from pacer_plus_core.runtime.simulation import PARALLEL_PLANS_MIN
+
+    rng = np.random.default_rng(3)
+    entries = [{"pid": f"p{k}", "trajectory": _walk(rng.uniform(-5, 5), rng.uniform(0.8, 1.5)), "mode": "kinematic",
+                "start_time": 0.1 * k} for k in range(PARALLEL_PLANS_MIN)]  # fmt: skip
+    entries.append({"pid": "waver", "trajectory": _walk(), "mode": "kinematic", "content": "wave_right"})
+    one, many = Simulation("flat"), Simulation("flat")
+    for e in entries:
+        one.add(**e)
+    many.add_many(entries, processes=2)
+    assert list(one.pedestrians) == list(many.pedestrians)
+    for pid, p in one.pedestrians.items():
+        q = many.pedestrians[pid]
+        assert np.array_equal(p.pool.body.pos, q.pool.body.pos) and p.plan_start_tick == q.plan_start_tick, pid

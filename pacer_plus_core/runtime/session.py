@@ -88,9 +88,9 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
     terrain = make_terrain(scenario.terrain, seed=scenario.terrain_seed, size=scenario.terrain_size)
     sim = Simulation(terrain, policy=policy, seed=scenario.seed)
     t0 = time.perf_counter()
-    for p in scenario.pedestrians:
-        sim.add(p.pid, p.trajectory, body=p.body, content=p.content, parts=p.parts, start_time=p.start, mode=p.mode,
-                content_start=p.content_start)  # fmt: skip
+    sim.add_many([{"pid": p.pid, "trajectory": p.trajectory, "body": p.body, "content": p.content, "parts": p.parts,
+                   "start_time": p.start, "mode": p.mode, "content_start": p.content_start}
+                  for p in scenario.pedestrians])  # fmt: skip
     urdfs: dict = {}
     announced: set[str] = set()
     frames = round(duration * cv.CONTROL_HZ)

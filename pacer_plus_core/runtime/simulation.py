@@ -165,6 +165,27 @@ class _Pedestrian:
     warnings: list[str] = field(default_factory=list)
 
 
+PARALLEL_PLANS_MIN = 16
+"""``add_many`` plans in worker processes from this many content-free pedestrians on."""
+
+
+def _off_terrain_warning(terrain: Terrain, traj: Trajectory) -> str | None:
+    at = traj.position(np.linspace(traj.times[0], traj.times[-1], max(2, int(traj.duration * 10) + 1)))
+    off = ~terrain.contains(at)
+    if not off.any():
+        return None
+    x, y = at[int(np.argmax(off))]  # beyond the border there is no ground: a physics body falls there, over and over
+    return (f"path leaves the {' x '.join(f'{v:g}' for v in terrain.size)} m terrain at ({x:.1f}, {y:.1f}) m; "
+            "beyond its border there is no ground")  # fmt: skip
+
+
+def _plan_plain(traj: Trajectory, parts, terrain: Terrain) -> tuple[PlanResult, list[str]]:
+    """The plan of a pedestrian without content (a worker process's job in ``add_many``)."""
+    warning = _off_terrain_warning(terrain, traj)
+    result = plan(traj, content=None, part=parts, content_start=None, height_fn=terrain, duration=None)
+    return result, [warning] if warning else []
+
+
 def _same_path(a: Trajectory, b: Trajectory) -> bool:
     """Whether two trajectories have the same times and points (exactly)."""
     return a.times.shape == b.times.shape and np.array_equal(a.times, b.times) and np.array_equal(a.points, b.points)
@@ -239,7 +260,7 @@ class Simulation:
     def add(self, pid: str, trajectory: Trajectory, *, body: BodyParams | None = None,
             content: str | MotionClip | None = None, parts: str | tuple[str, ...] | None = None,
             start_time: float | None = None, mode: Mode | str = Mode.PHYSICS,
-            content_start: float | None = None) -> None:  # fmt: skip
+            content_start: float | None = None, _planned: tuple | None = None) -> None:  # fmt: skip
         """Add (or replace) a pedestrian; it appears at ``start_time`` (default: now).
 
         Trajectory times count from ``start_time``; the content starts ``content_start`` seconds
@@ -255,10 +276,44 @@ class Simulation:
         if not np.isfinite(start):
             raise ValueError(f"pedestrian {pid}: start time must be finite")
         p = _Pedestrian(pid, Mode(mode), body or BodyParams(), trajectory, content, parts, start)
-        self._plan(p, trajectory, offset_tick=round(start * cv.CONTROL_HZ), content_start=content_start)
+        if _planned is None:
+            self._plan(p, trajectory, offset_tick=round(start * cv.CONTROL_HZ), content_start=content_start)
+        else:  # planned by add_many
+            result, warnings = _planned
+            for w in warnings:
+                self._warn(p, w)
+            self._apply_plan(p, result, round(start * cv.CONTROL_HZ))
         self.pedestrians[pid] = p
         if start <= self.time + 1e-9:
             self._activate(p)
+
+    def add_many(self, entries: list[dict], processes: int | None = None) -> None:
+        """Add several pedestrians, as ``add(**entry)`` for each in order, planning in parallel.
+
+        Pedestrians without content are planned in ``processes`` worker processes (default: one per
+        core) when there are at least ``PARALLEL_PLANS_MIN`` of them: planning is Python, so threads
+        would share one core. The plans are the same as ``add``'s (the planner is deterministic).
+        """
+        import multiprocessing
+        import os
+        import time as _time
+        from concurrent.futures import ProcessPoolExecutor
+
+        plain = [e for e in entries if e.get("content") is None]
+        procs = processes or os.cpu_count() or 1
+        if procs < 2 or len(plain) < PARALLEL_PLANS_MIN:
+            for e in entries:
+                self.add(**e)
+            return
+        t0 = _time.perf_counter()
+        # fork: the workers inherit the loaded modules (a fresh interpreter would import torch again)
+        with ProcessPoolExecutor(procs, mp_context=multiprocessing.get_context("fork")) as pool:
+            plans = list(pool.map(_plan_plain, [e["trajectory"] for e in plain], [e.get("parts") for e in plain],
+                                  [self.terrain] * len(plain), chunksize=max(1, len(plain) // (4 * procs))))
+        self.timing["planner"] += _time.perf_counter() - t0
+        ready = {id(e): r for e, r in zip(plain, plans, strict=True)}
+        for e in entries:
+            self.add(**e, _planned=ready.get(id(e)))
 
     def update(self, pid: str, *, trajectory: Trajectory | None = None, content: str | MotionClip | None = None,
                parts: str | tuple[str, ...] | None = None, mode: Mode | str | None = None,
@@ -351,13 +406,12 @@ class Simulation:
         import time as _time
 
         t0 = _time.perf_counter()
-        warnings = []
-        at = traj.position(np.linspace(traj.times[0], traj.times[-1], max(2, int(traj.duration * 10) + 1)))
-        off = ~self.terrain.contains(at)
-        if off.any():  # beyond the border there is no ground: a physics body falls there, over and over
-            x, y = at[int(np.argmax(off))]
-            warnings.append(f"path leaves the {' x '.join(f'{v:g}' for v in self.terrain.size)} m terrain at "
-                            f"({x:.1f}, {y:.1f}) m; beyond its border there is no ground")  # fmt: skip
+        if p.content is None:
+            out = _plan_plain(traj, p.parts, self.terrain)
+            self.timing["planner"] += _time.perf_counter() - t0
+            return out
+        warning = _off_terrain_warning(self.terrain, traj)
+        warnings = [warning] if warning else []
         clip, part = None, None
         if p.content is not None:
             try:

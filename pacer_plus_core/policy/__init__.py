@@ -107,7 +107,8 @@ class Policy:
         block = observation_layout(with_prior, k)["height_map"].slice if ppo.get("height_map_embed") else None
         model = ActorCritic(observation_size(with_prior, k), 69, tuple(ppo["actor_hidden"]),
                             tuple(ppo["critic_hidden"]),
-                            embed_block=block, embed_dim=ppo.get("height_map_embed") or 32)  # fmt: skip
+                            embed_block=block, embed_dim=ppo.get("height_map_embed") or 32,
+                            init=False)  # fmt: skip
         own = {k: v for k, v in model.state_dict().items() if not k.startswith("critic")}
         bad = [k for k in own if k not in tensors or tensors[k].shape != own[k].shape]
         if bad:

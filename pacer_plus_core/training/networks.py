@@ -6,14 +6,20 @@ import torch
 from torch import nn
 
 
-def mlp(sizes: tuple[int, ...], activation: type[nn.Module] = nn.ELU, out_gain: float = 1.0) -> nn.Sequential:
-    """Linear layers with ``activation`` between them (none after the last)."""
+def mlp(sizes: tuple[int, ...], activation: type[nn.Module] = nn.ELU, out_gain: float = 1.0,
+        init: bool = True) -> nn.Sequential:  # fmt: skip
+    """Linear layers with ``activation`` between them (none after the last).
+
+    ``init``: orthogonal weights, zero biases; off when the weights are loaded next (the QR
+    decompositions of an orthogonal init cost ~2 s for the actor here).
+    """
     layers: list[nn.Module] = []
     for i in range(len(sizes) - 1):
         lin = nn.Linear(sizes[i], sizes[i + 1])
         last = i == len(sizes) - 2
-        nn.init.orthogonal_(lin.weight, gain=out_gain if last else 2**0.5)
-        nn.init.zeros_(lin.bias)
+        if init:
+            nn.init.orthogonal_(lin.weight, gain=out_gain if last else 2**0.5)
+            nn.init.zeros_(lin.bias)
         layers.append(lin)
         if not last:
             layers.append(activation())
@@ -104,7 +110,7 @@ class ActorCritic(nn.Module):
 
     def __init__(self, obs_dim: int, act_dim: int, actor_hidden: tuple[int, ...], critic_hidden: tuple[int, ...],
                  init_log_std: float = -1.0, embed_block: slice | None = None,
-                 embed_dim: int = 32, side_inputs: int = 0) -> None:  # fmt: skip
+                 embed_dim: int = 32, side_inputs: int = 0, init: bool = True) -> None:  # fmt: skip
         super().__init__()
         self.side_inputs = side_inputs
         """The last ``side_inputs`` observation values also feed the actor's first layer through
@@ -117,8 +123,8 @@ class ActorCritic(nn.Module):
         self.norm = RunningNorm(obs_dim)
         self.actor_enc = SplitEncoder(obs_dim, embed_block, embed_dim)
         self.critic_enc = SplitEncoder(obs_dim, embed_block, embed_dim)
-        self.actor = mlp((self.actor_enc.out_dim, *actor_hidden, act_dim), out_gain=0.01)
-        self.critic = mlp((self.critic_enc.out_dim, *critic_hidden, 1), out_gain=1.0)
+        self.actor = mlp((self.actor_enc.out_dim, *actor_hidden, act_dim), out_gain=0.01, init=init)
+        self.critic = mlp((self.critic_enc.out_dim, *critic_hidden, 1), out_gain=1.0, init=init)
         self.log_std = nn.Parameter(torch.full((act_dim,), init_log_std))
         self.critic_norm = RunningNorm(1, clip=float("inf"))
 

@@ -28,27 +28,38 @@ def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return rot.quat_from_axis_angle(np.where(s > 1e-9, axis / np.maximum(s, 1e-12) * angle, 0.0))
 
 
-def _knee_flexion_for_distance(hip, knee, ankle, axis, target_dist, flexion, iterations=24):
+def _knee_flexion_for_distance(hip, knee, ankle, axis, target_dist, flexion):
     """Extra rotation of the shank about the knee's flexion ``axis`` giving |hip - ankle| = target.
 
-    Bisection over total flexion in [0, pi] (``flexion`` is the current value), where the
+    Searched over total flexion in [0, 0.95 pi] (``flexion`` is the current value), where the
     hip-ankle distance falls monotonically; this never picks the hyperextended mirror solution a
     free root-finder can land on near a straight knee, which would flip the knee between frames.
+    Closed form: turning the shank ``s`` by ``d`` about the unit ``axis`` gives
+    ``|hip - ankle|^2 = A + B cos d + C sin d``, solved for ``d``; a target out of that range
+    gives the nearer end of it.
     """
-    shank = ankle - knee
-
-    def dist(delta):
-        turned = rot.quat_apply(rot.quat_from_axis_angle(axis * delta[:, None]), shank)
-        return np.linalg.norm(knee + turned - hip, axis=-1)
-
     lo = -flexion  # total flexion 0
     hi = np.pi * 0.95 - flexion
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        too_far = dist(mid) > target_dist  # still too long: bend more
-        lo = np.where(too_far, mid, lo)
-        hi = np.where(too_far, hi, mid)
-    return 0.5 * (lo + hi)
+    u = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    s = ankle - knee
+    s_par = np.sum(s * u, axis=-1, keepdims=True) * u
+    s_perp = s - s_par
+    w = np.cross(u, s_perp)
+    base = knee - hip + s_par
+    a = np.sum(base**2, axis=-1) + np.sum(s_perp**2, axis=-1)
+    b = 2.0 * np.sum(base * s_perp, axis=-1)
+    c = 2.0 * np.sum(base * w, axis=-1)
+
+    def dist2(d):
+        return a + b * np.cos(d) + c * np.sin(d)
+
+    r, phi = np.hypot(b, c), np.arctan2(c, b)
+    turn = np.arccos(np.clip((target_dist**2 - a) / np.maximum(r, 1e-12), -1.0, 1.0))
+    cands = np.stack([phi + turn, phi - turn], axis=-1)
+    cands = lo[:, None] + np.mod(cands - lo[:, None], 2.0 * np.pi)  # into [lo, lo + 2 pi)
+    inside = np.where(cands <= hi[:, None], cands, np.inf).min(axis=-1)
+    t2 = target_dist**2
+    return np.where(t2 >= dist2(lo), lo, np.where(t2 <= dist2(hi), hi, np.where(np.isfinite(inside), inside, hi)))
 
 
 def leg_ik(

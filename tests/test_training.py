@@ -580,3 +580,17 @@ def test_symmetry_loss_makes_the_actor_mirror_symmetric(tiny, tmp_path):
         gaps[coef] = gap(t, obs)
         assert ("loss/sym" in stats) == (coef > 0)
     assert gaps[200.0] < 0.3 * gaps[0.0], gaps
+
+
+def test_train_json_prints_one_json_document_and_progress_on_stderr(tmp_path, capsys):
+    import json
+
+    from pacer_plus_core.cli import main
+
+    small = ["env.num_envs=4", "ppo.horizon=8", "ppo.minibatch=16", "ppo.actor_hidden=32,32", "ppo.critic_hidden=32,32",
+             "threads=1", "env.threads=1", "env.pool_plans=2", "env.pool_seconds=4", "log_every=1", "eval_every=0"]
+    args = ["train", "--config", "cpu", "--out", str(tmp_path / "run"), "--max-samples", "64", "--json"]
+    assert main([*args, *[x for kv in small for x in ("--set", kv)]]) == 0
+    out = capsys.readouterr()
+    assert json.loads(out.out)["samples"] >= 64  # the whole of standard output is the summary
+    assert "samples" in out.err  # progress lines went to standard error

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import sys
 from pathlib import Path
 
 
@@ -71,7 +72,8 @@ def run(args: argparse.Namespace) -> int:
     elif args.init is not None:
         # a warm start takes the source's assist unless the config or --set names one
         trainer.init_from(args.init, keep_assist="env.assist" in tc.named_keys(args.config, args.set))
-    summary = trainer.train(args.max_samples)
+    # progress lines on standard error, so that with --json standard output is one JSON document
+    summary = trainer.train(args.max_samples, progress_print=lambda line: print(line, file=sys.stderr, flush=True))
     if args.export:
         summary["policy"] = str(trainer.export_policy(args.export))
     if args.json:

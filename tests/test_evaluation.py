@@ -8,8 +8,8 @@ from safetensors.torch import save_file
 from pacer_plus_core.env.layout import observation_size
 from pacer_plus_core.evaluation import Case, SuiteError, aggregate, load_suite, markdown_table, run_case
 from pacer_plus_core.policy import Policy, PolicyError
+from pacer_plus_core.policy.networks import ActorCritic
 from pacer_plus_core.training.config import override, preset, to_dict
-from pacer_plus_core.training.networks import ActorCritic
 
 
 def test_standard_suite_covers_the_settings():

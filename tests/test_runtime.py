@@ -10,10 +10,10 @@ import torch
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.layout import observation_size
 from pacer_plus_core.policy import Policy, save_policy
+from pacer_plus_core.policy.networks import ActorCritic
 from pacer_plus_core.runtime import Mode, Simulation
 from pacer_plus_core.runtime.scenario import ScenarioError, load_scenario, parse_scenario
 from pacer_plus_core.training.config import load_config, to_dict
-from pacer_plus_core.training.networks import ActorCritic
 from pacer_plus_core.trajectory import Trajectory
 
 

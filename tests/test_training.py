@@ -6,11 +6,11 @@ import torch
 
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.references import build_pool
+from pacer_plus_core.policy.networks import Discriminator, RunningNorm
 from pacer_plus_core.terrain import make_terrain
 from pacer_plus_core.training import amp
 from pacer_plus_core.training.checkpoint import CheckpointError
 from pacer_plus_core.training.config import load_config, override, preset
-from pacer_plus_core.training.networks import Discriminator, RunningNorm
 from pacer_plus_core.training.ppo import gae, ppo_losses
 from pacer_plus_core.training.runner import Trainer
 

@@ -12,6 +12,7 @@ from safetensors import SafetensorError, safe_open
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.layout import observation_layout, observation_size
 from pacer_plus_core.humanoid.mjcf import LEGACY_SOLVER, PhysicsConfig
+from pacer_plus_core.policy.networks import ActorCritic, fold_side
 
 LEGACY_PHYSICS_HZ = 60.0
 """The physics rate of policy files written before they recorded theirs."""
@@ -43,8 +44,6 @@ def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int
         git_revision: the code revision, recorded when known.
     """
     from safetensors.torch import save_file
-
-    from pacer_plus_core.training.networks import fold_side
 
     embed = int(config.get("ppo", {}).get("height_map_embed") or 0)
     keep = {k: v for k, v in fold_side(model_state, embed).items() if not k.startswith("critic")}
@@ -87,8 +86,6 @@ class Policy:
     """
 
     def __init__(self, path: str | Path) -> None:
-        from pacer_plus_core.training.networks import ActorCritic
-
         path = Path(path)
         self.path = path
         if not path.is_file():

@@ -27,10 +27,10 @@ from pacer_plus_core.env.mirror import mirrored
 from pacer_plus_core.env.observations import BodyState
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.rewards import Termination
+from pacer_plus_core.policy.networks import ActorCritic, Discriminator, tail_columns
 from pacer_plus_core.training import amp as amp_lib
 from pacer_plus_core.training import checkpoint
 from pacer_plus_core.training.config import TrainConfig, to_dict, with_recorded_physics
-from pacer_plus_core.training.networks import ActorCritic, Discriminator, tail_columns
 from pacer_plus_core.training.ppo import gae, ppo_losses
 
 log = logging.getLogger("pacer_plus.training")

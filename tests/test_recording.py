@@ -1,5 +1,6 @@
 """The bag: three independent readers, byte-exact fast serialisation, Ctrl-C and crash safety."""
 
+import contextlib
 import json
 import os
 import signal
@@ -194,3 +195,22 @@ def test_video_draws_extra_shapes_and_keeps_the_near_ground(tmp_path):
     assert plain[-20:].mean() > 15  # the ground right below the view is drawn, not a black band
     changed = np.abs(with_car - plain).sum(axis=-1) > 60
     assert changed.sum() > 3000, changed.sum()  # a 4.5 m box at 7 m covers a good part of the frame
+
+
+def test_a_full_disk_gives_one_clear_line_and_the_frames_before_stay_readable(tmp_path):
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=600k", "tmpfs", str(disk)], capture_output=True).returncode:
+        pytest.skip("mounting a small tmpfs needs root")
+    try:
+        err = tmp_path / "err.txt"
+        with open(err, "w") as f, contextlib.redirect_stderr(f):
+            assert main(["run", "crossing", "--policy", "none", "--out", str(disk / "out"), "--no-progress"]) == 2
+        lines = [ln for ln in err.read_text().splitlines() if ln.startswith("pacer-plus run: error:")]
+        assert len(lines) == 1 and "No space left" in lines[0] and "bag repair" in lines[0], err.read_text()
+        assert "Traceback" not in err.read_text()
+        out = repair(disk / "out" / "bag", tmp_path / "repaired")
+        with AnyReader([out]) as reader:
+            assert sum(1 for _ in reader.messages()) > 100  # the frames written before the disk filled
+    finally:
+        subprocess.run(["umount", str(disk)], check=False)

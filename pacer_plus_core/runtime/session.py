@@ -144,10 +144,16 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
     except KeyboardInterrupt:
         interrupted = True
         log.warning("interrupted at t=%.2f s; closing the bag", sim.time)
+    except OSError as exc:  # a full disk, a vanished directory: say so, keep what was written
+        raise OSError(f"bag {bag_path}: {exc.strerror or exc} while recording at t={sim.time:.2f} s; the frames "
+                      f"before are in the bag (pacer-plus bag repair {bag_path} OUT recovers them)") from None
     finally:
         if old_handler is not None:
             signal.signal(signal.SIGINT, old_handler)
-        rec.close()
+        try:
+            rec.close()
+        except OSError as exc:  # the disk is still full: the chunks already written stay readable
+            log.warning("bag %s not closed cleanly (%s)", bag_path, exc)
         sim.close()
     wall = time.perf_counter() - t0
     sim_s = done / cv.CONTROL_HZ

@@ -64,6 +64,16 @@ def test_level_of_detail_rings(town, tmp_path):
     assert s["errors"] == 0 and 1 <= s["physics_pedestrians"] <= 3 and s["kinematic_pedestrians"] >= 3, s
     assert s["mode_switches"] >= 1, s
     assert s["position_error_max_m"] <= 0.05, s  # SUMO holds each physics body's pelvis position
+    # falls and the assist are reported as run reports them
+    for key in ("falls", "assist", "assist_force_n", "assist_force_p95_n", "assist_force_peak_n", "assist_force_bw",
+                "assist_duty", "assist_releases"):
+        assert key in s, key
+    assert s["assist_force_n"] is not None and s["assist_force_n"] >= 0.0
+    with AnyReader([Path(s["bag"])]) as reader:  # every taken-over body and its path, as run's bag has them
+        topics = {c.topic for c in reader.connections}
+    bodies = {t.split("/")[2] for t in topics if t.endswith("/joint_states")}
+    assert bodies and all(f"/pedestrians/{b}/robot_description" in topics and f"/pedestrians/{b}/path" in topics
+                          for b in bodies)  # fmt: skip
 
 
 def test_route_ahead_starts_at_the_person():

@@ -410,3 +410,21 @@ def test_add_many_plans_in_worker_processes_the_same_plans_as_add():
     for pid, p in one.pedestrians.items():
         q = many.pedestrians[pid]
         assert np.array_equal(p.pool.body.pos, q.pool.body.pos) and p.plan_start_tick == q.plan_start_tick, pid
+
+
+@pytest.mark.parametrize("count", [120, pytest.param(1000, marks=pytest.mark.slow)])
+def test_spawns_and_removes_in_a_row_leave_nothing_behind(untrained, count):
+    import threading
+
+    sim = Simulation("flat", policy=untrained, threads=2)
+    threads = threading.active_count()
+    for k in range(count):
+        sim.add(f"p{k % 7}", _walk(0.1 * (k % 5)), mode="physics" if k % 2 else "kinematic")
+        if k % 3 == 0:
+            sim.request_path(f"p{k % 7}", _walk(1.0 + 0.1 * (k % 5)))
+        if k % 10 == 0:
+            sim.step()
+        sim.remove(f"p{k % 7}")
+    assert not sim.pedestrians and not sim.states() and not sim._pending
+    sim.close()
+    assert threading.active_count() <= threads

@@ -212,5 +212,6 @@ def test_a_full_disk_gives_one_clear_line_and_the_frames_before_stay_readable(tm
         out = repair(disk / "out" / "bag", tmp_path / "repaired")
         with AnyReader([out]) as reader:
             assert sum(1 for _ in reader.messages()) > 100  # the frames written before the disk filled
+        assert subprocess.run(["umount", str(disk)]).returncode == 0  # no file left open on it
     finally:
-        subprocess.run(["umount", str(disk)], check=False)
+        subprocess.run(["umount", "-l", str(disk)], check=False)

@@ -20,6 +20,7 @@ flushed (rosbags would otherwise buffer up to 1 MiB), so a killed process loses 
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 from collections.abc import Callable, Sequence
@@ -424,7 +425,15 @@ class BagRecorder:
         """Finish the bag (writes the MCAP summary and ``metadata.yaml``); safe to call twice."""
         if not self._closed:
             self._closed = True
-            self.writer.close()
+            try:
+                self.writer.close()
+            except OSError:  # e.g. a full disk: release the file anyway, the chunks written stay readable
+                storage = self.writer.storage
+                bio = getattr(storage, "bio", None)
+                if bio is not None and not bio.closed:
+                    with contextlib.suppress(OSError):
+                        bio.close()
+                raise
 
     def __enter__(self) -> BagRecorder:
         return self

@@ -29,6 +29,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     rt.add_argument("--threads", type=int, default=2, help="physics threads (default 2)")
     rt.add_argument("--no-record", dest="record", action="store_false", help="do not write a bag")
     rt.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per count (default 5)")
+    rt.add_argument("--path-seconds", type=float,
+                    help="each random path lasts this long, and a pedestrian gets a new one from where it is when its "
+                    "path ends (default: one path for the whole run); for long runs on a small terrain")  # fmt: skip
+    rt.add_argument("--terrain-size", type=float, default=20.0,
+                    help="side of the curb terrain (m, default 20); long runs need room for their random paths")
     rt.add_argument("--policy", type=Path,
                     help="policy file (default: the shipped one, else the newest in training/runs)")
     rt.add_argument("--json", action="store_true", help="print JSON")
@@ -83,6 +88,21 @@ def _default_policy():
     raise ValueError("no policy file: pass --policy")
 
 
+def _path_from(rng, terrain, start, seconds: float):
+    """A random path of ``seconds`` from ``start`` that stays on ``terrain`` (else straight back to its middle)."""
+    import numpy as np
+
+    from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory
+    from pacer_plus_core.trajectory.sampler import EDGE_MARGIN
+
+    for _ in range(200):
+        traj = sample_trajectory(rng, SamplerConfig(duration=seconds), start=(float(start[0]), float(start[1])))
+        if terrain.contains(traj.position(np.linspace(traj.times[0], traj.times[-1] + 1.0, 200)), EDGE_MARGIN).all():
+            return traj
+    middle = np.asarray(terrain.origin) + np.asarray(terrain.size) / 2
+    return Trajectory.from_waypoints(np.array([start, middle]), speed=1.0)
+
+
 def _runtime(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -102,23 +122,31 @@ def _runtime(args: argparse.Namespace) -> int:
         policy, name = Policy(args.policy), str(args.policy)
     else:
         policy, name = _default_policy()
-    terrain = make_terrain("curb", seed=0)
+    if not 5.0 <= args.terrain_size <= 500.0:
+        raise ValueError("--terrain-size must be within 5-500 m")
+    terrain = make_terrain("curb", seed=0, size=args.terrain_size)
     results = []
     for mode, n in [("physics", c) for c in counts] + [("kinematic", c) for c in kin_counts]:
         rng = np.random.default_rng(0)
         sim = Simulation(terrain, policy=policy if mode == "physics" else None, threads=args.threads)
         t0 = time.perf_counter()
+        path_s = args.seconds + 2.0 if args.path_seconds is None else args.path_seconds
+        ends = {}
         for i in range(n):
-            # paths that stay on the terrain (until session 15 most left it, and those bodies fell
-            # into the void every 1.3 s after each recovery: most of the falls counted)
-            traj = sample_trajectory_on(rng, terrain, SamplerConfig(duration=args.seconds + 2.0))
+            # paths that stay on the terrain: a body beyond its border falls into the void
+            traj = sample_trajectory_on(rng, terrain, SamplerConfig(duration=path_s))
             sim.add(str(i), traj, mode=mode)
+            ends[str(i)] = float(traj.times[-1])
         t_plan = time.perf_counter() - t0
         tmp = Path(tempfile.mkdtemp(prefix="pacer_bench_"))
         rec = BagRecorder(tmp / "bag") if args.record else None
         t_io = 0.0
         start = time.perf_counter()
         for _ in range(round(args.seconds * cv.CONTROL_HZ)):
+            for pid in [pid for pid, end in ends.items() if sim.time >= end]:  # a new path from where it is
+                traj = _path_from(rng, terrain, sim.pedestrians[pid].pos[0, :2], path_s)
+                sim.update(pid, trajectory=traj)
+                ends[pid] = sim.time + float(traj.times[-1])
             sim.step()
             states = sim.states()
             a = time.perf_counter()

@@ -92,15 +92,14 @@ def _path_from(rng, terrain, start, seconds: float):
     """A random path of ``seconds`` from ``start`` that stays on ``terrain`` (else straight back to its middle)."""
     import numpy as np
 
-    from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory
-    from pacer_plus_core.trajectory.sampler import EDGE_MARGIN
+    from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory_on
 
-    for _ in range(200):
-        traj = sample_trajectory(rng, SamplerConfig(duration=seconds), start=(float(start[0]), float(start[1])))
-        if terrain.contains(traj.position(np.linspace(traj.times[0], traj.times[-1] + 1.0, 200)), EDGE_MARGIN).all():
-            return traj
-    middle = np.asarray(terrain.origin) + np.asarray(terrain.size) / 2
-    return Trajectory.from_waypoints(np.array([start, middle]), speed=1.0)
+    try:
+        return sample_trajectory_on(rng, terrain, SamplerConfig(duration=seconds), start=(float(start[0]),
+                                                                                          float(start[1])))
+    except ValueError:  # no random path from here stays on the terrain
+        middle = np.asarray(terrain.origin) + np.asarray(terrain.size) / 2
+        return Trajectory.from_waypoints(np.array([start, middle]), speed=1.0)
 
 
 def _runtime(args: argparse.Namespace) -> int:

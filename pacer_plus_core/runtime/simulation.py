@@ -239,9 +239,7 @@ class Simulation:
         self._models: dict[BodyParams, tuple[mujoco.MjModel, np.ndarray, np.ndarray, np.ndarray]] = {}
         self._models_weight: dict[BodyParams, float] = {}
         self._planner_pool: ThreadPoolExecutor | None = None  # background re-plans (request_path)
-        self._pending: dict[str, tuple] = {}  # pid -> (seq, tick requested, trajectory, future)
-        self._requested: dict[str, Trajectory] = {}  # pid -> the newest path requested, still planning
-        self._plan_seq = 0
+        self._pending: dict[str, tuple] = {}  # pid -> (tick requested, trajectory, future): the newest request
         self._pool = ThreadPoolExecutor(max_workers=max(1, threads)) if threads > 1 else None
         self.threads = max(1, threads)
         # inference batches are small (one row per physics pedestrian): one torch thread is 2-3x faster
@@ -322,7 +320,6 @@ class Simulation:
         p = self._get(pid)
         if trajectory is not None:  # the newest path wins over one still planning in the background
             self._pending.pop(p.pid, None)
-            self._requested.pop(p.pid, None)
         replan = trajectory is not None or content is not None or parts is not None or clear_content
         if content is not None or clear_content:
             p.content = content
@@ -345,7 +342,6 @@ class Simulation:
         """Drop a pedestrian (unknown ids are ignored; a re-plan still running for it is dropped)."""
         self.pedestrians.pop(str(pid), None)
         self._pending.pop(str(pid), None)
-        self._requested.pop(str(pid), None)
 
     def push(self, pid: str, impulse) -> None:
         """Push a physics pedestrian's pelvis with ``impulse`` (N·s, world frame) over the next frame.
@@ -413,11 +409,10 @@ class Simulation:
         warning = _off_terrain_warning(self.terrain, traj)
         warnings = [warning] if warning else []
         clip, part = None, None
-        if p.content is not None:
-            try:
-                clip, part = self._resolve(p.content)
-            except (ValueError, OSError) as exc:
-                warnings.append(f"content {p.content!r} dropped ({exc})")
+        try:
+            clip, part = self._resolve(p.content)
+        except (ValueError, OSError) as exc:
+            warnings.append(f"content {p.content!r} dropped ({exc})")
         part = p.parts or part
         begin = float(traj.times[0]) + 0.5 if content_start is None else content_start
         duration = None  # the planner's default: the trajectory plus 1 s
@@ -454,24 +449,20 @@ class Simulation:
             Whether a plan was started (False for an identical path).
         """
         p = self._get(pid)
-        last = self._requested.get(p.pid, p.trajectory)
+        last = self._pending[p.pid][1] if p.pid in self._pending else p.trajectory
         if _same_path(last, trajectory):
             return False
-        self._requested[p.pid] = trajectory
         if self._planner_pool is None:
             self._planner_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pacer-plan")
-        self._plan_seq += 1
-        seq, tick = self._plan_seq, self.tick
-        self._pending[p.pid] = (seq, tick, trajectory, self._planner_pool.submit(self._compute_plan, p, trajectory))
+        self._pending[p.pid] = (self.tick, trajectory, self._planner_pool.submit(self._compute_plan, p, trajectory))
         return True
 
     def _collect_plans(self) -> None:
         """Apply the background plans that are done (only each pedestrian's newest request)."""
-        for pid, (_seq, tick, traj, fut) in list(self._pending.items()):
+        for pid, (tick, traj, fut) in list(self._pending.items()):
             if not fut.done():
                 continue
             del self._pending[pid]
-            self._requested.pop(pid, None)
             p = self.pedestrians.get(pid)
             if p is None:  # removed meanwhile
                 continue
@@ -659,6 +650,7 @@ class Simulation:
         else:
             force = torque = np.zeros((len(peds), 3))
         force_norm, torque_norm = np.linalg.norm(force, axis=1), np.linalg.norm(torque, axis=1)
+        weights = np.array([self._weight(p) for p in peds])
         for i, p in enumerate(peds):
             d = p.data
             d.ctrl[:] = ctrl[i]
@@ -668,8 +660,8 @@ class Simulation:
             p.assist_force, p.assist_torque = float(force_norm[i]), float(torque_norm[i])
             p.assist_peak = max(p.assist_peak, p.assist_force)
             p.assist_frames += 1
-            p.assist_busy += int(p.assist_force > control.ASSIST_DUTY_BW * self._weight(p))
-        self.assist_tally.add(force_norm, np.array([self._weight(p) for p in peds]))
+            p.assist_busy += int(p.assist_force > control.ASSIST_DUTY_BW * weights[i])
+        self.assist_tally.add(force_norm, weights)
         t3 = _time.perf_counter()
         self._run_physics(peds)
         if self.vehicle_slots:

@@ -76,8 +76,9 @@ PATH_TRIES = 200
 
 
 def sample_trajectory_on(rng: np.random.Generator, terrain, config: SamplerConfig = SamplerConfig(),
-                         margin: float = EDGE_MARGIN, tail: float = 1.0) -> Trajectory:  # fmt: skip
-    """A random trajectory from a walkable point of ``terrain`` that stays on it.
+                         margin: float = EDGE_MARGIN, tail: float = 1.0,
+                         start: tuple[float, float] | None = None) -> Trajectory:  # fmt: skip
+    """A random trajectory from a walkable point of ``terrain`` (or from ``start``) that stays on it.
 
     Draws start and path again until the path, and ``tail`` seconds past its end (planners run a
     little longer), keeps ``margin`` m inside the terrain's border.
@@ -89,8 +90,8 @@ def sample_trajectory_on(rng: np.random.Generator, terrain, config: SamplerConfi
         ValueError: nothing fits in ``PATH_TRIES`` draws.
     """
     for _ in range(PATH_TRIES):
-        start = terrain.sample_walkable(rng, 1)[0]
-        traj = sample_trajectory(rng, config, start=(float(start[0]), float(start[1])))
+        at = terrain.sample_walkable(rng, 1)[0] if start is None else start
+        traj = sample_trajectory(rng, config, start=(float(at[0]), float(at[1])))
         times = np.linspace(traj.times[0], traj.times[-1] + tail, 400)
         if terrain.contains(traj.position(times), margin).all():
             return traj

@@ -2,8 +2,8 @@
 
 Not part of the test suite. Run:  .venv/bin/python benchmarks/bench_humanoid.py [--json]
 
-For each physics (60 Hz and 120 Hz with MuJoCo's default contacts, as before session 15, and the
-default 240 Hz with its stiffer contact; all 30 Hz control) it reports:
+For each physics (60 Hz and 120 Hz with MuJoCo's default contacts, as older policy files record, and
+the default 240 Hz with its stiffer contact; all 30 Hz control) it reports:
 * steps/s of a single MjData on one thread, for the body standing on its feet (PD holding the
   rest pose, arms lowered) and lying on its back (many contacts);
 * for standing: mean foot penetration (mm), RMS vertical foot velocity while it should be still

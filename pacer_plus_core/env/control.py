@@ -102,7 +102,25 @@ def assist_wrench(scale, cfg, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray
     tn = np.linalg.norm(torque, axis=1, keepdims=True)
     force *= np.minimum(1.0, scale * cfg.assist_max_force / np.maximum(fn, 1e-9))
     torque *= np.minimum(1.0, scale * cfg.assist_max_torque / np.maximum(tn, 1e-9))
+    if cfg.assist_kp_up or cfg.assist_kd_up:
+        torque += upright_torque(scale, cfg, quat, angvel)
     return force, torque
+
+
+def upright_torque(scale, cfg, quat: np.ndarray, angvel: np.ndarray) -> np.ndarray:
+    """The assist's upright part ``(N, 3)``: roll and pitch of the pelvis toward the world vertical.
+
+    ``kp_up · (up × z) − kd_up · ω_xy``, capped at ``max_up_torque`` (all at scale 1, times
+    ``scale``). It ignores the reference's yaw and lean, so it never fights a turn or a step; it
+    only resists tipping over, the way a game's balance drive holds a physical character up.
+    """
+    w, x, y, z = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
+    up = np.stack([2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)], axis=1)
+    axis = np.stack([up[:, 1], -up[:, 0], np.zeros_like(up[:, 0])], axis=1)  # up × (0, 0, 1)
+    spin = np.concatenate([angvel[:, :2], np.zeros_like(angvel[:, :1])], axis=1)
+    torque = scale * (cfg.assist_kp_up * axis - cfg.assist_kd_up * spin)
+    tn = np.linalg.norm(torque, axis=1, keepdims=True)
+    return torque * np.minimum(1.0, scale * cfg.assist_max_up_torque / np.maximum(tn, 1e-9))
 
 
 def reference_qpos_qvel(pool, frames: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -83,6 +83,10 @@ class EnvConfig:
         assist_kp, assist_kd: pelvis position gains at scale 1 (N/m, N·s/m).
         assist_kp_rot, assist_kd_rot: pelvis orientation gains at scale 1 (N·m/rad, N·m·s/rad).
         assist_max_force, assist_max_torque: caps at scale 1 (N, N·m).
+        assist_kp_up, assist_kd_up, assist_max_up_torque: the assist's upright torque at scale 1
+            (N·m per unit of sin(tilt), N·m·s/rad, cap N·m): roll and pitch only, toward the world
+            vertical whatever the reference does, the drive that keeps a body from tipping over in
+            a turn on the spot (0: none; ``control.assist_wrench``).
         assist_share: share of episodes that get the assist (drawn at each reset); the rest run
             unassisted at the same time, so that a policy trained with help keeps meeting the
             unassisted plant (1: all). Training only: not part of a policy file.
@@ -123,6 +127,9 @@ class EnvConfig:
     assist_kd_rot: float = 60.0
     assist_max_force: float = 700.0
     assist_max_torque: float = 300.0
+    assist_kp_up: float = 0.0
+    assist_kd_up: float = 0.0
+    assist_max_up_torque: float = 0.0
     assist_share: float = 1.0
     push_rate: float = 0.0
     push_force: tuple[float, float] = (50.0, 150.0)

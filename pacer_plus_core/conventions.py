@@ -24,7 +24,7 @@ CONTROL_DT: float = 1.0 / CONTROL_HZ
 PHYSICS_SUBSTEPS: int = 8
 """Default MuJoCo steps per control step; ``PHYSICS_DT = CONTROL_DT / PHYSICS_SUBSTEPS`` (240 Hz).
 
-Chosen by measurement (``training/LOG.md``): at 60 Hz (the paper's rate, used until 2026-12-15)
+Chosen by measurement (``training/lab/LOG.md``): at 60 Hz (the paper's rate, used until 2026-12-15)
 the PD alone cannot hold a relaxed standing pose — the explicitly integrated kp term lags and the
 body tips forward and falls in ~2.4 s; from 90 Hz it stands, and 120 Hz was the rate until session
 15. At 240 Hz the same 120 Hz-trained policy stays within the suite's bounds ~50 % longer (480 Hz

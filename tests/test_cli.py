@@ -165,4 +165,4 @@ def test_train_init_keeps_an_assist_the_config_names(tmp_path):
     assert "env.assist" in named_keys(str(named), []) and "env.assist" in named_keys("cpu", ["env.assist=0.2"])
     assert "env.assist" not in named_keys(str(silent), ["ppo.lr=1e-4"]) and not named_keys("cpu", [])
     assert named_keys(str(silent), ["ppo.lr=1e-4"]) == {"env.pool_plans", "ppo.lr"}
-    assert "env.assist" in named_keys(str(Path(__file__).parents[1] / "training/configs/gestures_assist.yaml"), [])
+    assert "env.assist" in named_keys(str(Path(__file__).parents[1] / "training/configs/physics_assist.yaml"), [])

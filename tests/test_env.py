@@ -415,7 +415,7 @@ def test_pool_planner_settings_reach_the_pool_plans():
 @pytest.mark.parametrize("speed", [0.6, 1.4])
 def test_the_pd_alone_holds_a_planned_stop_from_rest(speed):
     """The stance a planned walk stops in is statically stable on this plant: reset at rest at a
-    standing frame, zero residual actions keep the body up for 3 s. Before session 19 the planner
+    standing frame, zero residual actions keep the body up for 3 s. Before 2026-12-18 the planner
     left the pelvis 10-12 cm further forward over the feet than the idle clip, and the body fell
     within 1.5 s."""
     from pacer_plus_core.env.references import pool_from_plans

@@ -204,7 +204,7 @@ def _drop(physics, drop: float) -> tuple[float, float, float]:
 
 
 def test_default_contacts_keep_the_feet_out_of_the_ground_and_are_stable():
-    """Session 15: MuJoCo's default contact (``solref`` 0.02 s, the physics of files before then)
+    """2026-12-18: MuJoCo's default contact (``solref`` 0.02 s, the physics of files before then)
     lets a landing foot sink 5-9 mm (a kinematic planner's feet: 0.1 mm); the default 240 Hz
     physics with a 0.006 s contact keeps it within 1.5 mm, and the body settles on its feet instead
     of bouncing (at 120 Hz the same contact throws it metres)."""

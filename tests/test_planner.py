@@ -259,7 +259,7 @@ def test_yaw_rate_cap_walks_a_u_turn_as_an_arc(db):
 
 @pytest.mark.parametrize("speed", [0.6, 1.0, 1.4])
 def test_a_pedestrian_that_stops_stands_on_both_feet(db, speed):
-    """After a walk ends, both feet rest on the ground (before session 17 a pin made mid-blend held
+    """After a walk ends, both feet rest on the ground (before 2026-12-18 a pin made mid-blend held
     a standing foot 2-7 cm up, and a root too high for the blended legs kept the other one up)."""
     traj = Trajectory.from_waypoints([[-4, 0], [0, 0]], speed=speed)
     r = plan(traj, database=db, duration=4.0 / speed + 5.0)
@@ -284,7 +284,7 @@ def _pelvis_over_feet(clip) -> np.ndarray:
 
 def test_a_pedestrian_that_starts_standing_starts_in_the_idle_pose(db):
     """A one-point path plans a pedestrian standing from its first frame: the first frame is chosen
-    on the path and pace alone (before session 19 it came from a walk frame's pose features, and a
+    on the path and pace alone (before 2026-12-18 it came from a walk frame's pose features, and a
     standing pedestrian started mid-stride at 1 m/s, then shuffled with a foot 24 cm up)."""
     traj = Trajectory(np.array([0.0]), np.array([[2.0, 1.0]]))
     r = plan(traj, database=db, duration=6.0)

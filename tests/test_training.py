@@ -474,7 +474,7 @@ def test_policy_files_record_their_physics_and_are_run_with_it(tiny, tmp_path):
         meta = dict(f.metadata())
     tensors = load_file(str(path))
     config = json.loads(meta["config"])
-    config["env"].pop("physics")  # as files were written before session 15: only the rate recorded
+    config["env"].pop("physics")  # as files were written before 2026-12-18: only the rate recorded
     legacy = meta | {"config": json.dumps(config), "physics_hz": "120"}
     old = tmp_path / "old.safetensors"
     save_file(tensors, str(old), metadata=legacy)

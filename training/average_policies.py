@@ -4,7 +4,7 @@
 
 Consecutive checkpoints of a run trained with small PPO steps (update KL ~0.01) lie close in weight
 space while their deterministic scores wander by ±15 frames on the falls-only suites; their mean
-scores at the top of that band without picking a checkpoint on noise (training/LOG.md, session 8;
+scores at the top of that band without picking a checkpoint on noise (training/lab/LOG.md, 2026-12-15;
 the idea of stochastic weight averaging, Izmailov et al. 2018, applied to saved snapshots). Every
 tensor is averaged, the observation normaliser included; the files must share one configuration
 (the assist level may differ along a run; the last file's is kept).

@@ -1,6 +1,6 @@
 """Export the shippable policy (fp16 actor + normaliser) from a run's training checkpoint.
 
-    .venv/bin/python training/export_policy.py runs/NAME training/runs/NAME [--assist SCALE]
+    .venv/bin/python training/export_policy.py runs/NAME training/lab/runs/NAME [--assist SCALE]
 
 Writes ``policy.safetensors`` (no pickle, config and sample count in its metadata) and a copy of
 the run's ``training_record.json`` into the destination folder. The weight average (``ema/``) is

@@ -78,7 +78,7 @@ class EnvConfig:
         ref_preview: frames ahead at which the planner reference's pelvis and ankles are observed
             (the ``preview`` block, ``env/layout.py``), e.g. ``(5, 10, 15, 20)``: where the reference
             will step in the next 0.7 s, the look-ahead a predictive search needed to get through
-            corners (training/LOG.md, session 17). Empty: no preview (every policy before session 18).
+            corners (training/lab/LOG.md, 2026-12-18). Empty: no preview (every policy before 2026-12-18).
         assist: initial virtual-assistant scale (0 = off; see the module docstring).
         assist_kp, assist_kd: pelvis position gains at scale 1 (N/m, N·s/m).
         assist_kp_rot, assist_kd_rot: pelvis orientation gains at scale 1 (N·m/rad, N·m·s/rad).

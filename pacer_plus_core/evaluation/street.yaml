@@ -1,7 +1,7 @@
 # What a street pedestrian does besides walking on: single corners, stopping, standing. Flat
 # ground, the whole body tracked. corner_A_S: 4 m straight, one corner of A = 45 / 90 / 135 / 180
 # degrees, 4 m straight at S = 0.6 / 1.0 / 1.4 m/s, then 2 s standing; stop_S: 4 m straight, then
-# standing for 5-6 s (waiting at a kerb); stand: 8 s standing. training/LOG.md, session 17.
+# standing for 5-6 s (waiting at a kerb); stand: 8 s standing. training/lab/LOG.md, 2026-12-18.
 #   pacer-plus eval --suite street --policy POLICY
 cases:
   - {name: corner_45_0p6, terrain: flat, waypoints: [[-4, 0], [0, 0], [2.828, 2.828]], speed: 0.6, part: whole, duration: 16}

@@ -20,7 +20,7 @@ FRICTION = (1.0, 0.005, 0.0001)
 GROUND_HALF_SIZE = 50.0
 
 MUJOCO_CONTACT_TIMECONST = 0.02
-"""MuJoCo's default ``solref`` time constant (s): the contacts of every policy file before session 15."""
+"""MuJoCo's default ``solref`` time constant (s): the contacts of every policy file before 2026-12-18."""
 
 
 SOLVERS = {"newton": "Newton", "pgs": "PGS", "cg": "CG"}

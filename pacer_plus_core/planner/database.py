@@ -163,7 +163,7 @@ def planted_joints(clip: MotionClip, speed: float = 0.25, lift: float = 0.02, wi
     several retargeted walks carry their feet 1-2 cm above the standing skeleton's, some by a
     different amount from step to step, and with the standing height alone their stance feet were
     labelled planted in 2-17 % of frames instead of ~40 %, so the foot lock let them slide:
-    ``training/LOG.md``, session 20). The ankle rests from heel strike to heel-off; the toe (ball)
+    ``training/lab/LOG.md``, 2026-12-19). The ankle rests from heel strike to heel-off; the toe (ball)
     from then to toe-off.
     """
     skel = default_skeleton()

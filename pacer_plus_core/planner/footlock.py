@@ -35,7 +35,7 @@ class FootLockConfig:
         hold_heading: a planted foot keeps its touch-down heading (``lock_yaws``). Off by default:
             it removes the stance pivot (up to 0.08 rad per frame on curves) but every policy so
             far was trained on the pivoting references, and with it the best one fell earlier on
-            the suite's walks (``training/LOG.md``, session 7).
+            the suite's walks (``training/lab/LOG.md``, 2026-12-15).
         footprint: a foot's height is put on the highest terrain under any of its sole points (and
             its ankle), not only under the ankle; swing feet rise to it over ``ramp_frames`` before
             and after (planted feet are not ramped). Without it a toe crossing a curb edge sat up to
@@ -48,10 +48,10 @@ class FootLockConfig:
             before).
         stance_frames: where both feet stay planted for at least this many frames (a pedestrian
             standing), the root follows the pinned feet (``stance_shift``): it keeps the pose's own
-            place over its feet instead of the one the walk left it at. Before session 19 a pedestrian
-            that stopped stood with its pelvis 10-12 cm further forward over its feet than the idle
-            clip (the walk had pinned the feet behind the root), and neither the PD alone nor the
-            policy held that lean. 0: off.
+            place over its feet instead of the one the walk left it at: without it a pedestrian
+            that stops stands with its pelvis 10-12 cm further forward over its feet than the idle
+            clip (the walk pinned the feet behind the root), a lean neither the PD alone nor the
+            policy holds. 0: off.
         stance_ease: frames over which the shift eases in after both feet are down (and out before
             one lifts, over at most half the stand).
 
@@ -111,7 +111,7 @@ def lock_targets(
                 pin = (kind, shown if kind == "ankle" else shown + (toe - a))
             targets[t, foot] = pin[1] if kind == "ankle" else pin[1] + (a - toe)
             # never above the animated foot: a pin made while a blend still held the foot in the air
-            # (walk -> idle) kept a standing foot up to 7 cm above the ground (session 17)
+            # (walk -> idle) kept a standing foot up to 7 cm above the ground (2026-12-18)
             targets[t, foot, 2] = min(targets[t, foot, 2], a[2])
             offset = targets[t, foot] - a
             release = cfg.release_frames
@@ -202,7 +202,7 @@ def place_feet(
             frames; a swing foot is lifted (via its ankle) so it is never shown lower, a planted
             foot is put exactly at it. Blending two leg poses at a transition can lower a swinging
             foot below either pose (this keeps the source's toe clearance) and hold a planted one
-            above the ground (a standing pedestrian floated 2-7 cm before session 17).
+            above the ground (2-7 cm for a standing pedestrian).
 
     Returns:
         ``(local_rot, root_pos)`` with legs re-solved and the root lifted onto the terrain.

@@ -54,7 +54,7 @@ class PlannerConfig:
             (``footlock.FootLockConfig.hold_heading``).
         footprint_support: feet stand on the highest terrain under their soles, swing feet ramp up
             to steps before reaching them (``footlock.FootLockConfig.footprint``); off: the terrain
-            under the ankle only (the references before session 8).
+            under the ankle only.
         speed_gate: the played frame's root must travel, over each of ``PACE_HORIZONS`` (0.1, 1/3,
             2/3 and 1 s), between ``speed_gate`` times and ``1 / speed_gate`` times the distance the
             path itself covers in that time plus the root's lag behind the path (made up within a
@@ -62,7 +62,7 @@ class PlannerConfig:
             the shorter horizons; a frame outside that band is searched away from at once, and
             searches only take frames inside it. Without it a walk clip's own pause (the library's
             long walks stop now and then) was played on a constant-speed path, and the root then
-            lunged after the path (``training/LOG.md``, session 9). 0: off.
+            lunged after the path (``training/lab/LOG.md``, 2026-12-17). 0: off.
         speed_gate_slack: see above (m).
         speed_gate_keep: the frame being played is only searched away from when it leaves the band
             of ``speed_gate * speed_gate_keep`` (hysteresis: fewer transitions).
@@ -71,17 +71,17 @@ class PlannerConfig:
         root_inertia: inertialise the root's velocity at transitions as the pose is (the offset
             between the shown and the new clip's root step decays with ``blend_halflife``). Off:
             the root takes the new clip's velocity at once, e.g. 0.84 -> 0.23 m/s in one frame
-            where a walk ends (``training/LOG.md``, session 19). On by default since session 20
-            (with ``path_smoothing``: the kinematic suites' trajectory error, foot sliding, floating
-            and jitter all lower); every policy before was trained on references without it.
+            where a walk ends (``training/lab/LOG.md``, 2026-12-18). On by default: with
+            ``path_smoothing`` the kinematic suites' trajectory error, foot sliding, floating and
+            jitter are all lower than without.
         path_smoothing: follow the path averaged over ``±path_smoothing`` s
             (``Trajectory.smoothed``): corners, stops and changes of pace at a bounded acceleration
             (``|dv| / path_smoothing``) instead of in one instant. The path's sharp corners otherwise
             leave the root behind and have it catch up at up to twice the path's speed (a 172°
-            reversal at 1.3 m/s: 0.42 m behind, then 2.4 m/s; ``training/LOG.md``, session 13). 0: off
-            (the references before session 20). 0.9 s since session 21 (0.6 before): a search with the
-            true simulator gets the body through the standard suite's 172° reversal at 1.3 m/s with
-            0.9 and not with 0.6; 1.2 puts the reference itself 0.5 m off the path at sharp corners.
+            reversal at 1.3 m/s: 0.42 m behind, then 2.4 m/s; ``training/lab/LOG.md``, 2026-12-18). 0: off.
+            0.9 s by default: a search with the true simulator gets the body through the standard
+            suite's 172° reversal at 1.3 m/s with 0.9 and not with 0.6; 1.2 puts the reference itself
+            0.5 m off the path at sharp corners.
     """
 
     search_every: int = 10
@@ -214,7 +214,7 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
 
     # the first frame: a moving path starts from the first walk frame's pose features; a path that
     # stands still is matched on the path and pace alone, so a pedestrian that starts standing starts
-    # in the idle clip (before session 19 it started mid-stride at 1 m/s and shuffled, a foot 24 cm up)
+    # in the idle clip (not mid-stride, which shuffles at 1 m/s with a foot off the ground)
     q0 = _query(db, int(db.tree_index[0]), path, 0, p, theta)
     if still[0]:
         i = db.query_start(q0, *pace_band(0)[1:])
@@ -284,7 +284,7 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
             # correction toward the path, bounded by the clip's own motion
             ex, ey = cfg.correction_gain * (path.now[f, 0] - p[0]), cfg.correction_gain * (path.now[f, 1] - p[1])
             # a standing pedestrian's root is not slid over its planted feet (it leaned up to 12 cm
-            # past them, training/LOG.md session 19); one too far from the path is walked there by the
+            # past them, training/lab/LOG.md 2026-12-18); one too far from the path is walked there by the
             # pace band instead
             allowed = cfg.correction_fraction * math.hypot(sx, sy) + (0.0 if standing[i] else cfg.correction_floor)
             n = math.hypot(ex, ey)

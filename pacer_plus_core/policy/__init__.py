@@ -14,6 +14,9 @@ from pacer_plus_core.env.layout import observation_layout, observation_size
 from pacer_plus_core.humanoid.mjcf import LEGACY_SOLVER, PhysicsConfig
 from pacer_plus_core.policy.networks import ActorCritic, fold_side
 
+SHIPPED_POLICY = Path(__file__).resolve().parent / "data" / "pedestrian.safetensors"
+"""The shipped policy file (``demo``, ``run``, ``eval``, the ROS node and the SUMO bridge load it by default)."""
+
 LEGACY_PHYSICS_HZ = 60.0
 """The physics rate of policy files written before they recorded theirs."""
 
@@ -100,7 +103,7 @@ class Policy:
             raise PolicyError(f"{path}: unreadable policy file ({exc})") from None
         ppo, env = self.config["ppo"], self.config["env"]
         with_prior = bool(env["with_prior"])
-        preview = tuple(int(k) for k in env.get("ref_preview", ()))  # files before session 18: none
+        preview = tuple(int(k) for k in env.get("ref_preview", ()))  # files before 2026-12-18: none
         k = len(preview)
         block = observation_layout(with_prior, k)["height_map"].slice if ppo.get("height_map_embed") else None
         model = ActorCritic(observation_size(with_prior, k), 69, tuple(ppo["actor_hidden"]),
@@ -130,7 +133,7 @@ class Policy:
             self.physics = _config_physics(env) or PhysicsConfig.legacy(self.physics_hz)
         except (ValueError, KeyError, TypeError) as exc:
             raise PolicyError(f"{path}: unreadable physics settings ({exc})") from None
-        """Physics the policy was trained with and is run with (files before session 15 recorded only
+        """Physics the policy was trained with and is run with (files before 2026-12-18 recorded only
         the rate ``physics_hz``: they ran with MuJoCo's default contacts)."""
 
     def env_overrides(self) -> dict:

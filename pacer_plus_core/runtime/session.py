@@ -15,20 +15,19 @@ from collections.abc import Callable
 from pathlib import Path
 
 from pacer_plus_core import conventions as cv
+from pacer_plus_core.policy import SHIPPED_POLICY, Policy
 from pacer_plus_core.runtime.scenario import Scenario
 from pacer_plus_core.runtime.simulation import Mode, Simulation
 from pacer_plus_core.terrain import make_terrain
 
 log = logging.getLogger("pacer_plus.runtime")
 
-DEFAULT_POLICY = Path(__file__).resolve().parents[1] / "policy" / "data" / "pedestrian.safetensors"
-"""The shipped policy (loaded by ``demo``, ``run``, the ROS node and the SUMO bridge by default)."""
+DEFAULT_POLICY = SHIPPED_POLICY
+"""The shipped policy (``policy.SHIPPED_POLICY``)."""
 
 
 def default_policy():
     """The shipped ``Policy``, or None (with a logged warning) while none ships."""
-    from pacer_plus_core.policy import Policy
-
     if DEFAULT_POLICY.is_file():
         return Policy(DEFAULT_POLICY)
     log.warning("no shipped policy at %s", DEFAULT_POLICY)

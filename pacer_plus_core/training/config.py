@@ -37,7 +37,7 @@ class PPOConfig:
         side_lr_scale: with ``env.ref_preview``, the preview's inputs also reach the actor through a
             separate zero-initialised layer (``networks.ActorCritic.side_inputs``) trained at this
             multiple of the learning rate: a warm start's new inputs otherwise grow at Adam's
-            per-weight rate, far too slowly to matter within a run (training/LOG.md, session 18).
+            per-weight rate, far too slowly to matter within a run (training/lab/LOG.md, 2026-12-18).
             0: no separate layer.
         gamma, lam: discount and GAE lambda.
         clip, value_clip: PPO clipping.
@@ -48,13 +48,13 @@ class PPOConfig:
         actor_hidden, critic_hidden, disc_hidden: layer sizes.
         init_log_std: initial action log std.
         warm_log_std: on a warm start (``--init``), replace the checkpoint's action log std with
-            this (None: keep it). Lower exploration noise for fine-tuning (``training/LOG.md``,
-            session 7).
+            this (None: keep it). Lower exploration noise for fine-tuning (``training/lab/LOG.md``,
+            2026-12-15).
         noise_corr: correlation of the exploration noise from one control step to the next (AR(1):
             ``eps_t = rho * eps_(t-1) + sqrt(1 - rho^2) * xi_t``, drawn afresh when an episode ends;
             each step's noise is still N(0, std), so the PPO ratio is unchanged). 0: white noise, as
             before. A balance correction lasts 0.1-0.3 s; white noise at 30 Hz averages out over that
-            time (``training/LOG.md``, session 13).
+            time (``training/lab/LOG.md``, 2026-12-18).
         sym_coef: weight of the symmetry loss, the mean squared difference between the actor's mean
             action and the mirror of its mean action on the mirrored observation (``env/mirror.py``;
             PACER+ trains with one, ``motion_sym_loss``). 0: off, as before.
@@ -66,7 +66,7 @@ class PPOConfig:
             actor update with this decay per iteration (0: off; 0.995 averages over ~200
             iterations). The average is what the periodic check scores and what the run exports:
             averaged snapshots scored 10-20 frames above the snapshots themselves
-            (``training/LOG.md``, sessions 8-9). Normaliser statistics are copied, not averaged.
+            (``training/lab/LOG.md``, 2026-12-15 to 2026-12-17). Normaliser statistics are copied, not averaged.
         height_map_embed: embed the 400 height-map values into this many (0: feed them raw).
         amp: train a discriminator and feed its style reward to the environment.
         disc_lr, disc_batch, disc_steps, replay_size, gp_weight: discriminator settings (steps
@@ -77,7 +77,7 @@ class PPOConfig:
         assist_floor: below this the assist is switched off for good.
         assist_failures: the termination kinds (``Termination`` names) the curriculum counts as
             failures. Falls only: tracked-joint terminations outnumbered falls 4.5:1 in ``cpu_v3``
-            and held the assist at 0.52 although falls were rare (``training/LOG.md``).
+            and held the assist at 0.52 although falls were rare (``training/lab/LOG.md``).
     """
 
     horizon: int = 32
@@ -157,7 +157,7 @@ def preset(name: str) -> TrainConfig:
     if name == "cpu":
         # tracked-joint termination at PHC's evaluation distance (0.5 m) rather than 0.3 m: PACER+
         # switches its 0.25 m termination on only after 10k epochs, far beyond a CPU run
-        # full virtual assistant at the start, lowered by the curriculum (training/LOG.md, cpu_v3)
+        # full virtual assistant at the start, lowered by the curriculum (training/lab/LOG.md, cpu_v3)
         env = EnvConfig(termination=TerminationConfig(max_joint_error=0.5), assist=1.0)
         return TrainConfig(name="cpu", env=env, ppo=PPOConfig(init_log_std=-2.0))
     if name == "paper":
@@ -249,7 +249,7 @@ def apply_overrides(cfg: TrainConfig, overrides: list[str] | None) -> TrainConfi
 
 
 LEGACY_RUN_PHYSICS_HZ = 120.0
-"""The physics rate of run checkpoints saved before the config held ``env.physics`` (sessions 5-14)."""
+"""The physics rate of run checkpoints saved before the config held ``env.physics`` (2026-12-15 to 2026-12-18)."""
 
 
 def with_recorded_physics(config: dict) -> dict:

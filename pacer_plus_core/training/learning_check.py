@@ -8,7 +8,7 @@ policy from fixed start frames before and after: mean survival (control steps, o
 curriculum: ``ppo.assist_decay=0``) and every evaluation runs at it, so the curve measures the
 policy and not the curriculum; with an assist, ``unassisted_survival_steps`` says how much of it
 carries over to no help. Used by the trainer issue's slow test and for
-``training/LOG.md``; prints one JSON object with the curve.
+``training/lab/LOG.md``; prints one JSON object with the curve.
 
     python -m pacer_plus_core.training.learning_check --iterations 100 --set env.assist=0.4
 """

@@ -409,7 +409,7 @@ class Trainer:
     def _keep_best(self, entry: dict) -> None:
         """Export the policy as ``best_policy.safetensors`` when its unassisted survival is the best yet.
 
-        PPO's deterministic score wanders between checks (``training/LOG.md``, 2026-12-15), so the
+        PPO's deterministic score wanders between checks (``training/lab/LOG.md``, 2026-12-15), so the
         last policy of a run is not necessarily its best.
         """
         best = self.progress.best_eval

@@ -1,0 +1,12 @@
+# Runtime fall check (training/lab/LOG.md, 2026-12-15): pacer-plus run THIS_FILE --policy P --out DIR --no-progress --json; read "falls".
+name: straight
+duration: 10
+seed: 0
+terrain: {kind: flat, seed: 0}
+camera: {mode: follow, target: walker}
+pedestrians:
+  - id: walker
+    body: {height: 1.75, mass: 70, sex: male}
+    path: [[-7, 0], [7, 0]]
+    speed: 1.2
+    mode: physics

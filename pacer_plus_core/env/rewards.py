@@ -182,7 +182,13 @@ def terminations(
     tracking = np.any(mask & (joint_err > cfg.max_joint_error), axis=1)
     code[tracking] = Termination.TRACKING
     code[np.linalg.norm(sim.pos[:, 0, :2] - traj_now, axis=-1) > cfg.max_traj_error] = Termination.TRAJECTORY
-    height = sim.pos[..., 2] - ground
-    fall = np.any(height[:, list(FALL_BODIES)] < cfg.fall_height, axis=1) | (height[:, 0] < cfg.min_pelvis_height)
-    code[fall] = Termination.FALL
+    code[fallen(sim.pos[..., 2] - ground, cfg)] = Termination.FALL
     return code
+
+
+def fallen(height: np.ndarray, cfg: TerminationConfig) -> np.ndarray:
+    """``(N,)`` whether each body is down: ``height (N, 24)`` of each body above the ground.
+
+    The training termination's fall test, and the runtime's (``runtime.Simulation``).
+    """
+    return np.any(height[:, list(FALL_BODIES)] < cfg.fall_height, axis=1) | (height[:, 0] < cfg.min_pelvis_height)

@@ -1,0 +1,188 @@
+"""A runtime pedestrian: its mode, its published state, its mutable record and kinematic playback."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
+from pacer_plus_core.env.observations import previous_poses
+from pacer_plus_core.env.references import ReferencePool
+from pacer_plus_core.humanoid.body import BodyParams
+from pacer_plus_core.motion.clip import MotionClip
+from pacer_plus_core.planner import PlanResult
+from pacer_plus_core.trajectory import Trajectory
+
+BLEND_S = 0.5
+"""Seconds over which a kinematic pedestrian's offset from its last shown pose to a new reference decays."""
+
+
+class Mode(enum.StrEnum):
+    """How a pedestrian is animated."""
+
+    PHYSICS = "physics"
+    KINEMATIC = "kinematic"
+
+
+@dataclass(frozen=True)
+class PedestrianState:
+    """One pedestrian at one frame.
+
+    Attributes:
+        pid: identifier.
+        mode: the mode it is animated in now (``kinematic`` when physics was asked for without a policy).
+        pos, rot: ``(24, 3)`` / ``(24, 4)`` world body positions and rotations (w-first).
+        hinge, hinge_vel: ``(69,)`` joint angles (rad) and rates (rad/s), ``JOINT_NAMES`` order.
+        vel, angvel: pelvis linear and angular velocity (world frame).
+        fallen: on the ground after a fall (physics only).
+        recovering: re-initialised after a fall within the last second.
+        falls: falls so far.
+        traj_error: pelvis xy distance to where the trajectory is now (m).
+        tracking_error: mean body position error to the reference (m).
+        assist_force: the assist's pelvis force this frame (N; 0 for unassisted policies).
+        warnings: problems met while planning this pedestrian (e.g. content that failed).
+        assist_torque: the assist's pelvis torque this frame (N·m).
+        assist_force_bw: ``assist_force`` as a share of body weight.
+        assist_peak: the largest assist force of this pedestrian so far (N).
+        assist_duty: share of this pedestrian's physics frames so far with the assist force above
+            ``control.ASSIST_DUTY_BW`` of body weight.
+        assist_released: the assist has let go after a vehicle contact or an impulse and not yet
+            taken hold again (the body is under pure physics).
+        vehicle_contact: a vehicle touches the body this frame.
+    """
+
+    pid: str
+    mode: Mode
+    pos: np.ndarray
+    rot: np.ndarray
+    hinge: np.ndarray
+    hinge_vel: np.ndarray
+    vel: np.ndarray
+    angvel: np.ndarray
+    fallen: bool
+    recovering: bool
+    falls: int
+    traj_error: float
+    tracking_error: float
+    assist_force: float
+    warnings: tuple[str, ...] = ()
+    assist_torque: float = 0.0
+    assist_force_bw: float = 0.0
+    assist_peak: float = 0.0
+    assist_duty: float = 0.0
+    assist_released: bool = False
+    vehicle_contact: bool = False
+
+    @property
+    def qpos(self) -> np.ndarray:
+        """MuJoCo ``qpos (76,)`` of this pose (free joint at the pelvis, then the hinges): for rendering."""
+        return np.concatenate([self.pos[0], self.rot[0], self.hinge])
+
+
+@dataclass
+class Pedestrian:
+    """The runtime's mutable record of one pedestrian (``Simulation.pedestrians``; read out as ``PedestrianState``)."""
+
+    pid: str
+    mode: Mode
+    body: BodyParams
+    trajectory: Trajectory
+    content: str | MotionClip | None
+    parts: str | tuple[str, ...] | None
+    start_time: float
+    result: PlanResult | None = None
+    pool: ReferencePool | None = None
+    offset_tick: int = 0
+    plan_start_tick: int = 0
+    data: mujoco.MjData | None = None
+    model: mujoco.MjModel | None = None  # its own copy when the world has vehicle slots (their sizes vary)
+    pos: np.ndarray = field(default_factory=lambda: np.zeros((cv.NUM_BODIES, 3)))
+    rot: np.ndarray = field(default_factory=lambda: np.tile([1.0, 0, 0, 0], (cv.NUM_BODIES, 1)))
+    prev_pos: np.ndarray = field(default_factory=lambda: np.zeros((cv.NUM_BODIES, 3)))
+    prev_rot: np.ndarray = field(default_factory=lambda: np.tile([1.0, 0, 0, 0], (cv.NUM_BODIES, 1)))
+    hinge: np.ndarray = field(default_factory=lambda: np.zeros(cv.NUM_DOF))
+    hinge_vel: np.ndarray = field(default_factory=lambda: np.zeros(cv.NUM_DOF))
+    active: bool = False
+    fallen_at: float | None = None
+    recovered_at: float | None = None
+    falls: int = 0
+    blend: tuple[np.ndarray, np.ndarray, np.ndarray, int] | None = None  # offsets (pos, rot, hinge), start tick
+    assist_force: float = 0.0
+    assist_torque: float = 0.0
+    assist_peak: float = 0.0
+    assist_frames: int = 0  # physics frames so far
+    assist_busy: int = 0  # of those, frames above control.ASSIST_DUTY_BW of body weight
+    released_at: float | None = None  # when the assist let go (None: holding)
+    disturbed_at: float = -np.inf  # the last vehicle contact or impulse
+    impulse: np.ndarray | None = None  # an external push to apply over the next frame (N·s)
+    vehicle_contact: bool = False
+    touched: bool = False  # a car touched the body before this frame's physics
+    warnings: list[str] = field(default_factory=list)
+
+
+def start_from_reference_velocities(p: Pedestrian, f: int) -> None:
+    """Previous poses that make the first finite-difference velocities the reference's at ``f``.
+
+    The training environment's reset starts the same way (``observations.previous_poses``).
+    """
+    p.prev_pos, p.prev_rot = previous_poses(p.pos, p.rot, p.pool.body.vel[f], p.pool.body.angvel[f])
+
+
+def start_blend(p: Pedestrian, shown: tuple[np.ndarray, np.ndarray, np.ndarray], f: int, tick: int) -> None:
+    """Blend from the ``shown`` (pos, rot, hinge) into the reference at frame ``f`` over ``BLEND_S``."""
+    b = p.pool.body
+    d_rot = rot.quat_mul(shown[1], rot.quat_conjugate(b.rot[f]))
+    p.blend = (shown[0] - b.pos[f], d_rot, shown[2] - p.pool.hinge[f], tick)
+
+
+def step_kinematic(p: Pedestrian, f: int, tick: int) -> None:
+    """Show the reference's frame ``f`` (blended from the last shown pose while a blend runs)."""
+    p.prev_pos, p.prev_rot = p.pos, p.rot
+    pos, quat, hinge = p.pool.body.pos[f], p.pool.body.rot[f], p.pool.hinge[f]
+    p.hinge_vel = p.pool.hinge_vel[f]
+    if p.blend is not None:  # decay the offset from the last shown pose (inertialisation-like)
+        d_pos, d_rot, d_hinge, start = p.blend
+        w = (tick - start) / (BLEND_S * cv.CONTROL_HZ)
+        if w >= 1.0:
+            p.blend = None
+        else:
+            keep = 0.5 + 0.5 * np.cos(np.pi * w)  # 1 → 0, smooth at both ends
+            pos = pos + keep * d_pos
+            ident = np.tile([1.0, 0.0, 0.0, 0.0], (cv.NUM_BODIES, 1))
+            quat = rot.quat_mul(rot.quat_slerp(ident, d_rot, np.full(cv.NUM_BODIES, keep)), quat)
+            hinge = hinge + keep * d_hinge
+    p.pos, p.rot, p.hinge = pos, quat, hinge  # views of the plan (read-only use) unless blended
+    p.assist_force = p.assist_torque = 0.0
+
+
+NO_POLICY = "no policy loaded: physics pedestrians run KINEMATIC (planner playback, no physics)"
+
+
+def read_states(peds: list[Pedestrian], frames: list[int], physics: list[bool], weights: list[float],
+                no_policy: bool) -> list[PedestrianState]:  # fmt: skip
+    """The states of ``peds`` (at plan frames ``frames``; ``physics``: run by the policy; ``weights`` in N)."""
+    pos, rot_now = np.stack([p.pos for p in peds]), np.stack([p.rot[0] for p in peds])
+    prev_root, prev_rot = np.stack([p.prev_pos[0] for p in peds]), np.stack([p.prev_rot[0] for p in peds])
+    ref_pos = np.stack([p.pool.body.pos[f] for p, f in zip(peds, frames, strict=True)])
+    traj_now = np.stack([p.pool.traj_now[f] for p, f in zip(peds, frames, strict=True)])
+    vel = (pos[:, 0] - prev_root) / cv.CONTROL_DT
+    angvel = rot.angular_velocity(prev_rot, rot_now, cv.CONTROL_DT)
+    traj_err = np.linalg.norm(pos[:, 0, :2] - traj_now, axis=-1)
+    track_err = np.linalg.norm(pos - ref_pos, axis=-1).mean(axis=1)
+    out = []
+    for i, p in enumerate(peds):
+        phys = physics[i]
+        warnings = tuple(p.warnings) + ((NO_POLICY,) if p.mode is Mode.PHYSICS and no_policy else ())
+        out.append(PedestrianState(
+            p.pid, Mode.PHYSICS if phys else Mode.KINEMATIC, p.pos, p.rot, p.hinge, p.hinge_vel, vel[i],
+            angvel[i], p.fallen_at is not None, p.recovered_at is not None, p.falls, float(traj_err[i]),
+            float(track_err[i]), p.assist_force if phys else 0.0, warnings,
+            assist_torque=p.assist_torque if phys else 0.0,
+            assist_force_bw=p.assist_force / weights[i] if phys else 0.0,
+            assist_peak=p.assist_peak, assist_duty=p.assist_busy / max(p.assist_frames, 1),
+            assist_released=p.released_at is not None, vehicle_contact=p.vehicle_contact))  # fmt: skip
+    return out

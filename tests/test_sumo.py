@@ -11,7 +11,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 pytest.importorskip("libsumo")
-POLICY = Path(__file__).resolve().parents[1] / "training" / "runs" / "cpu_v3" / "policy.safetensors"
+POLICY = Path(__file__).resolve().parents[1] / "pacer_plus_core" / "policy" / "data" / "pedestrian.safetensors"
 
 
 def _run(args, timeout=300):

@@ -38,7 +38,7 @@ from visualization_msgs.msg import MarkerArray  # noqa: E402
 from pacer_plus_core import conventions as cv  # noqa: E402
 from pacer_plus_ros.pedestrian_node import PedestrianNode  # noqa: E402
 
-POLICY = Path(__file__).resolve().parents[2] / "training" / "runs" / "cpu_v3" / "policy.safetensors"
+POLICY = Path(__file__).resolve().parents[2] / "pacer_plus_core" / "policy" / "data" / "pedestrian.safetensors"
 
 
 class Harness:

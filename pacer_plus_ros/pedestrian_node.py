@@ -46,7 +46,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from pacer_plus_core.humanoid import build_humanoid
 from pacer_plus_core.humanoid.body import BodyParams, Sex
 from pacer_plus_core.runtime import Simulation
-from pacer_plus_core.sumo.bridge import parse_focus
+from pacer_plus_core.sumo.config import parse_focus
 from pacer_plus_ros.convert import MessageError, command_fields, joint_trajectory_to_clip, path_to_trajectory
 
 PARAMETERS = {
@@ -355,7 +355,7 @@ class PedestrianNode(Node):
                 p = self.sim.pedestrians[s.pid]
                 self._announce(s.pid, p.body, p.trajectory)
         if self.sumo_marker_pub is not None and self.bridge.running:
-            from pacer_plus_core.sumo.bridge import agent_markers_cdr
+            from pacer_plus_core.sumo.markers import agent_markers_cdr
 
             self.sumo_marker_pub.publish(agent_markers_cdr(self.bridge, self.sim.time, self.frame_id))
         self.encoder.body_tf = self._body_tf

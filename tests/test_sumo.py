@@ -80,7 +80,7 @@ def test_route_ahead_starts_at_the_person():
     """The trajectory of a taken-over person starts where it is, never behind it on its lane."""
     import numpy as np
 
-    from pacer_plus_core.sumo.bridge import _ahead_of
+    from pacer_plus_core.sumo.network import ahead_of as _ahead_of
 
     lane = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])
     np.testing.assert_array_equal(_ahead_of(lane, np.array([3.0, 0.5])), lane[1:])
@@ -124,7 +124,8 @@ def test_bad_network_fails_clearly_with_a_closed_bag(tmp_path):
     cfg.write_text(f'<configuration><input><net-file value="{bad}"/></input></configuration>')
     rc, out, err = _script(f"""
         from pathlib import Path
-        from pacer_plus_core.sumo.bridge import BridgeConfig, SumoError, run_cosim
+        from pacer_plus_core.sumo.bridge import BridgeConfig, SumoError
+        from pacer_plus_core.sumo.cosim import run_cosim
         try:
             run_cosim(BridgeConfig(Path({str(cfg)!r})), 5.0, Path({str(tmp_path / 'out')!r}))
         except SumoError as exc:
@@ -149,7 +150,8 @@ def test_sumo_exiting_mid_run_ends_cleanly(town, tmp_path):
                 self.ls.close()  # SUMO goes away under the bridge
             step(self)
         B.SumoBridge.step = dying
-        s = B.run_cosim(B.BridgeConfig(Path({str(town)!r}), seed=42), 10.0, Path({str(tmp_path)!r}))
+        from pacer_plus_core.sumo.cosim import run_cosim
+        s = run_cosim(B.BridgeConfig(Path({str(town)!r}), seed=42), 10.0, Path({str(tmp_path)!r}))
         print(json.dumps(s))
     """, tmp_path)  # fmt: skip
     assert rc == 0, err[-2000:]

@@ -47,7 +47,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Generate or take the scenario, co-simulate, summarise."""
     from pacer_plus_core.runtime.session import resolve_policy
-    from pacer_plus_core.sumo.bridge import BridgeConfig, ContentRule, SumoError, parse_focus, run_cosim
+    from pacer_plus_core.sumo.config import BridgeConfig, ContentRule, parse_focus
+    from pacer_plus_core.sumo.cosim import run_cosim
+    from pacer_plus_core.sumo.network import SumoError
     from pacer_plus_core.sumo.town import make_town, write_scenario
 
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(levelname)s: %(message)s")

@@ -18,7 +18,6 @@ from __future__ import annotations
 import contextlib
 import logging
 import math
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,8 +26,9 @@ import numpy as np
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.runtime import Mode, Simulation
+from pacer_plus_core.sumo.config import BridgeConfig, ContentRule, parse_focus
+from pacer_plus_core.sumo.network import SumoError, ahead_of, flat_terrain_for, keep_route, net_file_of, zebra_crossings
 from pacer_plus_core.sumo.town import STEP_LENGTH, sumo_binary
-from pacer_plus_core.terrain import Terrain, TerrainKind
 from pacer_plus_core.trajectory import Trajectory
 
 log = logging.getLogger("pacer_plus.sumo")
@@ -40,65 +40,6 @@ MIN_LANE_POS = 1.5
 """... and at least this far (m) into (and from the end of) their current edge, so that a body that
 sways back does not step behind the start of its edge (SUMO 1.28 crashed when keepRoute 2 put a
 person onto the walking area behind its current edge; keepRoute 3 clamps it to the edge's start)."""
-
-
-class SumoError(RuntimeError):
-    """SUMO failed (bad input files, SUMO exiting mid-run)."""
-
-
-@dataclass(frozen=True)
-class ContentRule:
-    """Content a pacer_plus pedestrian shows when something happens around it.
-
-    ``when="vehicle_stopped"``: a car within ``distance`` m has stopped (speed < 0.3 m/s) — e.g.
-    wave at the car that stopped for you. The content plays once per ``cooldown`` seconds.
-    """
-
-    content: str = "wave_right"
-    parts: str | None = "right_arm"
-    when: str = "vehicle_stopped"
-    distance: float = 12.0
-    cooldown: float = 15.0
-
-
-@dataclass(frozen=True)
-class BridgeConfig:
-    """Co-simulation settings.
-
-    Attributes:
-        sumocfg: the SUMO configuration (network + routes).
-        physics_radius: SUMO pedestrians within this distance of the focus become physics pedestrians (m).
-        max_physics: at most this many at a time.
-        kinematic_radius: SUMO pedestrians within this distance (beyond ``physics_radius``, or over
-            ``max_physics``) become full-body kinematic pedestrians driven by pacer_plus (0: none).
-        lookahead: metres of the route ahead that become a physics pedestrian's trajectory.
-        focus: world xy of the focus (default: the junction nearest the network's centre).
-        focus_vehicle: a SUMO vehicle id the focus follows while it drives (an ego car); the fixed
-            ``focus`` is used before it departs and after it arrives.
-        seed: SUMO's random seed.
-        content_rules: ``ContentRule`` s applied to every pedestrian pacer_plus drives.
-        vehicle_slots: the nearest cars put as kinematic boxes into each physics pedestrian's world
-            (contacts are simulated and counted).
-        scene: ``network`` (sidewalks raised by a curb, roads and crossings at road level, from the
-            network's lanes: ``sumo.scene``) or ``flat``.
-        yield_to_bodies: a driver layer on top of SUMO's: a car with a pacer_plus body in its path
-            (ahead within its braking distance + 6 m, within half its width + 1 m of its heading
-            line) is slowed to stop 2 m short of it (``vehicle.setSpeed``; released when clear).
-            SUMO 1.28 alone does not stop for an external person on an unsignalised zebra crossing.
-    """
-
-    sumocfg: Path
-    physics_radius: float = 30.0
-    max_physics: int = 10
-    kinematic_radius: float = 0.0
-    lookahead: float = 40.0
-    focus: tuple[float, float] | None = None
-    focus_vehicle: str | None = None
-    seed: int = 0
-    scene: str = "network"
-    vehicle_slots: int = 4
-    content_rules: tuple[ContentRule, ...] = ()
-    yield_to_bodies: bool = True
 
 
 @dataclass
@@ -132,77 +73,6 @@ class Stats:
     position_errors: list[float] = field(default_factory=list)
 
 
-def parse_focus(text: str | None, name: str = "focus") -> tuple[float, float] | None:
-    """``"x,y"`` → ``(x, y)``; empty or None → None (the default focus).
-
-    Raises:
-        ValueError: naming ``name`` for anything else.
-    """
-    if text is None or not str(text).strip():
-        return None
-    try:
-        x, y = (float(v) for v in str(text).split(","))
-    except ValueError:
-        raise ValueError(f"{name} must be x,y, got {text!r}") from None
-    return x, y
-
-
-def flat_terrain_for(net) -> Terrain:
-    """A flat terrain covering the network's bounding box (plus 10 m), 0.5 m cells."""
-    (x0, y0), (x1, y1) = net.getBBoxXY()
-    cell = 0.5
-    nx, ny = int((x1 - x0 + 20) / cell) + 1, int((y1 - y0 + 20) / cell) + 1
-    return Terrain(np.zeros((ny, nx)), cell, (x0 - 10.0, y0 - 10.0), np.ones((ny, nx), dtype=bool), TerrainKind.FLAT)
-
-
-ZEBRA_NEAR = 3.0
-"""A sidewalk or walking area this close (m) to an unsignalised zebra crossing gets keepRoute 3."""
-
-
-def zebra_crossings(net) -> list:
-    """The lanes of unsignalised crossings where pedestrians have priority (zebra crossings).
-
-    A crossing at a junction without traffic lights whose pedestrian link is major (``M``).
-    """
-    out = []
-    for edge in net.getEdges(withInternal=True):
-        if edge.getFunction() != "crossing" or "traffic_light" in edge.getToNode().getType():
-            continue
-        states = [c.getState() for conns in edge.getIncoming().values() for c in conns]
-        if "M" in states:
-            out.extend(edge.getLanes())
-    return out
-
-
-def keep_route(net, x: float, y: float, zebras: list = ()) -> int:
-    """``moveToXY``'s keepRoute for a pacer_plus pedestrian at (x, y) (sumo-coupling.md §7).
-
-    On a crossing 2 (cars stop for it); on a car lane outside crossings (jaywalking) 6, so that
-    cars see the person on their lane; on a sidewalk or walking area within ``ZEBRA_NEAR`` of an
-    unsignalised zebra crossing (``zebras``, from ``zebra_crossings``) 3, keeping it on its
-    route's edges (a free person standing at a zebra corner stops cars forever); everywhere else 2.
-
-    (With SUMO 1.28, 2 crashed ``simulationStep`` when a body stepped back onto a walking area
-    behind its current edge; the route-ahead bug that walked taken-over people backwards caused
-    that, and after its fix 2 runs cleanly: ``tests/test_sumo.py``.)
-    """
-    best = None
-    for lane, dist in net.getNeighboringLanes(x, y, 3.0, includeJunctions=True):
-        if dist <= lane.getWidth() / 2 + 0.1 and (best is None or dist < best[1]):
-            best = (lane, dist)
-    if best is None:
-        return 2
-    lane = best[0]
-    if lane.getEdge().getFunction() == "crossing":
-        return 2
-    if lane.allows("passenger") and not lane.allows("pedestrian"):
-        return 6
-    for z in zebras:
-        if z.getClosestLanePosAndDist((x, y))[1] <= z.getWidth() / 2 + ZEBRA_NEAR:
-            return 3
-    return 2
-
-
 class SumoBridge:
     """Runs SUMO and the pacer_plus ``Simulation`` together (see the module docstring)."""
 
@@ -216,7 +86,7 @@ class SumoBridge:
         cfg_path = Path(cfg.sumocfg)
         if not cfg_path.is_file():
             raise SumoError(f"{cfg_path}: no such SUMO configuration")
-        net_file = _net_file(cfg_path)
+        net_file = net_file_of(cfg_path)
         try:
             self.net = sumolib.net.readNet(str(net_file), withInternal=True, withPedestrianConnections=True)
         except Exception as exc:  # sumolib raises plain exceptions (xml.sax errors, KeyError, ...)
@@ -449,7 +319,7 @@ class SumoBridge:
             if np.linalg.norm(shape[-1] - pts[-1]) < np.linalg.norm(shape[0] - pts[-1]):
                 shape = shape[::-1]  # walking against the edge direction
             if eid == road:  # only the part of its lane ahead of the person
-                shape = _ahead_of(shape, pts[0])
+                shape = ahead_of(shape, pts[0])
             pts.extend(shape)
             length = np.sum(np.linalg.norm(np.diff(np.array(pts), axis=0), axis=1))
             if length >= self.cfg.lookahead:
@@ -595,166 +465,4 @@ class SumoBridge:
         self.sim.close()
 
 
-def _ahead_of(shape: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """The vertices of polyline ``shape`` beyond the projection of ``p`` onto it (in shape order).
-
-    Starting from the nearest *vertex* instead sent a person 3 m back to the start of its lane at
-    take-over whenever the lane was a single segment.
-    """
-    seg = np.diff(shape, axis=0)
-    seg_len = np.linalg.norm(seg, axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(seg_len)])
-    t = np.clip(np.einsum("ij,ij->i", p - shape[:-1], seg) / np.maximum(seg_len**2, 1e-12), 0.0, 1.0)
-    d = np.linalg.norm(shape[:-1] + t[:, None] * seg - p, axis=1)
-    k = int(np.argmin(d))
-    along = cum[k] + t[k] * seg_len[k]
-    return shape[cum > along + 0.05]
-
-
-def _net_file(cfg: Path) -> Path:
-    import xml.etree.ElementTree as ET
-
-    try:
-        root = ET.parse(cfg).getroot()
-    except ET.ParseError as exc:
-        raise SumoError(f"{cfg}: not valid XML ({exc})") from None
-    node = root.find("./input/net-file")
-    if node is None or not node.get("value"):
-        raise SumoError(f"{cfg}: no <input><net-file value=.../> entry")
-    path = (cfg.parent / node.get("value")).resolve()
-    if not path.is_file():
-        raise SumoError(f"{cfg}: network file {path} does not exist")
-    return path
-
-
-def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progress: bool = False,
-              video: Path | None = None) -> dict:  # fmt: skip
-    """Run the co-simulation for ``duration`` s, recording to ``out/bag``; returns the summary.
-
-    The bag has the pedestrians (as ``pacer-plus run``) plus ``/sumo/markers`` (cars as boxes, SUMO
-    pedestrians as cylinders) at 30 Hz. Any SUMO failure ends the run with the bag closed.
-    """
-    import shutil
-
-    from tqdm import tqdm
-
-    from pacer_plus_core.humanoid import build_humanoid
-    from pacer_plus_core.recording import BagRecorder
-
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    bag_path = out / "bag"
-    if bag_path.exists():
-        shutil.rmtree(bag_path)
-    rec = BagRecorder(bag_path)
-    rec.add_static(0.0)
-    announced: set[str] = set()
-    urdfs: dict = {}
-    bridge = None
-    t0 = time.perf_counter()
-    frames = round(duration * cv.CONTROL_HZ)
-    done = 0
-    interrupted = False
-    video_frames: list = []
-    follow: list = []  # the camera follows the pacer_plus pedestrian nearest the focus
-    shapes: list = []  # SUMO cars and pedestrians near the camera
-    try:
-        bridge = SumoBridge(cfg, policy=policy, recorder=rec)
-        for k in tqdm(range(frames), desc="co-simulate", unit="frame", disable=not progress):
-            bridge.step()
-            if not bridge.running:
-                break
-            t = bridge.sim.time
-            states = bridge.sim.states()
-            for s in states:  # each taken-over pedestrian's body and path, once, as run's bag has them
-                if s.pid not in announced:
-                    announced.add(s.pid)
-                    ped = bridge.sim.pedestrians[s.pid]
-                    if ped.body not in urdfs:
-                        urdfs[ped.body] = build_humanoid(ped.body.height, ped.body.mass, ped.body.sex).urdf()
-                    pts = ped.trajectory.points
-                    rec.add_pedestrian(s.pid, t, urdfs[ped.body], pts, bridge.sim.terrain.height_at(pts))
-            rec.write_frame(t, states)
-            rec.write_raw("/sumo/markers", "visualization_msgs/msg/MarkerArray", t, agent_markers_cdr(bridge, t))
-            done = k + 1
-            if video is not None and k % 3 == 0:
-                video_frames.append([(bridge.sim.model_of(s.pid), s.qpos) for s in states])
-                near = min(states, key=lambda s: np.linalg.norm(s.pos[0, :2] - bridge.focus), default=None)
-                follow.append(None if near is None else near.pos[0])
-                shapes.append(_agent_shapes(bridge, bridge.focus if near is None else near.pos[0, :2]))
-    except KeyboardInterrupt:
-        interrupted = True
-    except SumoError as exc:  # the finally below closes the bag before the caller sees this
-        raise SumoError(f"{exc} (bag {bag_path} closed)") from None
-    finally:
-        rec.close()
-        if bridge is not None:
-            bridge.close()
-    wall = time.perf_counter() - t0
-    if video is not None and any(video_frames):
-        from pacer_plus_core.env.scene import scene_model
-        from pacer_plus_core.humanoid.body import BodyParams, design_body
-        from pacer_plus_core.rendering import render_pedestrian_video
-
-        scene = scene_model(design_body(BodyParams()), bridge.sim.terrain)
-        cam = {"lookat": [*bridge.focus, 0.8], "distance": 7.0, "elevation": -20.0}
-        render_pedestrian_video(video_frames, scene, video, fps=10, camera=cam, follow=follow, progress=progress,
-                                extras=shapes)  # fmt: skip
-    st = bridge.stats
-    errs = st.position_errors
-    return {"sumo_agents": st.max_agents, "physics_pedestrians": st.max_physics,
-            "kinematic_pedestrians": st.max_kinematic, "mode_switches": st.mode_switches,
-            "content_events": st.content_events, "handovers": st.handovers_out,
-            "handovers_in": st.handovers_in, "clean_handovers": st.clean_handovers_out,
-            "contacts": bridge.sim.vehicle_contacts,
-            "falls": bridge.sim.falls,
-            **bridge.sim.assist_figures(),
-            "sumo_collisions": st.collisions, "errors": len(st.errors), "error_messages": st.errors,
-            "sim_seconds": round(done / cv.CONTROL_HZ, 2), "wall_seconds": round(wall, 2),
-            "realtime_factor": round(done / cv.CONTROL_HZ / max(wall, 1e-9), 3),
-            "position_error_max_m": round(max(errs), 4) if errs else None, "bag": str(bag_path),
-            "video": str(video) if video is not None and any(video_frames) else None,
-            "interrupted": interrupted}  # fmt: skip
-
-
-def _agent_shapes(bridge: SumoBridge, around: np.ndarray, radius: float = 40.0) -> np.ndarray:
-    """SUMO agents within ``radius`` of ``around`` as ``rendering`` shapes: cars as boxes, people as capsules."""
-    import mujoco
-
-    from pacer_plus_core.env.scene import VEHICLE_CLEARANCE
-
-    rows = []
-    for kind, xy, yaw, (length, width, height) in bridge.agents_at().values():
-        if np.linalg.norm(xy - around) > radius:
-            continue
-        ground = float(bridge.sim.terrain.height_at(np.asarray(xy)[None])[0])
-        if kind == "vehicle":
-            rows.append([mujoco.mjtGeom.mjGEOM_BOX, *xy, ground + VEHICLE_CLEARANCE + height / 2, yaw,
-                         length / 2, width / 2, height / 2, 0.2, 0.35, 0.8, 1.0])  # fmt: skip
-        else:
-            rows.append([mujoco.mjtGeom.mjGEOM_CAPSULE, *xy, ground + 0.85, yaw, 0.2, 0.2, 0.65, 0.6, 0.6, 0.6, 1.0])
-    return np.array(rows, dtype=np.float64).reshape(-1, 12)
-
-
-def agent_markers_cdr(bridge: SumoBridge, t: float, frame_id: str = "map") -> bytes:
-    """``/sumo/markers`` (``visualization_msgs/msg/MarkerArray``) as CDR bytes, for the bag and ROS."""
-    from pacer_plus_core.recording.bag import serialize
-
-    return serialize(_agent_markers(bridge, t, frame_id), "visualization_msgs/msg/MarkerArray")
-
-
-def _agent_markers(bridge: SumoBridge, t: float, frame_id: str = "map"):
-    """SUMO-owned agents as markers: cars as boxes, SUMO pedestrians as cylinders."""
-    from pacer_plus_core.recording.bag import T, marker, stamp
-
-    st = stamp(t)
-    markers = []
-    for i, (aid, (kind, xy, yaw, (length, width, height))) in enumerate(sorted(bridge.agents_at().items())):
-        q = rot.quat_from_heading(np.array(yaw))
-        if kind == "vehicle":
-            markers.append(marker(st, frame_id, "sumo_vehicles", i, 1, (xy[0], xy[1], height / 2), q,
-                                  (length, width, height), (0.2, 0.4, 0.9, 1.0), text=aid))  # fmt: skip
-        else:
-            markers.append(marker(st, frame_id, "sumo_persons", i, 3, (xy[0], xy[1], 0.85), q, (0.5, 0.5, 1.7),
-                                  (0.6, 0.6, 0.6, 1.0), text=aid))  # fmt: skip
-    return T["visualization_msgs/msg/MarkerArray"](markers=markers)
+__all__ = ["BridgeConfig", "ContentRule", "SumoBridge", "SumoError", "keep_route", "parse_focus"]

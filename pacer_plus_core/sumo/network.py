@@ -1,0 +1,102 @@
+"""SUMO network geometry for the bridge: the ground under it, zebra crossings, keepRoute, routes ahead."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pacer_plus_core.terrain import Terrain, TerrainKind
+
+
+class SumoError(RuntimeError):
+    """SUMO failed (bad input files, SUMO exiting mid-run)."""
+
+
+def flat_terrain_for(net) -> Terrain:
+    """A flat terrain covering the network's bounding box (plus 10 m), 0.5 m cells."""
+    (x0, y0), (x1, y1) = net.getBBoxXY()
+    cell = 0.5
+    nx, ny = int((x1 - x0 + 20) / cell) + 1, int((y1 - y0 + 20) / cell) + 1
+    return Terrain(np.zeros((ny, nx)), cell, (x0 - 10.0, y0 - 10.0), np.ones((ny, nx), dtype=bool), TerrainKind.FLAT)
+
+
+ZEBRA_NEAR = 3.0
+"""A sidewalk or walking area this close (m) to an unsignalised zebra crossing gets keepRoute 3."""
+
+
+def zebra_crossings(net) -> list:
+    """The lanes of unsignalised crossings where pedestrians have priority (zebra crossings).
+
+    A crossing at a junction without traffic lights whose pedestrian link is major (``M``).
+    """
+    out = []
+    for edge in net.getEdges(withInternal=True):
+        if edge.getFunction() != "crossing" or "traffic_light" in edge.getToNode().getType():
+            continue
+        states = [c.getState() for conns in edge.getIncoming().values() for c in conns]
+        if "M" in states:
+            out.extend(edge.getLanes())
+    return out
+
+
+def keep_route(net, x: float, y: float, zebras: list = ()) -> int:
+    """``moveToXY``'s keepRoute for a pacer_plus pedestrian at (x, y) (sumo-coupling.md §7).
+
+    On a crossing 2 (cars stop for it); on a car lane outside crossings (jaywalking) 6, so that
+    cars see the person on their lane; on a sidewalk or walking area within ``ZEBRA_NEAR`` of an
+    unsignalised zebra crossing (``zebras``, from ``zebra_crossings``) 3, keeping it on its
+    route's edges (a free person standing at a zebra corner stops cars forever); everywhere else 2.
+
+    (With SUMO 1.28, 2 crashed ``simulationStep`` when a body stepped back onto a walking area
+    behind its current edge; the route-ahead bug that walked taken-over people backwards caused
+    that, and after its fix 2 runs cleanly: ``tests/test_sumo.py``.)
+    """
+    best = None
+    for lane, dist in net.getNeighboringLanes(x, y, 3.0, includeJunctions=True):
+        if dist <= lane.getWidth() / 2 + 0.1 and (best is None or dist < best[1]):
+            best = (lane, dist)
+    if best is None:
+        return 2
+    lane = best[0]
+    if lane.getEdge().getFunction() == "crossing":
+        return 2
+    if lane.allows("passenger") and not lane.allows("pedestrian"):
+        return 6
+    for z in zebras:
+        if z.getClosestLanePosAndDist((x, y))[1] <= z.getWidth() / 2 + ZEBRA_NEAR:
+            return 3
+    return 2
+
+
+def ahead_of(shape: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """The vertices of polyline ``shape`` beyond the projection of ``p`` onto it (in shape order).
+
+    Starting from the nearest *vertex* instead sent a person 3 m back to the start of its lane at
+    take-over whenever the lane was a single segment.
+    """
+    seg = np.diff(shape, axis=0)
+    seg_len = np.linalg.norm(seg, axis=1)
+    cum = np.concatenate([[0.0], np.cumsum(seg_len)])
+    t = np.clip(np.einsum("ij,ij->i", p - shape[:-1], seg) / np.maximum(seg_len**2, 1e-12), 0.0, 1.0)
+    d = np.linalg.norm(shape[:-1] + t[:, None] * seg - p, axis=1)
+    k = int(np.argmin(d))
+    along = cum[k] + t[k] * seg_len[k]
+    return shape[cum > along + 0.05]
+
+
+def net_file_of(cfg: Path) -> Path:
+    """The network file a ``.sumocfg`` names (``SumoError`` when it is not valid XML, names none, or it is missing)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.parse(cfg).getroot()
+    except ET.ParseError as exc:
+        raise SumoError(f"{cfg}: not valid XML ({exc})") from None
+    node = root.find("./input/net-file")
+    if node is None or not node.get("value"):
+        raise SumoError(f"{cfg}: no <input><net-file value=.../> entry")
+    path = (cfg.parent / node.get("value")).resolve()
+    if not path.is_file():
+        raise SumoError(f"{cfg}: network file {path} does not exist")
+    return path

@@ -127,7 +127,7 @@ def test_export_from_a_checkpoint_alone_equals_the_trainers_export(tiny, tmp_pat
     from safetensors import safe_open
     from safetensors.torch import load_file
 
-    from pacer_plus_core.training.runner import export_checkpoint
+    from pacer_plus_core.training.checkpoint import export_checkpoint
 
     t = _trainer(tiny, tmp_path / "run")
     t.iterate()
@@ -342,7 +342,7 @@ def test_side_layer_learns_the_preview_faster_and_folds_into_the_policy_file(tin
 def test_weight_average_is_checked_exported_and_resumed(tiny, tmp_path):
     """``ppo.ema_decay``: an average of the weights that moves by (1 - decay) per actor update."""
     from pacer_plus_core.policy import Policy
-    from pacer_plus_core.training.runner import export_checkpoint
+    from pacer_plus_core.training.checkpoint import export_checkpoint
 
     cfg, pool, terrain = tiny
     cfg = override(cfg, "ppo.ema_decay", "0.5")
@@ -426,13 +426,14 @@ def test_checkpoints_from_before_value_normalisation_still_load(tiny, tmp_path):
 def test_shipped_training_configs_load():
     from pathlib import Path
 
-    files = sorted((Path(__file__).parents[1] / "training" / "configs").glob("*.yaml"))
-    assert files
+    root = Path(__file__).parents[1] / "training"
+    files = sorted((root / "configs").glob("*.yaml")) + sorted((root / "lab" / "configs").glob("*.yaml"))
+    assert len(files) > 2
     for f in files:
         cfg = load_config(str(f))
         assert cfg.name == "cpu" and cfg.max_samples > 0, f
-    bf = load_config(str(files[0].parent / "balance_first.yaml"))
-    assert bf.env.assist == 0.0 and bf.env.masks.probs == (("whole", 1.0),) and bf.ppo.assist_decay == 0.0
+    shipped = load_config(str(root / "configs" / "physics_assist.yaml"))
+    assert shipped.env.assist == 0.6 and shipped.env.reward.assist_coef == 0.5 and shipped.ppo.assist_decay == 0.003
 
 
 def test_adaptive_learning_rate_follows_the_update_kl(tiny, tmp_path):
@@ -497,7 +498,7 @@ def test_checkpoints_saved_before_the_physics_setting_resume_and_export_at_120_h
 
     from pacer_plus_core.cli import main
     from pacer_plus_core.policy import Policy
-    from pacer_plus_core.training.runner import export_checkpoint
+    from pacer_plus_core.training.checkpoint import export_checkpoint
 
     t = _trainer(tiny, tmp_path / "run")
     t.iterate()

@@ -44,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from pacer_plus_core.training.runner import Trainer
 
     if args.export_only:
-        from pacer_plus_core.training.runner import export_checkpoint
+        from pacer_plus_core.training.checkpoint import export_checkpoint
 
         if args.resume is None or args.export is None:
             raise ValueError("--export-only needs --resume DIR and --export FILE")

@@ -103,3 +103,51 @@ class ReplayBuffer:
     def sample(self, n: int) -> np.ndarray:
         """``n`` random stored rows."""
         return self.data[self.rng.integers(self.size, size=n)]
+
+
+class Style:
+    """The AMP side of training: the discriminator, its optimiser, replay buffer and demonstrations.
+
+    ``reward`` is the environment's ``amp_reward_fn`` (it keeps each step's agent transitions);
+    ``update`` trains the discriminator on them once per iteration (``ppo.disc_*``).
+    """
+
+    def __init__(self, p, seed: int, terrain) -> None:
+        from pacer_plus_core.motion.library import library_clips
+        from pacer_plus_core.policy.networks import Discriminator
+
+        self.p = p
+        self.terrain = terrain
+        self.demo = demo_transitions(library_clips("locomotion"))
+        self.disc = Discriminator(TRANSITION_DIM, p.disc_hidden)
+        self.disc.norm.update(torch.from_numpy(self.demo))
+        self.opt = torch.optim.Adam(self.disc.net.parameters(), lr=p.disc_lr)
+        self.replay = ReplayBuffer(p.replay_size, TRANSITION_DIM, seed=seed)
+        self._buffer: list[np.ndarray] = []
+
+    def reward(self, prev: BodyState, cur: BodyState) -> np.ndarray:
+        """The style reward of one step's transitions (kept for the next ``update``)."""
+        ground = self.terrain.height_at(cur.pos[:, 0, :2])
+        feats = transition_features(prev, cur, ground).astype(np.float32)
+        self._buffer.append(feats)
+        return style_reward(self.disc, torch.from_numpy(feats)).numpy()
+
+    def update(self, rng: np.random.Generator) -> dict[str, float]:
+        """``disc_steps`` discriminator steps: half this iteration's transitions, half the replay."""
+        p = self.p
+        agent_now = np.concatenate(self._buffer)
+        self._buffer.clear()
+        stats: dict[str, float] = {}
+        for _ in range(p.disc_steps):
+            half = p.disc_batch // 2
+            agent = np.concatenate([agent_now[rng.integers(len(agent_now), size=half)],
+                                    self.replay.sample(half) if self.replay.size else
+                                    agent_now[rng.integers(len(agent_now), size=half)]])  # fmt: skip
+            demo = self.demo[rng.integers(len(self.demo), size=p.disc_batch)]
+            out = discriminator_loss(self.disc, torch.from_numpy(demo), torch.from_numpy(agent), p.gp_weight)
+            self.opt.zero_grad()
+            out["loss"].backward()
+            self.opt.step()
+            stats = {f"amp/{k}": float(v.detach()) for k, v in out.items()}
+        self.replay.add(agent_now)
+        return stats

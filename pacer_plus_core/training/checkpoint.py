@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
 from pathlib import Path
 
 import torch
@@ -102,3 +103,40 @@ def load(directory: Path, modules: dict[str, torch.nn.Module],
     if "rng/torch" in tensors:
         torch.set_rng_state(tensors["rng/torch"])
     return meta
+
+
+def git_revision() -> str:
+    """The project's git commit (``unknown`` outside a checkout)."""
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True,
+                              cwd=Path(__file__).parent).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def export_checkpoint(directory: Path, path: Path, raw: bool = False) -> Path:
+    """The shipped policy file of a run directory's checkpoint, without building an environment.
+
+    Reads only ``checkpoint.json`` and ``checkpoint.safetensors`` (a snapshot of those two files is
+    enough, unlike ``--resume``, which also needs the environment state). A run with
+    ``ppo.ema_decay`` exports its weight average unless ``raw`` (the current iterate).
+
+    Raises:
+        CheckpointError: the files are missing or hold no model.
+    """
+    from pacer_plus_core.policy import save_policy
+    from pacer_plus_core.training.config import with_recorded_physics
+
+    directory = Path(directory)
+    try:
+        meta = json.loads((directory / "checkpoint.json").read_text())
+        tensors = load_file(str(directory / "checkpoint.safetensors"))
+    except (OSError, ValueError, SafetensorError) as exc:
+        raise CheckpointError(f"{directory}: cannot read the checkpoint ({exc})") from exc
+    prefix = "model/" if raw or not any(k.startswith("ema/") for k in tensors) else "ema/"
+    model = {k.removeprefix(prefix): v for k, v in tensors.items() if k.startswith(prefix)}
+    if not model:
+        raise CheckpointError(f"{directory}: the checkpoint holds no model tensors")
+    cfg = with_recorded_physics(dict(meta["config"]))
+    cfg["env"] = {**cfg["env"], "assist": float(meta["progress"].get("assist", cfg["env"].get("assist", 0.0)))}
+    return save_policy(model, cfg, int(meta["progress"]["samples"]), path, meta.get("git_revision"))

@@ -13,25 +13,21 @@ import copy
 import json
 import logging
 import signal
-import subprocess
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import torch
-from safetensors import safe_open
 
 from pacer_plus_core.env.layout import PREVIEW_WIDTH, observation_layout, observation_size
-from pacer_plus_core.env.mirror import mirrored
-from pacer_plus_core.env.observations import BodyState
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.rewards import Termination
-from pacer_plus_core.policy.networks import ActorCritic, Discriminator, tail_columns
+from pacer_plus_core.policy.networks import ActorCritic
 from pacer_plus_core.training import amp as amp_lib
-from pacer_plus_core.training import checkpoint
-from pacer_plus_core.training.config import TrainConfig, to_dict, with_recorded_physics
-from pacer_plus_core.training.ppo import gae, ppo_losses
+from pacer_plus_core.training import checkpoint, warm_start
+from pacer_plus_core.training.config import TrainConfig, to_dict
+from pacer_plus_core.training.ppo import gae, ppo_epochs
 
 log = logging.getLogger("pacer_plus.training")
 
@@ -54,14 +50,6 @@ class Progress:
     critic_warmup_left: int = 0  # iterations that still update only the critic (warm start from a policy file)
 
 
-def _git_revision() -> str:
-    try:
-        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True,
-                              cwd=Path(__file__).parent).stdout.strip()  # fmt: skip
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
 def eval_starts(pool, count: int, steps: int) -> np.ndarray:
     """``count`` fixed start frames spread over a pool's plans, each with ``steps`` frames left."""
     starts, ends = pool.starts[:-1], pool.starts[1:]
@@ -72,36 +60,6 @@ def eval_starts(pool, count: int, steps: int) -> np.ndarray:
     pick = plans[np.arange(count) % len(plans)]
     offsets = (np.arange(count) // len(plans) + 0.5) / max(1, int(np.ceil(count / len(plans))))
     return (starts[pick] + offsets * room[pick]).astype(np.int64)
-
-
-def export_checkpoint(directory: Path, path: Path, raw: bool = False) -> Path:
-    """The shipped policy file of a run directory's checkpoint, without building an environment.
-
-    Reads only ``checkpoint.json`` and ``checkpoint.safetensors`` (a snapshot of those two files is
-    enough, unlike ``--resume``, which also needs the environment state). A run with
-    ``ppo.ema_decay`` exports its weight average unless ``raw`` (the current iterate).
-
-    Raises:
-        checkpoint.CheckpointError: the files are missing or hold no model.
-    """
-    from safetensors import SafetensorError
-    from safetensors.torch import load_file
-
-    from pacer_plus_core.policy import save_policy
-
-    directory = Path(directory)
-    try:
-        meta = json.loads((directory / "checkpoint.json").read_text())
-        tensors = load_file(str(directory / "checkpoint.safetensors"))
-    except (OSError, ValueError, SafetensorError) as exc:
-        raise checkpoint.CheckpointError(f"{directory}: cannot read the checkpoint ({exc})") from exc
-    prefix = "model/" if raw or not any(k.startswith("ema/") for k in tensors) else "ema/"
-    model = {k.removeprefix(prefix): v for k, v in tensors.items() if k.startswith(prefix)}
-    if not model:
-        raise checkpoint.CheckpointError(f"{directory}: the checkpoint holds no model tensors")
-    cfg = with_recorded_physics(dict(meta["config"]))
-    cfg["env"] = {**cfg["env"], "assist": float(meta["progress"].get("assist", cfg["env"].get("assist", 0.0)))}
-    return save_policy(model, cfg, int(meta["progress"]["samples"]), path, meta.get("git_revision"))
 
 
 class Trainer:
@@ -135,17 +93,11 @@ class Trainer:
         except KeyError as exc:
             valid = ", ".join(t.name.lower() for t in Termination if t not in (Termination.NONE, Termination.TIMEOUT))
             raise ValueError(f"ppo.assist_failures: unknown termination {exc}; valid: {valid}") from None
-        self.disc = self.disc_opt = self.replay = self.demo = None
-        self._amp_buffer: list[np.ndarray] = []
-        if p.amp:
-            from pacer_plus_core.motion.library import library_clips
-
-            self.demo = amp_lib.demo_transitions(library_clips("locomotion"))
-            self.disc = Discriminator(amp_lib.TRANSITION_DIM, p.disc_hidden)
-            self.disc.norm.update(torch.from_numpy(self.demo))
-            self.disc_opt = torch.optim.Adam(self.disc.net.parameters(), lr=p.disc_lr)
-            self.replay = amp_lib.ReplayBuffer(p.replay_size, amp_lib.TRANSITION_DIM, seed=cfg.seed)
-            self.env.amp_reward_fn = self._amp_reward
+        self.style = amp_lib.Style(p, cfg.seed, self.env.terrain) if p.amp else None
+        self.disc, self.disc_opt, self.replay = (self.style.disc, self.style.opt, self.style.replay) if self.style \
+            else (None, None, None)  # fmt: skip
+        if self.style is not None:
+            self.env.amp_reward_fn = self.style.reward
         self.rng = np.random.default_rng(cfg.seed + 1)
         self.obs = self.env.reset()
         self.env_steps_before_reset = np.zeros(self.env.num_envs, dtype=np.int64)
@@ -155,13 +107,6 @@ class Trainer:
         """The correlated exploration noise of each environment (``ppo.noise_corr``), in std units."""
         self._stop = False
         self.timing = {"simulation": 0.0, "inference": 0.0, "update": 0.0}
-
-    # -- AMP hook -------------------------------------------------------------------------------
-    def _amp_reward(self, prev: BodyState, cur: BodyState) -> np.ndarray:
-        ground = self.env.terrain.height_at(cur.pos[:, 0, :2])
-        feats = amp_lib.transition_features(prev, cur, ground).astype(np.float32)
-        self._amp_buffer.append(feats)
-        return amp_lib.style_reward(self.disc, torch.from_numpy(feats)).numpy()
 
     # -- one iteration --------------------------------------------------------------------------
     def _rollout(self) -> dict:
@@ -217,25 +162,6 @@ class Trainer:
         return {"obs": obs_b, "act": act_b, "logp": logp_b, "val": val_b, "adv": adv, "ret": ret,
                 "terms": terms, "reasons": reasons, "ep_lens": ep_lens}  # fmt: skip
 
-    def _update_disc(self) -> dict[str, float]:
-        p = self.cfg.ppo
-        agent_now = np.concatenate(self._amp_buffer)
-        self._amp_buffer.clear()
-        stats: dict[str, float] = {}
-        for _ in range(p.disc_steps):
-            half = p.disc_batch // 2
-            agent = np.concatenate([agent_now[self.rng.integers(len(agent_now), size=half)],
-                                    self.replay.sample(half) if self.replay.size else
-                                    agent_now[self.rng.integers(len(agent_now), size=half)]])  # fmt: skip
-            demo = self.demo[self.rng.integers(len(self.demo), size=p.disc_batch)]
-            out = amp_lib.discriminator_loss(self.disc, torch.from_numpy(demo), torch.from_numpy(agent), p.gp_weight)
-            self.disc_opt.zero_grad()
-            out["loss"].backward()
-            self.disc_opt.step()
-            stats = {f"amp/{k}": float(v.detach()) for k, v in out.items()}
-        self.replay.add(agent_now)
-        return stats
-
     def _update_policy(self, batch: dict) -> dict[str, float]:
         p = self.cfg.ppo
         obs = batch["obs"].reshape(-1, batch["obs"].shape[-1])
@@ -259,38 +185,9 @@ class Trainer:
             lr = p.lr + (p.lr_final - p.lr) * frac
         for g in self.opt.param_groups:
             g["lr"] = lr * g.get("lr_scale", 1.0)
-        total = obs.shape[0]
-        stats: dict[str, float] = {}
-        for _ in range(p.epochs):
-            perm = torch.from_numpy(self.rng.permutation(total))
-            for start in range(0, total, p.minibatch):
-                idx = perm[start : start + p.minibatch]
-                dist = self.model.distribution(obs[idx])
-                a = adv[idx]
-                a = (a - a.mean()) / (a.std() + 1e-8)
-                out = ppo_losses(dist.log_prob(act[idx]).sum(-1), logp_old[idx], a, value_fn(obs[idx]),
-                                 val_old[idx], ret[idx], dist.mean, p.clip, p.value_clip)  # fmt: skip
-                entropy = dist.entropy().sum(-1).mean()
-                if warmup:  # only the critic: the actor's parameters get no gradient
-                    loss = p.value_coef * out["value"]
-                else:
-                    loss = out["policy"] + p.value_coef * out["value"] + p.bounds_coef * out["bounds"]
-                    loss = loss - p.entropy_coef * entropy
-                    if p.sym_coef > 0:
-                        mirror = mirrored(lambda x: self.model.distribution(x).mean, obs[idx], self.cfg.env.with_prior,
-                                          len(self.cfg.env.ref_preview))
-                        out["sym"] = ((dist.mean - mirror) ** 2).mean()
-                        loss = loss + p.sym_coef * out["sym"]
-                self.opt.zero_grad()
-                loss.backward()
-                torch.nn.utils.clip_grad_norm_(self.model.parameters(), p.max_grad_norm)
-                self.opt.step()
-                stats = {f"loss/{k}": float(v.detach()) for k, v in out.items()}
-                stats["loss/entropy"] = float(entropy.detach())
+        stats = ppo_epochs(self.model, self.opt, (obs, act, logp_old, val_old, adv, ret), value_fn, p, self.rng,
+                           warmup, self.cfg.env.with_prior, len(self.cfg.env.ref_preview))  # fmt: skip
         stats["loss/explained_variance"] = explained
-        with torch.no_grad():  # how far the whole update moved the policy from the one that acted
-            log_ratio = self.model.distribution(obs).log_prob(act).sum(-1) - logp_old
-            stats["loss/update_kl"] = float(((log_ratio.exp() - 1) - log_ratio).mean())
         stats["loss/lr"] = lr
         stats["loss/critic_warmup"] = float(warmup)
         if warmup:
@@ -333,7 +230,7 @@ class Trainer:
         batch = self._rollout()
         self.model.norm.update(batch["obs"].reshape(-1, batch["obs"].shape[-1]))
         t1 = time.perf_counter()
-        stats = self._update_disc() if self.disc is not None else {}
+        stats = self.style.update(self.rng) if self.style is not None else {}
         stats |= self._update_policy(batch)
         self.timing["update"] += time.perf_counter() - t1
         n = batch["obs"].shape[0] * batch["obs"].shape[1]
@@ -452,7 +349,7 @@ class Trainer:
         """Write a resumable checkpoint and the training record into ``out``."""
         env_state = self.env.get_state()
         extra = {
-            "progress": self.progress.__dict__, "config": to_dict(self.cfg), "git_revision": _git_revision(),
+            "progress": self.progress.__dict__, "config": to_dict(self.cfg), "git_revision": checkpoint.git_revision(),
             "rng": {"trainer": self.rng.bit_generator.state, "env": self.env.rng.bit_generator.state,
                     "replay": self.replay.rng.bit_generator.state if self.replay else None},
             "replay": {"size": self.replay.size, "head": self.replay.head} if self.replay else None,
@@ -525,53 +422,10 @@ class Trainer:
         return meta
 
     def _init_from_policy(self, path: Path) -> dict:
-        from pacer_plus_core.policy import Policy
-
-        policy = Policy(path)
-        # the EnvConfig fields the policy must run with (the assist and its gains are not compared, nor
-        # the physics: a policy may be fine-tuned at another physics rate or contact stiffness)
-        trained = {k: v for k, v in policy.env_overrides().items() if not k.startswith("assist") and k != "physics"}
-        added = 0  # preview frames this config observes beyond the file's: their inputs start at zero weight
-        if not policy.ref_preview and self.cfg.env.ref_preview:
-            added = len(self.cfg.env.ref_preview)
-            trained.pop("ref_preview")
-            log.info("%s has no reference preview; its %d inputs start with zero weights", path, added)
-        if policy.physics != self.cfg.env.physics:
-            log.info("%s was trained with %s; this run simulates with %s", path, policy.physics, self.cfg.env.physics)
-        differ = {k: (v, getattr(self.cfg.env, k)) for k, v in trained.items() if v != getattr(self.cfg.env, k)}
-        if differ:
-            raise ValueError(f"{path}: trained with other action/observation settings than this config "
-                             f"(file, config): {differ}")  # fmt: skip
-        with safe_open(str(path), framework="pt") as f:  # as stored (the normaliser is kept in fp64)
-            theirs = {k: f.get_tensor(k) for k in f.keys()}  # noqa: SIM118
-        own = self.model.state_dict()
-        if added:
-            theirs = self._widen_inputs(theirs, added * PREVIEW_WIDTH)
-        keys = [k for k in own if not k.startswith(("critic", "actor_side."))]  # the side layer starts at zero
-        bad = [k for k in keys if theirs.get(k) is None or theirs[k].shape != own[k].shape]
-        if bad:
-            raise ValueError(f"{path}: its actor does not fit this config's networks ({bad[:3]}); "
-                             f"set ppo.actor_hidden to the file's {policy.config['ppo']['actor_hidden']}")  # fmt: skip
-        self.model.load_state_dict({**own, **{k: theirs[k].to(own[k].dtype) for k in keys}})
+        meta = warm_start.actor_from_policy(self.model, self.cfg, path, self.obs)
         self.progress.critic_warmup_left = int(self.cfg.ppo.critic_warmup)
-        self.progress.init_from = {"policy": str(path), "samples": policy.samples}
-        return {"progress": {"samples": policy.samples, "assist": policy.assist}, "config": policy.config}
-
-    def _widen_inputs(self, theirs: dict, extra: int) -> dict:
-        """A file's actor tensors for ``extra`` more observation values at the end of the vector.
-
-        The first actor layer gets zero weights for them, so the actions are unchanged until training
-        moves those weights; the normaliser's statistics for them come from the current observations
-        (the environment's reset states), with the file's sample count.
-        """
-        out = dict(theirs)
-        obs = torch.from_numpy(self.obs[:, -extra:]).to(torch.float64)
-        out["norm.mean"] = torch.cat([theirs["norm.mean"], obs.mean(0)])
-        out["norm.var"] = torch.cat([theirs["norm.var"], obs.var(0, unbiased=False).clamp_min(1e-4)])
-        w = theirs["actor.0.weight"]
-        at = tail_columns(w.shape[1], 0, self.cfg.ppo.height_map_embed or 0).stop  # where the tail goes
-        out["actor.0.weight"] = torch.cat([w[:, :at], w.new_zeros(w.shape[0], extra), w[:, at:]], dim=1)
-        return out
+        self.progress.init_from = {"policy": str(path), "samples": meta["progress"]["samples"]}
+        return meta
 
     def export_policy(self, path: Path) -> Path:
         """The shipped policy file (``policy.save_policy``) of the current model."""
@@ -580,7 +434,7 @@ class Trainer:
 
         cfg = override(self.cfg, "env.assist", self.progress.assist)  # the assist the policy was trained to
         return save_policy(self.acting_model.state_dict(), to_dict(cfg), self.progress.samples, path,
-                           _git_revision())  # fmt: skip
+                           checkpoint.git_revision())  # fmt: skip
 
     # -- the loop -------------------------------------------------------------------------------
     def train(self, max_samples: int | None = None, progress_print=print) -> dict:

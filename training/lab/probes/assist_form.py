@@ -37,7 +37,7 @@ def main() -> None:
     suite = Path(args.suite) if args.suite.endswith(".yaml") else args.suite
     report = run_suite(load_suite(suite), policy, "falls", args.repeats)
     for c in report["cases"]:
-        print(f"  {c['case']:<22} {'ok' if c['success'] else c['ended_by']:<8} {c['frames']}")
+        print(f"  {c['case']:<22} {'ok' if c['success'] else (c['ended_by'] or 'bound'):<8} {c['frames']}")
     print(json.dumps({k: report["aggregate"].get(k) for k in KEYS}))
 
 

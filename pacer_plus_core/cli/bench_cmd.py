@@ -38,6 +38,20 @@ def register(sub: argparse._SubParsersAction) -> None:
                     help="policy file (default: the shipped one, else the newest in training/runs)")
     rt.add_argument("--json", action="store_true", help="print JSON")
     rt.set_defaults(run=_runtime)
+    rel = bsub.add_parser("reliability", help="bad input, faults and long runs: fuzzed channels, SIGKILL while "
+                          "recording, a full disk, a path flood, add/remove churn, a soak")  # fmt: skip
+    rel.add_argument("--inputs", type=int, default=10000, help="generated inputs per channel (default 10000)")
+    rel.add_argument("--trials", type=int, default=20, help="SIGKILLs of a recording child (default 20)")
+    rel.add_argument("--churn", type=int, default=1000, help="add/remove cycles (default 1000)")
+    rel.add_argument("--flood-seconds", type=float, default=30.0,
+                     help="seconds of a 30 Hz runtime under 1 kHz path requests (default 30)")  # fmt: skip
+    rel.add_argument("--soak-minutes", type=float, default=60.0,
+                     help="simulated minutes of the soak (default 60; 0: no soak)")  # fmt: skip
+    rel.add_argument("--soak-pedestrians", type=int, default=50, help="pedestrians in the soak (default 50)")
+    rel.add_argument("--soak-mode", choices=["physics", "kinematic"], default="physics",
+                     help="physics (the shipped policy) or kinematic pedestrians in the soak (default physics)")
+    rel.add_argument("--json", action="store_true", help="print JSON")
+    rel.set_defaults(run=_reliability)
 
 
 def _env(args: argparse.Namespace) -> int:
@@ -172,4 +186,26 @@ def _runtime(args: argparse.Namespace) -> int:
     else:
         for r in results:
             print(f"{r['pedestrians']:5d} {r['mode']:9s} pedestrians: realtime x{r['realtime_factor']}  {r['seconds']}")
+    return 0
+
+
+def _reliability(args: argparse.Namespace) -> int:
+    from pacer_plus_core import reliability
+
+    if min(args.inputs, args.trials, args.churn, args.soak_pedestrians) < 0 or args.flood_seconds <= 0 \
+            or args.soak_minutes < 0:  # fmt: skip
+        raise ValueError("--inputs, --trials, --churn and --soak-pedestrians must be >= 0, --flood-seconds > 0 "
+                         "and --soak-minutes >= 0")  # fmt: skip
+    t0 = time.perf_counter()
+    out = reliability.run_all(args.inputs, args.trials, args.churn, args.flood_seconds, args.soak_minutes,
+                              args.soak_pedestrians, args.soak_mode == "physics")  # fmt: skip
+    out["wall_s"] = round(time.perf_counter() - t0, 1)
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    for name, c in out["channels"].items():
+        print(f"{name:<22} {c['inputs']:>6} inputs: {c['accepted']} accepted, {c['rejected']} rejected, "
+              f"{c['crashes']} crashes, {c['hangs']} hangs, {c['silent_accepts']} silent accepts")  # fmt: skip
+    for part in ("bag_kill", "disk_full", "flood", "churn", "soak"):
+        print(f"{part:<22} {json.dumps(out[part])}")
     return 0

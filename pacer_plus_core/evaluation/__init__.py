@@ -61,14 +61,32 @@ def _case_from(doc: dict, where: str) -> Case:
     if "name" not in doc:
         raise SuiteError(f"{where}: every case needs a name")
     d = dict(doc)
+    if not isinstance(d["name"], str) or not d["name"]:
+        raise SuiteError(f"{where}: name must be a non-empty string")
+    for key in ("terrain", "part", "content"):
+        if key in d and d[key] is not None and not isinstance(d[key], str):
+            raise SuiteError(f"{where}: {key} must be a string, got {d[key]!r}")
+    for key, lo, hi in (("speed", 0.05, 3.0), ("start", 0.0, 3600.0), ("duration", 0.5, 3600.0)):
+        if key in d:
+            v = d[key]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
+                raise SuiteError(f"{where}: {key} must be a number within {lo:g}-{hi:g}, got {v!r}")
+    for key in ("terrain_seed", "trajectory_seed", "confidence_seed"):
+        if d.get(key) is not None and (isinstance(d[key], bool) or not isinstance(d[key], int) or d[key] < 0):
+            raise SuiteError(f"{where}: {key} must be a non-negative integer, got {d[key]!r}")
+    if "body" in d and not isinstance(d["body"], dict):
+        raise SuiteError(f"{where}: body must be a mapping")
     if d.get("waypoints") is not None:
         try:
             d["waypoints"] = tuple((float(x), float(y)) for x, y in d["waypoints"])
         except (TypeError, ValueError):
             raise SuiteError(f"{where}: waypoints must be a list of [x, y] pairs") from None
     if d.get("joints") is not None:
-        d["joints"] = tuple(d["joints"])
-        cv.bodies_from_names(d["joints"])
+        try:
+            d["joints"] = tuple(str(j) for j in d["joints"])
+            cv.bodies_from_names(d["joints"])
+        except (TypeError, ValueError) as exc:
+            raise SuiteError(f"{where}: joints: {exc}") from None
     if d.get("terrain", "flat") not in {k.value for k in TerrainKind}:
         raise SuiteError(f"{where}: terrain must be one of {', '.join(k.value for k in TerrainKind)}")
     if d.get("part", "whole") not in {p.value for p in cv.BodyPart} | {"confidence"}:

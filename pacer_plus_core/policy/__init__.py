@@ -90,7 +90,17 @@ class Policy:
     """
 
     def __init__(self, path: str | Path) -> None:
-        path = Path(path)
+        try:
+            self._load(Path(path))
+        except PolicyError:
+            raise
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError, RuntimeError) as exc:
+            # metadata that lies (a field missing or of the wrong type, sizes that do not match)
+            text = " ".join(str(exc).split())[:200]
+            raise PolicyError(f"{path}: its metadata does not describe a policy this code runs "
+                              f"({type(exc).__name__}: {text})") from None  # fmt: skip
+
+    def _load(self, path: Path) -> None:
         self.path = path
         if not path.is_file():
             raise PolicyError(f"{path}: no such policy file")
@@ -114,6 +124,9 @@ class Policy:
         bad = [k for k in own if k not in tensors or tensors[k].shape != own[k].shape]
         if bad:
             raise PolicyError(f"{path}: tensors missing or mis-shaped for this code: {bad[:4]}")
+        broken = [k for k in own if not torch.isfinite(tensors[k]).all()]
+        if broken:
+            raise PolicyError(f"{path}: tensors hold NaN or infinite values: {broken[:4]}")
         model.load_state_dict({**model.state_dict(), **{k: tensors[k].to(own[k].dtype) for k in own}})
         self.model = model.eval()
         self.samples = int(meta.get("samples", 0))

@@ -297,6 +297,8 @@ class Simulation:
             return False
         if self._planner_pool is None:
             self._planner_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pacer-plan")
+        if p.pid in self._pending:  # a stale request still queued never runs (one already running is dropped)
+            self._pending[p.pid][2].cancel()
         self._pending[p.pid] = (self.tick, trajectory, self._planner_pool.submit(self._compute_plan, p, trajectory))
         return True
 

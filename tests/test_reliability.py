@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from pacer_plus_core import reliability as R
+from pacer_plus_core import reliability as rel
 from pacer_plus_core.cli import main
 
 CHANNELS = {"ros_path", "ros_joint_trajectory", "ros_command", "scenario_yaml", "suite_yaml", "motion_file",
@@ -20,18 +20,18 @@ def _clean(channels: dict, inputs: int) -> None:
 
 
 def test_fuzzed_channels_accept_or_reject_cleanly():
-    _clean(R.fuzz_channels(60, seed=1), 60)
+    _clean(rel.fuzz_channels(60, seed=1), 60)
 
 
 def test_a_killed_recording_repairs_with_at_most_a_second_lost():
-    out = R.bag_kill(2, seed=1)
+    out = rel.bag_kill(2, seed=1)
     assert out["trials"] == out["repaired"] == 2 and out["max_lost_s"] <= 1.0, out
 
 
 def test_path_flood_keeps_the_frame_rate_and_churn_leaks_nothing():
-    f = R.flood(pedestrians=20, seconds=3.0)
+    f = rel.flood(pedestrians=20, seconds=3.0)
     assert f["request_rate_hz"] > 500 and f["min_rate_hz"] >= 29.0 and f["rss_growth_pct"] < 10, f
-    c = R.churn(120)
+    c = rel.churn(120)
     assert c["leaked_pedestrians"] == c["leaked_threads"] == c["leaked_fds"] == 0, c
 
 
@@ -49,10 +49,10 @@ def test_bench_reliability_json_has_every_part(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_full_reliability_figures():
-    _clean(R.fuzz_channels(10000), 10000)
-    k = R.bag_kill(20)
+    _clean(rel.fuzz_channels(10000), 10000)
+    k = rel.bag_kill(20)
     assert k["repaired"] == 20 and k["max_lost_s"] <= 1.0, k
-    f = R.flood(pedestrians=20, seconds=30.0)
+    f = rel.flood(pedestrians=20, seconds=30.0)
     assert f["min_rate_hz"] >= 29.0, f
-    c = R.churn(1000)
+    c = rel.churn(1000)
     assert c["leaked_pedestrians"] == c["leaked_threads"] == c["leaked_fds"] == 0, c

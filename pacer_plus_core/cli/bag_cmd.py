@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 
@@ -13,6 +14,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     r = bag_sub.add_parser("repair", help="rebuild a readable bag from a crashed recording's flushed chunks")
     r.add_argument("broken", type=Path, help="the crashed bag directory (or its .mcap file)")
     r.add_argument("out", type=Path, help="the new bag directory (must not exist)")
+    r.add_argument("--json", action="store_true", help="print JSON (bag, messages, seconds)")
     r.set_defaults(run=run)
 
 
@@ -24,5 +26,9 @@ def run(args: argparse.Namespace) -> int:
 
     out = repair(args.broken, args.out)
     with AnyReader([out]) as reader:
-        print(f"{out}: {reader.message_count} messages recovered, {reader.duration / 1e9:.2f} s")
+        count, seconds = reader.message_count, reader.duration / 1e9
+    if args.json:
+        print(json.dumps({"bag": str(out), "messages": int(count), "seconds": round(seconds, 3)}))
+    else:
+        print(f"{out}: {count} messages recovered, {seconds:.2f} s")
     return 0

@@ -20,9 +20,10 @@ exceeds this share of body weight."""
 class AssistTally:
     """Running disclosure of the assist over many frames and pedestrians, in constant memory.
 
-    ``add`` takes one frame's assist forces (N) and body weights (N); ``figures`` gives the mean,
-    95th percentile (from 1 N bins), peak, mean share of body weight and duty, under the keys the
-    evaluation uses (``evaluation.ASSIST_KEYS``).
+    ``add`` takes one or more frames' assist forces (N), body weights (N) and torques (N·m);
+    ``figures`` gives the force's mean, 95th percentile (from 1 N bins), peak, mean share of body
+    weight and duty, and the torque's mean and peak, under the keys of ``ASSIST_KEYS`` (the
+    evaluation's rows, the runtime's summaries).
     """
 
     BINS = 5000
@@ -33,30 +34,44 @@ class AssistTally:
         self.total_bw = 0.0
         self.busy = 0
         self.peak = 0.0
+        self.torque_total = 0.0
+        self.torque_peak = 0.0
         self.hist = np.zeros(self.BINS, dtype=np.int64)
 
-    def add(self, force: np.ndarray, weight: np.ndarray) -> None:
-        """One frame: ``force (K,)`` assist force norms and ``weight (K,)`` body weights (N)."""
-        force = np.asarray(force, dtype=np.float64)
+    def add(self, force: np.ndarray, weight, torque: np.ndarray | None = None) -> None:
+        """Frames: ``force (K,)`` assist force norms, ``weight`` body weights (N), ``torque (K,)`` norms (N·m)."""
+        force = np.asarray(force, dtype=np.float64).reshape(-1)
         if not force.size:
             return
         self.count += force.size
         self.total += float(force.sum())
         self.total_bw += float((force / weight).sum())
-        self.busy += int((force > ASSIST_DUTY_BW * weight).sum())
+        self.busy += int((force > ASSIST_DUTY_BW * np.asarray(weight)).sum())
         self.peak = max(self.peak, float(force.max()))
         np.add.at(self.hist, np.minimum(force.astype(np.int64), self.BINS - 1), 1)
+        if torque is not None:
+            torque = np.asarray(torque, dtype=np.float64).reshape(-1)
+            self.torque_total += float(torque.sum())
+            self.torque_peak = max(self.torque_peak, float(torque.max(initial=0.0)))
 
     def figures(self) -> dict[str, float | None]:
-        """``assist_force_n``, ``assist_force_p95_n``, ``assist_force_peak_n``, ``assist_force_bw``, ``assist_duty``."""
+        """The ``ASSIST_KEYS`` figures (None before any frame)."""
         if not self.count:
-            return dict.fromkeys(("assist_force_n", "assist_force_p95_n", "assist_force_peak_n", "assist_force_bw",
-                                  "assist_duty"))  # fmt: skip
+            return dict.fromkeys(ASSIST_KEYS)
         p95 = float(np.searchsorted(np.cumsum(self.hist), 0.95 * self.count)) + 0.5
         return {"assist_force_n": round(self.total / self.count, 1),
                 "assist_force_p95_n": round(min(p95, self.peak), 1), "assist_force_peak_n": round(self.peak, 1),
                 "assist_force_bw": round(self.total_bw / self.count, 4),
-                "assist_duty": round(self.busy / self.count, 4)}  # fmt: skip
+                "assist_duty": round(self.busy / self.count, 4),
+                "assist_torque_nm": round(self.torque_total / self.count, 1),
+                "assist_torque_peak_nm": round(self.torque_peak, 1)}  # fmt: skip
+
+
+ASSIST_KEYS = ("assist_force_n", "assist_force_p95_n", "assist_force_peak_n", "assist_force_bw", "assist_duty",
+               "assist_torque_nm", "assist_torque_peak_nm")  # fmt: skip
+"""The assist's disclosed figures: the pelvis force's mean, 95th percentile, peak (N), mean share of
+body weight and duty (share of frames above ``ASSIST_DUTY_BW`` of body weight); the pelvis torque's
+mean and peak (N·m, its upright drive included)."""
 
 
 def kd_over_kp(model: mujoco.MjModel) -> np.ndarray:

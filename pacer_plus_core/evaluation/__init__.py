@@ -256,10 +256,11 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0, pla
             env.perturb_velocities(REPEAT_HINGE_VEL_STD, np.random.default_rng(repeat))
         pos0, rot0 = env.body_poses()
         pos_l, rot_l, alive = [pos0[0]], [rot0[0]], True
-        assist_l = [0.0]
+        assist_l, torque_l = [0.0], [0.0]
         for _ in range(steps):
             r = env.step(policy(obs))
             assist_l.append(float(env.assist_force[0]))
+            torque_l.append(float(env.assist_torque[0]))
             if r.reason[0] != 0:
                 alive = False
                 ended = Termination(int(r.reason[0])).name.lower()
@@ -269,7 +270,7 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0, pla
             pos_l.append(pos[0])
             rot_l.append(quat[0])
         pos, rot = np.stack(pos_l), np.stack(rot_l)
-        assist = assist_figures(np.array(assist_l), env.weight)
+        assist = assist_figures(np.array(assist_l), env.weight, np.array(torque_l))
     n = len(pos)
     soles = sole_positions(pos, rot)
     soles[..., 2] -= terrain.height_at(soles[..., :2])
@@ -283,26 +284,21 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0, pla
                         "fps": fps}}  # fmt: skip
 
 
-ASSIST_KEYS = ("assist_force_n", "assist_force_p95_n", "assist_force_peak_n", "assist_force_bw", "assist_duty")
+ASSIST_KEYS = control.ASSIST_KEYS
 """The assist's disclosed figures in every row and aggregate (``assist_figures``)."""
 
 
-def assist_figures(force: np.ndarray, weight: float) -> dict[str, float]:
-    """The assist's pelvis force over a rollout, disclosed.
+def assist_figures(force: np.ndarray, weight: float, torque: np.ndarray | None = None) -> dict[str, float]:
+    """The assist over a rollout, disclosed: ``control.AssistTally`` of its frames.
 
     Args:
         force: ``(T,)`` assist force norm per frame (N).
         weight: body weight (N).
-
-    Returns:
-        ``assist_force_n`` (mean), ``assist_force_p95_n``, ``assist_force_peak_n``,
-        ``assist_force_bw`` (the mean over body weight) and ``assist_duty`` (share of frames above
-        ``env.control.ASSIST_DUTY_BW`` of body weight).
+        torque: ``(T,)`` assist torque norm per frame (N·m).
     """
-    f = np.asarray(force, dtype=np.float64)
-    return {"assist_force_n": round(float(f.mean()), 1), "assist_force_p95_n": round(float(np.percentile(f, 95)), 1),
-            "assist_force_peak_n": round(float(f.max()), 1), "assist_force_bw": round(float(f.mean()) / weight, 4),
-            "assist_duty": round(float(np.mean(f > control.ASSIST_DUTY_BW * weight)), 4)}  # fmt: skip
+    tally = control.AssistTally()
+    tally.add(force, weight, np.zeros_like(force) if torque is None else torque)
+    return tally.figures()
 
 
 @functools.cache
@@ -471,7 +467,8 @@ def markdown_table(report: dict) -> str:
         lines.append(f"Assisted: assist scale {report['assist']:g}; pelvis force mean {g('assist_force_n', '.1f')} N "
                      f"({g('assist_force_bw', '.1%')} of body weight), p95 {g('assist_force_p95_n', '.1f')} N, "
                      f"peak {g('assist_force_peak_n', '.1f')} N, above 5 % of body weight in "
-                     f"{g('assist_duty', '.1%')} of frames (not unassisted physics).")  # fmt: skip
+                     f"{g('assist_duty', '.1%')} of frames; pelvis torque mean {g('assist_torque_nm', '.1f')} N·m, "
+                     f"peak {g('assist_torque_peak_nm', '.1f')} N·m (not unassisted physics).")  # fmt: skip
     if report.get("stops") == "falls":
         lines.append("")
         lines.append("Stops: falls only (tracking and trajectory bounds off; success = no fall and PHC's 0.5 m mean "

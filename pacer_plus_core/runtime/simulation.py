@@ -419,7 +419,7 @@ class Simulation:
             p.assist_peak = max(p.assist_peak, p.assist_force)
             p.assist_frames += 1
             p.assist_busy += int(p.assist_force > control.ASSIST_DUTY_BW * weights[i])
-        self.assist_tally.add(force_norm, weights)
+        self.assist_tally.add(force_norm, weights, torque_norm)
         t3 = _time.perf_counter()
         self._run_physics(peds)
         if self.vehicle_slots:

@@ -8,6 +8,7 @@ import io
 import json
 import tempfile
 import time
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -280,7 +281,9 @@ def fuzz_channels(inputs: int, seed: int = 0, only: tuple[str, ...] = ()) -> dic
         resolve_content("a person waving")  # the text-to-content embedding
     report = {}
     try:
-        with tempfile.TemporaryDirectory() as tmp:
+        # numpy's warnings about hostile values (NaN, overflow) would flood standard error
+        with tempfile.TemporaryDirectory() as tmp, np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
             for ch in _channels(Path(tmp)):
                 if only and ch.name not in only:
                     continue

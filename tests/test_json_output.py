@@ -1,5 +1,6 @@
 """With ``--json``, every subcommand's standard output is exactly one JSON document (progress and
-logs go to standard error), run as a user runs it: the installed ``pacer-plus`` in a subprocess."""
+logs go to standard error), run as a user runs it: the installed ``pacer-plus`` in a subprocess
+(``bench reliability``: ``tests/test_reliability.py``)."""
 
 import json
 import subprocess
@@ -35,8 +36,6 @@ CASES = {
     "eval": ["eval", "--kinematic", "--cases", "flat_walk_normal", "--out", "{tmp}/eval"],
     "bench env": ["bench", "env", "--envs", "4", "--seconds", "1"],
     "bench runtime": ["bench", "runtime", "--pedestrians", "1", "--kinematic", "2", "--seconds", "0.5"],
-    "bench reliability": ["bench", "reliability", "--inputs", "3", "--trials", "1", "--churn", "5",
-                          "--flood-seconds", "1", "--soak-minutes", "0"],
     "demo": ["demo", "--policy", "none", "--pedestrians", "2", "--seconds", "2", "--out", "{tmp}/demo",
              "--no-progress"],
     "train": ["train", "--config", "cpu", "--out", "{tmp}/train", "--max-samples", "64"],

@@ -396,7 +396,7 @@ def test_a_new_path_is_planned_off_the_loop_and_the_newest_wins():
 
 
 def test_add_many_plans_in_worker_processes_the_same_plans_as_add():
-    from pacer_plus_core.runtime.simulation import PARALLEL_PLANS_MIN
+    from pacer_plus_core.runtime.planning import PARALLEL_PLANS_MIN
 
     rng = np.random.default_rng(3)
     entries = [{"pid": f"p{k}", "trajectory": _walk(rng.uniform(-5, 5), rng.uniform(0.8, 1.5)), "mode": "kinematic",

@@ -18,18 +18,18 @@ until the body has been undisturbed and upright for ``assist_rearm_s``: meanwhil
 physics, and a fall is a real fall. Every state reports the wrench (force, torque, share of body
 weight, the pedestrian's peak and duty so far) and whether it was released.
 
-A fallen physics pedestrian (a non-foot body near the ground, the training termination's test) is
-flagged, left to fall for ``recover_after`` seconds, then re-initialised on its path from the
-planner's pose and flagged ``recovering`` for a second. Switching modes is seamless: kinematic →
-physics starts the simulation from the displayed reference pose and velocities; physics →
-kinematic (and any re-plan of a kinematic pedestrian) blends from the last shown pose to the
-reference over ``BLEND_S``. Everything is deterministic for a given seed and input sequence.
+A fallen physics pedestrian (the training termination's test) is flagged, left to fall for
+``recover_after`` seconds, then re-initialised on its path and flagged ``recovering`` for a second.
+Kinematic → physics starts from the shown reference pose and velocities; physics → kinematic (and
+any re-plan of a kinematic pedestrian) blends from the last shown pose over ``BLEND_S``. Everything
+is deterministic for a given seed and input sequence.
 """
 
 from __future__ import annotations
 
 import logging
 import os
+import threading
 import time as _time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -62,9 +62,6 @@ from pacer_plus_core.runtime.vehicles import Vehicles
 from pacer_plus_core.runtime.worlds import Worlds
 from pacer_plus_core.terrain import Terrain, make_terrain
 from pacer_plus_core.trajectory import Trajectory
-
-__all__ = ["ASSIST_REARM_S", "ASSIST_RELEASE_IMPULSE", "NO_POLICY", "PARALLEL_PLANS_MIN", "Mode", "PedestrianState",
-           "Simulation"]  # fmt: skip
 
 log = logging.getLogger("pacer_plus.runtime")
 
@@ -119,6 +116,7 @@ class Simulation:
         self.worlds = Worlds(self.terrain, self.env_cfg.physics, vehicle_slots, threads)
         self._planner_pool: ThreadPoolExecutor | None = None  # background re-plans (request_path)
         self._pending: dict[str, tuple] = {}  # pid -> (tick requested, trajectory, future): the newest request
+        self._plan_lock = threading.Lock()
         self.threads = max(1, threads)
         # inference batches are small (one row per physics pedestrian): one torch thread is 2-3x faster
         # than two competing with the physics threads for the same cores (docs/performance.md)
@@ -292,22 +290,24 @@ class Simulation:
             Whether a plan was started (False for an identical path).
         """
         p = self._get(pid)
-        last = self._pending[p.pid][1] if p.pid in self._pending else p.trajectory
-        if same_path(last, trajectory):
-            return False
-        if self._planner_pool is None:
-            self._planner_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pacer-plan")
-        if p.pid in self._pending:  # a stale request still queued never runs (one already running is dropped)
-            self._pending[p.pid][2].cancel()
-        self._pending[p.pid] = (self.tick, trajectory, self._planner_pool.submit(self._compute_plan, p, trajectory))
+        with self._plan_lock:  # requests may come from another thread than ``step`` (a ROS callback)
+            old = self._pending.get(p.pid)
+            if same_path(p.trajectory if old is None else old[1], trajectory):
+                return False
+            if self._planner_pool is None:
+                self._planner_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pacer-plan")
+            if old is not None:  # a stale request still queued never runs (one already running is dropped)
+                old[2].cancel()
+            self._pending[p.pid] = (self.tick, trajectory, self._planner_pool.submit(self._compute_plan, p, trajectory))
         return True
 
     def _collect_plans(self) -> None:
         """Apply the background plans that are done (only each pedestrian's newest request)."""
         for pid, (tick, traj, fut) in list(self._pending.items()):
-            if not fut.done():
-                continue
-            del self._pending[pid]
+            with self._plan_lock:
+                if not fut.done() or fut.cancelled() or self._pending.get(pid, (0, 0, None))[2] is not fut:
+                    continue  # still planning, or replaced by a newer request meanwhile
+                del self._pending[pid]
             p = self.pedestrians.get(pid)
             if p is None:  # removed meanwhile
                 continue

@@ -9,10 +9,18 @@ import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.env import control
+from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
+from pacer_plus_core.env.references import pool_from_plans
+from pacer_plus_core.env.rewards import Termination
+from pacer_plus_core.env.sampling import MaskSampler
 from pacer_plus_core.evaluation.suite import PARTS, Case
 from pacer_plus_core.metrics import distribution, tracking
 from pacer_plus_core.metrics import foot as foot_metrics
+from pacer_plus_core.motion import clip as mc
+from pacer_plus_core.motion.io import resolve_content
+from pacer_plus_core.motion.library import library_clips
 from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
+from pacer_plus_core.planner import PlannerConfig, plan
 from pacer_plus_core.terrain import make_terrain
 from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory_on
 
@@ -48,7 +56,6 @@ def _mask(case: Case) -> np.ndarray:
 def _content(case: Case):
     if case.content is None:
         return None, None
-    from pacer_plus_core.motion.io import resolve_content
 
     return resolve_content(case.content)
 
@@ -74,8 +81,6 @@ def plan_case(case: Case, planner=None):
     ``planner``: a ``planner.PlannerConfig`` to plan with instead of the defaults (probes of planner
     settings; the suite itself always plans with the defaults).
     """
-    from pacer_plus_core.planner import PlannerConfig, plan
-
     terrain = make_terrain(case.terrain, seed=case.terrain_seed)
     traj = _trajectory(case, terrain)
     clip, default_part = _content(case)
@@ -102,10 +107,6 @@ def case_env(policy, terrain, mask: np.ndarray, result, steps: int, stops: str =
     The case's mask is tracked throughout (no random masks), the episode lasts ``steps`` control
     steps, ``stops`` as in ``run_case``; ``env_fields`` are further ``EnvConfig`` fields.
     """
-    from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
-    from pacer_plus_core.env.references import pool_from_plans
-    from pacer_plus_core.env.sampling import MaskSampler
-
     cfg = EnvConfig(num_envs=1, masks=MaskSampler(probs=(("none", 1.0),), switch_range=(1e6, 1e6 + 1)),
                     **policy.env_overrides(), **env_fields)  # fmt: skip
     term = dataclasses.replace(cfg.termination, episode_steps=steps + 1)
@@ -132,7 +133,6 @@ def run_case(case: Case, policy=None, stops: str = "suite", repeat: int = 0, pla
     """
     if stops not in STOPS:
         raise ValueError(f"stops must be one of {', '.join(STOPS)}, got {stops!r}")
-    from pacer_plus_core.env.rewards import Termination
 
     terrain, traj, mask, result = plan_case(case, planner)
     ref = result.reference
@@ -197,9 +197,6 @@ def assist_figures(force: np.ndarray, weight: float, torque: np.ndarray | None =
 @functools.cache
 def reference_features(segment_s: float = 10.0) -> tuple[np.ndarray, np.ndarray]:
     """Kinetic and geometric features of the shipped locomotion (and mirrors), 10 s segments."""
-    from pacer_plus_core.motion import clip as mc
-    from pacer_plus_core.motion.library import library_clips
-
     kin, geo = [], []
     for c in library_clips("locomotion"):
         for clip in (c, mc.mirror(c)):

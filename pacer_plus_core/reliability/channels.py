@@ -15,6 +15,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from pacer_plus_core.evaluation import SuiteError, load_suite
+from pacer_plus_core.motion.io import load_motion_file, resolve_content
+from pacer_plus_core.motion.library import MotionError, shipped_library
+from pacer_plus_core.policy import SHIPPED_POLICY, Policy, PolicyError
+from pacer_plus_core.recording.bag import typestore
+from pacer_plus_core.runtime.scenario import ScenarioError, parse_scenario
+from pacer_plus_core.tracks import TrackError, read_tracks
+
 HANG_S = 5.0
 """An input that takes longer than this to accept or reject counts as a hang."""
 
@@ -70,13 +78,6 @@ def _finite_traj(t) -> bool:
 
 
 def _channels(work: Path) -> list[_Channel]:
-    from pacer_plus_core.evaluation import SuiteError, load_suite
-    from pacer_plus_core.motion.io import load_motion_file
-    from pacer_plus_core.motion.library import MotionError
-    from pacer_plus_core.policy import SHIPPED_POLICY, Policy, PolicyError
-    from pacer_plus_core.recording.bag import typestore
-    from pacer_plus_core.runtime.scenario import ScenarioError, parse_scenario
-    from pacer_plus_core.tracks import TrackError, read_tracks
 
     out: list[_Channel] = []
     T = typestore().types  # noqa: N806
@@ -270,10 +271,8 @@ def fuzz_channels(inputs: int, seed: int = 0, only: tuple[str, ...] = ()) -> dic
     """``inputs`` generated inputs through every channel; per channel the outcome counts."""
     import logging
 
-    from pacer_plus_core.motion.library import shipped_library
 
     logging.disable(logging.WARNING)  # warnings of accepted inputs (e.g. clamped speeds) would flood the output
-    from pacer_plus_core.motion.io import resolve_content
 
     # loaded once (seconds) before any input is timed: content names and free text resolve against them
     shipped_library()

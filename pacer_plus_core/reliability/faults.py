@@ -17,6 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
+from pacer_plus_core import conventions as cv
+from pacer_plus_core.cli import main
+from pacer_plus_core.recording import BagRecorder
+from pacer_plus_core.recording.bag import repair
+from pacer_plus_core.runtime import Simulation
+from pacer_plus_core.runtime.session import default_policy
+from pacer_plus_core.terrain import make_terrain
+from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory_on
+
 
 def _rss_mb() -> float:
     """Resident memory of this process (MB), from ``/proc`` (the peak where it is missing)."""
@@ -51,7 +60,6 @@ def bag_kill(trials: int, seed: int = 0) -> dict:
     from mcap.reader import make_reader
     from rosbags.highlevel import AnyReader
 
-    from pacer_plus_core.recording.bag import repair
 
     rng = np.random.default_rng(seed)
     repaired, lost = 0, []
@@ -92,8 +100,6 @@ def disk_full() -> dict:
 
     from rosbags.highlevel import AnyReader
 
-    from pacer_plus_core.cli import main
-    from pacer_plus_core.recording.bag import repair
 
     with tempfile.TemporaryDirectory() as tmp:
         disk = Path(tmp) / "disk"
@@ -117,8 +123,6 @@ def disk_full() -> dict:
 
 def _walkers(n: int, seed: int):
     """``n`` kinematic walkers' paths: 8 m at 0.3-0.6 m/s from random points of a flat 20 m terrain's middle."""
-    from pacer_plus_core.trajectory import Trajectory
-
     rng = np.random.default_rng(seed)
     out = []
     for i in range(n):
@@ -131,10 +135,6 @@ def _walkers(n: int, seed: int):
 
 def flood(pedestrians: int = 20, seconds: float = 10.0, rate_hz: float = 1000.0) -> dict:
     """A 30 Hz paced runtime while path requests arrive at ``rate_hz``: the frame rate it keeps, its memory."""
-    from pacer_plus_core import conventions as cv
-    from pacer_plus_core.runtime import Simulation
-    from pacer_plus_core.trajectory import Trajectory
-
     sim = Simulation("flat", policy=None, threads=1)
     for pid, traj in _walkers(pedestrians, 1):
         sim.add(pid, traj, mode="kinematic")
@@ -183,7 +183,6 @@ def flood(pedestrians: int = 20, seconds: float = 10.0, rate_hz: float = 1000.0)
 
 def churn(cycles: int) -> dict:
     """``cycles`` add-step-remove cycles on a runtime; pedestrians, threads and file handles left over."""
-    from pacer_plus_core.runtime import Simulation
 
     def fds() -> int:
         try:
@@ -211,13 +210,6 @@ def churn(cycles: int) -> dict:
 
 def soak(minutes: float, pedestrians: int = 50, physics: bool = True) -> dict:
     """``pedestrians`` walking with recording for ``minutes`` simulated minutes; memory every minute."""
-    from pacer_plus_core import conventions as cv
-    from pacer_plus_core.recording import BagRecorder
-    from pacer_plus_core.runtime import Simulation
-    from pacer_plus_core.runtime.session import default_policy
-    from pacer_plus_core.terrain import make_terrain
-    from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on
-
     policy = default_policy() if physics else None
     terrain = make_terrain("curb", seed=0, size=40.0)
     sim = Simulation(terrain, policy=policy, threads=2)

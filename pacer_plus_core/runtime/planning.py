@@ -8,6 +8,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from pacer_plus_core.motion.clip import MotionClip
+from pacer_plus_core.motion.io import resolve_content
 from pacer_plus_core.planner import PlanResult, plan
 from pacer_plus_core.terrain import Terrain
 from pacer_plus_core.trajectory import Trajectory
@@ -54,7 +55,6 @@ def resolve(content: str | MotionClip) -> tuple[MotionClip, str | None]:
     """A content name, file or clip → the clip and the body part it names (None: the caller's)."""
     if isinstance(content, MotionClip):
         return content, None
-    from pacer_plus_core.motion.io import resolve_content
 
     clip, part = resolve_content(content)
     return clip, (part.value if part is not None else None)

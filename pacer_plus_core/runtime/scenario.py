@@ -35,6 +35,7 @@ import yaml
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.humanoid.body import BodyParams, Sex
+from pacer_plus_core.motion.io import resolve_content
 from pacer_plus_core.runtime.simulation import Mode
 from pacer_plus_core.terrain import TerrainKind
 from pacer_plus_core.trajectory import Trajectory
@@ -134,7 +135,6 @@ def _content(c: _Checker, value, fld: str, base: Path | None) -> str | None:
     if not isinstance(value, str) or not value.strip():
         c.error(fld, f"expected a text prompt, clip name or motion file, got {value!r}")
         return None
-    from pacer_plus_core.motion.io import resolve_content
 
     spec = value
     if Path(value).suffix.lower() in (".bvh", ".txt", ".json", ".npz") and base is not None:

@@ -15,7 +15,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 from pacer_plus_core import conventions as cv
-from pacer_plus_core.policy import SHIPPED_POLICY, Policy
+from pacer_plus_core.humanoid import build_humanoid
+from pacer_plus_core.policy import SHIPPED_POLICY, Policy, check_assist
+from pacer_plus_core.recording import BagRecorder
 from pacer_plus_core.runtime.scenario import Scenario
 from pacer_plus_core.runtime.simulation import Mode, Simulation
 from pacer_plus_core.terrain import make_terrain
@@ -45,8 +47,6 @@ def resolve_policy(spec: str | None, assist: float | None = None):
     Raises:
         ValueError: an assist outside 0-1 (``PolicyError``, a ValueError, for an unreadable file).
     """
-    from pacer_plus_core.policy import Policy, check_assist
-
     if assist is not None:
         assist = check_assist(assist)
     if spec in (None, "default"):
@@ -75,8 +75,6 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
     """
     from tqdm import tqdm
 
-    from pacer_plus_core.humanoid import build_humanoid
-    from pacer_plus_core.recording import BagRecorder
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -28,6 +28,7 @@ from pacer_plus_core import rotations as rot
 from pacer_plus_core.runtime import Mode, Simulation
 from pacer_plus_core.sumo.config import BridgeConfig, ContentRule, parse_focus
 from pacer_plus_core.sumo.network import SumoError, ahead_of, flat_terrain_for, keep_route, net_file_of, zebra_crossings
+from pacer_plus_core.sumo.scene import terrain_from_network
 from pacer_plus_core.sumo.town import STEP_LENGTH, sumo_binary
 from pacer_plus_core.trajectory import Trajectory
 
@@ -100,12 +101,7 @@ class SumoBridge:
         else:  # the junction nearest the network's centre: where pedestrians and cars meet
             nodes = np.array([n.getCoord()[:2] for n in self.net.getNodes()]) - self.offset
             self.focus = nodes[np.argmin(np.linalg.norm(nodes - centre, axis=1))]
-        if cfg.scene == "network":
-            from pacer_plus_core.sumo.scene import terrain_from_network
-
-            terrain = terrain_from_network(self.net)
-        else:
-            terrain = flat_terrain_for(self.net)
+        terrain = terrain_from_network(self.net) if cfg.scene == "network" else flat_terrain_for(self.net)
         self.sim = Simulation(terrain, policy=policy, vehicle_slots=cfg.vehicle_slots)
         self.agents: dict[str, Agent] = {}
         self.owned: dict[str, str] = {}  # SUMO person id -> runtime pedestrian id

@@ -8,6 +8,10 @@ from pathlib import Path
 import numpy as np
 
 from pacer_plus_core import conventions as cv
+from pacer_plus_core.env.scene import scene_model
+from pacer_plus_core.humanoid import build_humanoid
+from pacer_plus_core.humanoid.body import BodyParams, design_body
+from pacer_plus_core.recording import BagRecorder
 from pacer_plus_core.sumo.bridge import BridgeConfig, SumoBridge
 from pacer_plus_core.sumo.markers import agent_markers_cdr, agent_shapes
 from pacer_plus_core.sumo.network import SumoError
@@ -24,8 +28,6 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
 
     from tqdm import tqdm
 
-    from pacer_plus_core.humanoid import build_humanoid
-    from pacer_plus_core.recording import BagRecorder
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -78,8 +80,6 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
             bridge.close()
     wall = time.perf_counter() - t0
     if video is not None and any(video_frames):
-        from pacer_plus_core.env.scene import scene_model
-        from pacer_plus_core.humanoid.body import BodyParams, design_body
         from pacer_plus_core.rendering import render_pedestrian_video
 
         scene = scene_model(design_body(BodyParams()), bridge.sim.terrain)

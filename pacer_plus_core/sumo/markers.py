@@ -5,13 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from pacer_plus_core import rotations as rot
+from pacer_plus_core.env.scene import VEHICLE_CLEARANCE
+from pacer_plus_core.recording.bag import T, marker, serialize, stamp
 
 
 def agent_shapes(bridge, around: np.ndarray, radius: float = 40.0) -> np.ndarray:
     """SUMO agents within ``radius`` of ``around`` as ``rendering`` shapes: cars as boxes, people as capsules."""
     import mujoco
 
-    from pacer_plus_core.env.scene import VEHICLE_CLEARANCE
 
     rows = []
     for kind, xy, yaw, (length, width, height) in bridge.agents_at().values():
@@ -28,15 +29,11 @@ def agent_shapes(bridge, around: np.ndarray, radius: float = 40.0) -> np.ndarray
 
 def agent_markers_cdr(bridge, t: float, frame_id: str = "map") -> bytes:
     """``/sumo/markers`` (``visualization_msgs/msg/MarkerArray``) as CDR bytes, for the bag and ROS."""
-    from pacer_plus_core.recording.bag import serialize
-
     return serialize(_agent_markers(bridge, t, frame_id), "visualization_msgs/msg/MarkerArray")
 
 
 def _agent_markers(bridge, t: float, frame_id: str = "map"):
     """SUMO-owned agents as markers: cars as boxes, SUMO pedestrians as cylinders."""
-    from pacer_plus_core.recording.bag import T, marker, stamp
-
     st = stamp(t)
     markers = []
     for i, (aid, (kind, xy, yaw, (length, width, height))) in enumerate(sorted(bridge.agents_at().items())):

@@ -18,7 +18,9 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.env.observations import BodyState
 from pacer_plus_core.motion import clip as mc
+from pacer_plus_core.motion.library import library_clips
 from pacer_plus_core.motion.skeleton import forward_kinematics
+from pacer_plus_core.policy.networks import Discriminator
 
 KEY_BODIES = tuple(cv.BODY_INDEX[n] for n in ("L_Hand", "R_Hand", "L_Ankle", "R_Ankle"))
 FRAME_DIM = 1 + 6 + 3 + 3 + 23 * 6 + 12
@@ -113,8 +115,6 @@ class Style:
     """
 
     def __init__(self, p, seed: int, terrain) -> None:
-        from pacer_plus_core.motion.library import library_clips
-        from pacer_plus_core.policy.networks import Discriminator
 
         self.p = p
         self.terrain = terrain

@@ -17,6 +17,9 @@ import torch
 from safetensors import SafetensorError
 from safetensors.torch import load_file, save_file
 
+from pacer_plus_core.policy import save_policy
+from pacer_plus_core.training.config import with_recorded_physics
+
 
 class CheckpointError(ValueError):
     """A missing, truncated or mismatched checkpoint."""
@@ -124,9 +127,6 @@ def export_checkpoint(directory: Path, path: Path, raw: bool = False) -> Path:
     Raises:
         CheckpointError: the files are missing or hold no model.
     """
-    from pacer_plus_core.policy import save_policy
-    from pacer_plus_core.training.config import with_recorded_physics
-
     directory = Path(directory)
     try:
         meta = json.loads((directory / "checkpoint.json").read_text())

@@ -23,10 +23,11 @@ import torch
 from pacer_plus_core.env.layout import PREVIEW_WIDTH, observation_layout, observation_size
 from pacer_plus_core.env.pedestrian_env import PedestrianEnv
 from pacer_plus_core.env.rewards import Termination
+from pacer_plus_core.policy import save_policy
 from pacer_plus_core.policy.networks import ActorCritic
 from pacer_plus_core.training import amp as amp_lib
 from pacer_plus_core.training import checkpoint, warm_start
-from pacer_plus_core.training.config import TrainConfig, to_dict
+from pacer_plus_core.training.config import TrainConfig, override, to_dict
 from pacer_plus_core.training.ppo import gae, ppo_epochs
 
 log = logging.getLogger("pacer_plus.training")
@@ -429,9 +430,6 @@ class Trainer:
 
     def export_policy(self, path: Path) -> Path:
         """The shipped policy file (``policy.save_policy``) of the current model."""
-        from pacer_plus_core.policy import save_policy
-        from pacer_plus_core.training.config import override
-
         cfg = override(self.cfg, "env.assist", self.progress.assist)  # the assist the policy was trained to
         return save_policy(self.acting_model.state_dict(), to_dict(cfg), self.progress.samples, path,
                            checkpoint.git_revision())  # fmt: skip

@@ -15,7 +15,9 @@ which joints below a threshold get mask 0 (the paper's real-world mode).
 
 from __future__ import annotations
 
+import tokenize
 import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -76,8 +78,10 @@ def _read(path: Path) -> dict[str, np.ndarray]:
     try:
         with np.load(path, allow_pickle=False) as data:
             return {k: np.asarray(data[k]) for k in data.files}
-    except (zipfile.BadZipFile, EOFError, OSError, ValueError) as exc:
-        raise MotionError(f"{path}: not a readable .npz file ({exc})") from None
+    except (zipfile.BadZipFile, EOFError, OSError, ValueError, SyntaxError, tokenize.TokenError, zlib.error, KeyError,
+            MemoryError) as exc:  # a damaged archive or array header  # fmt: skip
+        text = " ".join(str(exc).split())[:160]
+        raise MotionError(f"{path}: not a readable .npz file ({type(exc).__name__}: {text})") from None
 
 
 def _floats(data, key: str, path: Path) -> np.ndarray:

@@ -71,22 +71,31 @@ class PathScore:
 
     def __init__(self, scenario: Scenario) -> None:
         self.entries = {p.pid: p for p in scenario.pedestrians}
-        self.errors: dict[str, list[float]] = {pid: [] for pid in self.entries}
+        self.seen: dict[str, tuple[list[float], list[np.ndarray]]] = {pid: ([], []) for pid in self.entries}
 
     def __call__(self, t: float, states: list) -> None:
-        """Score one frame."""
+        """Keep one frame's pelvis positions (scored in one batch per pedestrian by ``figures``)."""
         for s in states:
-            e = self.entries.get(s.pid)
-            if e is None:
-                continue
-            tau = t - e.start
-            if 0.0 <= tau <= float(e.trajectory.times[-1]):
-                target = e.trajectory.position(np.array([tau]))[0]
-                self.errors[s.pid].append(float(np.linalg.norm(s.pos[0, :2] - target)))
+            e = self.seen.get(s.pid)
+            if e is not None:
+                e[0].append(t - self.entries[s.pid].start)
+                e[1].append(s.pos[0, :2])
+
+    @property
+    def errors(self) -> dict[str, np.ndarray]:
+        """Per pedestrian: the pelvis's distance to where its path is, in every frame within the path's time."""
+        out = {}
+        for pid, (taus, xy) in self.seen.items():
+            tau, e = np.asarray(taus), self.entries[pid]
+            inside = (tau >= 0.0) & (tau <= float(e.trajectory.times[-1]))
+            if inside.any():
+                target = e.trajectory.position(tau[inside])
+                out[pid] = np.linalg.norm(np.asarray(xy)[inside] - target, axis=1)
+        return out
 
     def figures(self) -> dict[str, float | None]:
         """``path_error_mean_m`` (mean over pedestrians of each one's mean) and ``path_error_max_m``."""
-        per = [np.asarray(v) for v in self.errors.values() if v]
+        per = [v for v in self.errors.values() if len(v)]
         if not per:
             return {"path_error_mean_m": None, "path_error_max_m": None}
         return {"path_error_mean_m": round(float(np.mean([v.mean() for v in per])), 4),

@@ -129,8 +129,7 @@ def upright_torque(scale, cfg, quat: np.ndarray, angvel: np.ndarray) -> np.ndarr
     ``scale``). It ignores the reference's yaw and lean, so it never fights a turn or a step; it
     only resists tipping over, the way a game's balance drive holds a physical character up.
     """
-    w, x, y, z = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
-    up = np.stack([2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y)], axis=1)
+    up = rot.quat_apply(quat, np.array([0.0, 0.0, 1.0]))  # the pelvis's up axis, world frame
     axis = np.stack([up[:, 1], -up[:, 0], np.zeros_like(up[:, 0])], axis=1)  # up × (0, 0, 1)
     spin = np.concatenate([angvel[:, :2], np.zeros_like(angvel[:, :1])], axis=1)
     torque = scale * (cfg.assist_kp_up * axis - cfg.assist_kd_up * spin)

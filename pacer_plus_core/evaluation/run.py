@@ -56,7 +56,6 @@ def _mask(case: Case) -> np.ndarray:
 def _content(case: Case):
     if case.content is None:
         return None, None
-
     return resolve_content(case.content)
 
 
@@ -190,7 +189,7 @@ def assist_figures(force: np.ndarray, weight: float, torque: np.ndarray | None =
         torque: ``(T,)`` assist torque norm per frame (N·m).
     """
     tally = control.AssistTally()
-    tally.add(force, weight, np.zeros_like(force) if torque is None else torque)
+    tally.add(force, weight, torque)
     return tally.figures()
 
 

@@ -78,7 +78,6 @@ def _finite_traj(t) -> bool:
 
 
 def _channels(work: Path) -> list[_Channel]:
-
     out: list[_Channel] = []
     T = typestore().types  # noqa: N806
 
@@ -270,7 +269,6 @@ def _channels(work: Path) -> list[_Channel]:
 def fuzz_channels(inputs: int, seed: int = 0, only: tuple[str, ...] = ()) -> dict:
     """``inputs`` generated inputs through every channel; per channel the outcome counts."""
     import logging
-
 
     logging.disable(logging.WARNING)  # warnings of accepted inputs (e.g. clamped speeds) would flood the output
 

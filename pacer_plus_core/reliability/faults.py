@@ -60,7 +60,6 @@ def bag_kill(trials: int, seed: int = 0) -> dict:
     from mcap.reader import make_reader
     from rosbags.highlevel import AnyReader
 
-
     rng = np.random.default_rng(seed)
     repaired, lost = 0, []
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
@@ -89,7 +88,7 @@ def bag_kill(trials: int, seed: int = 0) -> dict:
                 if n > 0:
                     repaired += 1
                     lost.append(max(0.0, reached[0] - last))
-            except Exception:
+            except Exception:  # a bag that does not repair or open counts as not repaired
                 lost.append(float("inf"))
     return {"trials": trials, "repaired": repaired, "max_lost_s": round(max(lost), 3) if lost else None}
 
@@ -99,7 +98,6 @@ def disk_full() -> dict:
     from contextlib import redirect_stderr
 
     from rosbags.highlevel import AnyReader
-
 
     with tempfile.TemporaryDirectory() as tmp:
         disk = Path(tmp) / "disk"
@@ -122,7 +120,7 @@ def disk_full() -> dict:
 
 
 def _walkers(n: int, seed: int):
-    """``n`` kinematic walkers' paths: 8 m at 0.3-0.6 m/s from random points of a flat 20 m terrain's middle."""
+    """``n`` kinematic walkers' paths: 4 m at 0.3-0.6 m/s from random points of a flat 20 m terrain's middle."""
     rng = np.random.default_rng(seed)
     out = []
     for i in range(n):
@@ -218,8 +216,7 @@ def soak(minutes: float, pedestrians: int = 50, physics: bool = True) -> dict:
     for i in range(pedestrians):
         sim.add(f"s{i}", sample_trajectory_on(rng, terrain, cfg), mode="physics" if policy else "kinematic")
     samples, rates = [], []
-    asked: set[int] = set()
-    last_path: dict[str, float] = {}
+    last_path: dict[str, float] = {}  # when each pedestrian was last given a new path
     frames_per_min = round(60 * cv.CONTROL_HZ)
     with tempfile.TemporaryDirectory() as tmp:
         rec = BagRecorder(Path(tmp) / "bag")
@@ -231,8 +228,7 @@ def soak(minutes: float, pedestrians: int = 50, physics: bool = True) -> dict:
                     sim.step()
                     rec.write_frame(sim.time, sim.states())
                     for p in list(sim.pedestrians.values()):  # a walk that ended gets a new one from where it is
-                        if id(p.trajectory) not in asked and sim.time - last_path.get(p.pid, 0.0) > 41.0:
-                            asked.add(id(p.trajectory))
+                        if sim.time - last_path.get(p.pid, 0.0) > 41.0:
                             last_path[p.pid] = sim.time
                             sim.request_path(p.pid, sample_trajectory_on(rng, terrain, cfg, start=p.pos[0, :2]))
                 rates.append(60.0 / (time.perf_counter() - t0))
@@ -240,12 +236,12 @@ def soak(minutes: float, pedestrians: int = 50, physics: bool = True) -> dict:
         finally:
             rec.close()
             sim.close()
-    ref = samples[min(4, len(samples) - 1)]  # minute 5 (or the first sample of a shorter run)
+    k5 = min(4, len(samples) - 1)  # minute 5 (or the last minute of a shorter run)
     return {"minutes": len(samples), "pedestrians": pedestrians, "mode": "physics" if policy else "kinematic",
-            "rss_mb": [round(v, 1) for v in samples], "rss_growth_pct": round(100.0 * (samples[-1] - ref) / ref, 2),
+            "rss_mb": [round(v, 1) for v in samples],
+            "rss_growth_pct": round(100.0 * (samples[-1] - samples[k5]) / samples[k5], 2),
             "realtime_factor": [round(r, 3) for r in rates],
-            "rate_drop_pct": round(100.0 * (rates[min(4, len(rates) - 1)] - rates[-1]) / rates[min(4, len(rates) - 1)],
-                                   2),
+            "rate_drop_pct": round(100.0 * (rates[k5] - rates[-1]) / rates[k5], 2),
             "falls": sim.falls}  # fmt: skip
 
 

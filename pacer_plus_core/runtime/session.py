@@ -75,7 +75,6 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
     """
     from tqdm import tqdm
 
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     bag_path = out / "bag"

@@ -117,7 +117,6 @@ class Simulation:
         self._planner_pool: ThreadPoolExecutor | None = None  # background re-plans (request_path)
         self._pending: dict[str, tuple] = {}  # pid -> (tick requested, trajectory, future): the newest request
         self._plan_lock = threading.Lock()
-        self.threads = max(1, threads)
         # inference batches are small (one row per physics pedestrian): one torch thread is 2-3x faster
         # than two competing with the physics threads for the same cores (docs/performance.md)
         torch.set_num_threads(1)

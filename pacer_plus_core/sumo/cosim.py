@@ -28,7 +28,6 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
 
     from tqdm import tqdm
 
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     bag_path = out / "bag"

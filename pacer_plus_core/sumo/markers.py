@@ -13,7 +13,6 @@ def agent_shapes(bridge, around: np.ndarray, radius: float = 40.0) -> np.ndarray
     """SUMO agents within ``radius`` of ``around`` as ``rendering`` shapes: cars as boxes, people as capsules."""
     import mujoco
 
-
     rows = []
     for kind, xy, yaw, (length, width, height) in bridge.agents_at().values():
         if np.linalg.norm(xy - around) > radius:

@@ -115,7 +115,6 @@ class Style:
     """
 
     def __init__(self, p, seed: int, terrain) -> None:
-
         self.p = p
         self.terrain = terrain
         self.demo = demo_transitions(library_clips("locomotion"))

@@ -88,8 +88,9 @@ def bag_kill(trials: int, seed: int = 0) -> dict:
                 if n > 0:
                     repaired += 1
                     lost.append(max(0.0, reached[0] - last))
-            except Exception:  # a bag that does not repair or open counts as not repaired
-                lost.append(float("inf"))
+            except Exception:  # a bag that does not repair or open counts as not repaired (``repaired``)
+                pass
+    # over the repaired bags (an unrepaired one has no frames to count; None when none repaired)
     return {"trials": trials, "repaired": repaired, "max_lost_s": round(max(lost), 3) if lost else None}
 
 

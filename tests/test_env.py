@@ -378,6 +378,28 @@ def test_pool_paths_stay_on_the_terrain():
     assert big.contains(traj.points, margin=1.0).all()
 
 
+def test_repathed_plans_switch_paths_continuously_and_end_standing():
+    """A re-pathed plan: a second segment from where the first stops, blended in (no pose jump),
+    no look-ahead across the switch, standing at the end; every frame on the terrain."""
+    terrain = make_terrain("flat")
+    pool = build_pool(terrain, n_plans=4, duration=10.0, seed=2, content_prob=0.0, repath_prob=1.0)
+    assert pool.segments is not None and len(pool.segments) == 2 * pool.num_plans + 1
+    assert set(pool.starts) <= set(pool.segments)
+    assert terrain.contains(pool.body.pos[:, 0, :2], margin=0.5).all()
+    switches = [s for s in pool.segments[1:-1] if s not in pool.starts]
+    assert len(switches) == pool.num_plans
+    steps = np.linalg.norm(np.diff(pool.body.pos, axis=0), axis=-1).max(axis=1)  # fastest body, per frame
+    steps[np.r_[pool.segments[1:-1]] - 1] = 0.0
+    for s in switches:
+        step = np.linalg.norm(pool.body.pos[s] - pool.body.pos[s - 1], axis=-1).max()
+        assert step < 1.2 * steps.max()  # no faster than a walking frame (unblended: 0.5-1.0 m)
+        assert pool.ahead(np.array([s - 3]), 10)[0] == s - 1  # held at the first path's last frame
+    ends = pool.starts[1:] - 1
+    assert np.linalg.norm(pool.root_vel[ends, :2], axis=1).max() < 0.15  # the second path ends standing
+    plain = build_pool(terrain, n_plans=4, duration=10.0, seed=2, content_prob=0.0)
+    assert plain.segments is None
+
+
 def test_previous_poses_invert_the_finite_difference_velocities():
     rng = np.random.default_rng(0)
     pos = rng.normal(size=(3, 24, 3))

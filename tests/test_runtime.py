@@ -9,6 +9,7 @@ import torch
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.layout import observation_size
+from pacer_plus_core.env.references import pool_from_plans
 from pacer_plus_core.policy import Policy, save_policy
 from pacer_plus_core.policy.networks import ActorCritic
 from pacer_plus_core.runtime import Mode, Simulation
@@ -264,7 +265,7 @@ def test_the_runtime_simulates_a_policy_with_the_physics_it_was_trained_with(tmp
     sim = Simulation("flat", policy=policy)
     sim.add("a", _walk())
     steps = []
-    sim._run_physics = (lambda run: lambda peds: (steps.append(peds[0].data.time), run(peds)))(sim._run_physics)
+    sim.worlds.step = (lambda run: lambda peds: (steps.append(peds[0].data.time), run(peds)))(sim.worlds.step)
     for _ in range(3):
         sim.step()
     m = sim.model_of("a")
@@ -428,3 +429,26 @@ def test_spawns_and_removes_in_a_row_leave_nothing_behind(untrained, count):
     assert not sim.pedestrians and not sim.states() and not sim._pending
     sim.close()
     assert threading.active_count() <= threads
+
+
+def test_a_physics_pedestrians_new_path_blends_its_reference_in(untrained):
+    """A new path re-plans a physics pedestrian's reference from where its old one stands (no pose jump
+    for the policy or the assist to chase), the new plan's own pose within ``BLEND_S``."""
+    from pacer_plus_core.env.references import BLEND_S
+
+    sim = Simulation("flat", policy=untrained)
+    sim.add("a", _walk())
+    for _ in range(40):
+        sim.step()
+    p = sim.pedestrians["a"]
+    f = sim._frame(p)
+    old = p.pool.body.pos[f].copy(), p.pool.hinge[f].copy()
+    turn = Trajectory.from_waypoints(np.vstack([p.pos[0, :2], p.pos[0, :2] + [0.0, 6.0]]), speed=1.2)
+    sim.update("a", trajectory=turn)
+    f = sim._frame(p)
+    np.testing.assert_allclose(p.pool.body.pos[f], old[0], atol=1e-9)
+    np.testing.assert_allclose(p.pool.hinge[f], old[1], atol=1e-9)
+    later = f + int(BLEND_S * cv.CONTROL_HZ) + 1
+    plain = pool_from_plans([p.result])
+    np.testing.assert_allclose(p.pool.body.pos[later:], plain.body.pos[later:], atol=1e-9)
+    assert np.abs(plain.body.pos[f] - old[0]).max() > 0.05  # unblended, the new plan starts elsewhere

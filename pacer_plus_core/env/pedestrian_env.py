@@ -60,6 +60,9 @@ class EnvConfig:
         seed: seed of everything else (plans, resets, masks).
         pool_plans: planned references in the pool; ``pool_seconds`` their length.
         pool_content_prob: share of the pool's plans with a gesture composited in.
+        pool_repath: share of the pool's plans that switch to a new path part-way, as a runtime
+            pedestrian does when it gets one (``references.build_pool``): a fresh plan from where the
+            reference stands, blended in from it, that ends standing (0: none).
         sampler: the random paths the pool's plans follow (its ``duration`` is ``pool_seconds``);
             e.g. straight paths at one speed for a first curriculum stage.
         pool_planner: planner settings of the pool's plans (``planner.PlannerConfig``), e.g.
@@ -110,6 +113,7 @@ class EnvConfig:
     pool_plans: int = 16
     pool_seconds: float = 20.0
     pool_content_prob: float = 0.5
+    pool_repath: float = 0.0
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
     pool_planner: PlannerConfig = field(default_factory=PlannerConfig)
     residual_actions: bool = True
@@ -167,10 +171,16 @@ class PedestrianEnv:
         self.terrain = terrain or make_terrain(config.terrain, seed=config.terrain_seed, size=config.terrain_size)
         self.spec = design_body(config.body)
         self.model = scene_model(self.spec, self.terrain, physics=config.physics)
-        self.pool = pool or build_pool(self.terrain, config.pool_plans, config.pool_seconds, seed=config.seed,
-                                       content_prob=config.pool_content_prob,
-                                       sampler=dataclasses.replace(config.sampler, duration=config.pool_seconds),
-                                       planner=config.pool_planner)
+        self.pool = pool or build_pool(
+            self.terrain,
+            config.pool_plans,
+            config.pool_seconds,
+            seed=config.seed,
+            content_prob=config.pool_content_prob,
+            sampler=dataclasses.replace(config.sampler, duration=config.pool_seconds),
+            planner=config.pool_planner,
+            repath_prob=config.pool_repath,
+        )
         n = config.num_envs
         self.batch = Batch(self.model, n, nthread=config.threads, persistent=True)
         self._qpos, self._qvel, self._ctrl = (self.batch.bind(k) for k in ("qpos", "qvel", "ctrl"))

@@ -4,10 +4,18 @@ Planning costs about 0.1 ms per frame, too much to repeat at every reset of a fa
 the environment draws episodes from a pool of plans made once: seeded random trajectories from
 walkable points of the terrain, some with gestures composited in. Every frame's quantities that the
 observations, rewards and reference-state initialisation need are precomputed here.
+
+A plan may be *re-pathed* the way the runtime re-paths a pedestrian: its first path is followed to
+its end or cut mid-walk, and a new path from where the reference stands takes over with a plan of
+its own that starts afresh and ends standing. The new plan is blended in from the pose it replaces
+over ``BLEND_S`` (``blend``), as ``runtime.Simulation`` blends every re-planned pedestrian, so the
+reference stays continuous. Each piece is a *segment*: look-aheads and previews stay within it, so
+nothing of the next path is seen before the switch, as at runtime.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import dataclass
 
@@ -24,6 +32,36 @@ from pacer_plus_core.planner import PlannerConfig, plan
 from pacer_plus_core.terrain import Terrain
 from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on
 
+BLEND_S = 0.5
+"""Seconds over which a new plan is blended in from the pose it replaces (runtime and pool alike)."""
+
+
+def blend_keep(k: np.ndarray) -> np.ndarray:
+    """Share of the old pose's offset kept ``k`` frames into a blend: 1 → 0, smooth at both ends."""
+    w = np.clip(np.asarray(k, dtype=np.float64) / (BLEND_S * cv.CONTROL_HZ), 0.0, 1.0)
+    return 0.5 + 0.5 * np.cos(np.pi * w)
+
+
+Pose = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""Body positions ``(24, 3)``, rotations ``(24, 4)`` and hinge angles ``(69,)``."""
+
+
+def blend_offsets(shown: Pose, target: Pose) -> Pose:
+    """Offsets (position, rotation, hinge) from a ``target`` pose (pos, rot, hinge) to the ``shown`` one."""
+    d_hinge = (shown[2] - target[2] + np.pi) % (2.0 * np.pi) - np.pi  # the short way round
+    return shown[0] - target[0], rot.quat_mul(shown[1], rot.quat_conjugate(target[1])), d_hinge
+
+
+def apply_blend(pos: np.ndarray, quat: np.ndarray, hinge: np.ndarray, offsets, keep: np.ndarray):
+    """Poses ``(…, 24, 3)``, ``(…, 24, 4)``, ``(…, 69)`` with ``keep`` (``(…,)``) of ``offsets`` added."""
+    d_pos, d_rot, d_hinge = offsets
+    keep = np.asarray(keep, dtype=np.float64)
+    k_b = np.broadcast_to(keep[..., None], quat.shape[:-1])
+    ident = np.zeros(quat.shape)
+    ident[..., 0] = 1.0
+    quat = rot.quat_mul(rot.quat_slerp(ident, np.broadcast_to(d_rot, quat.shape), k_b), quat)
+    return pos + keep[..., None, None] * d_pos, quat, hinge + keep[..., None] * d_hinge
+
 
 @dataclass(frozen=True)
 class ReferencePool:
@@ -38,6 +76,8 @@ class ReferencePool:
         traj_now: ``(F, 2)`` the trajectory target at the frame's time.
         traj_future: ``(F, 10, 2)`` targets 0.5 … 5 s ahead.
         starts: ``(P + 1,)`` first frame of each plan.
+        segments: ``(S + 1,)`` first frame of each continuous piece (every plan start, and the
+            switches of re-pathed plans); None: the plans.
     """
 
     body: BodyState
@@ -49,6 +89,7 @@ class ReferencePool:
     traj_now: np.ndarray
     traj_future: np.ndarray
     starts: np.ndarray
+    segments: np.ndarray | None = None
 
     @property
     def num_plans(self) -> int:
@@ -56,8 +97,9 @@ class ReferencePool:
         return len(self.starts) - 1
 
     def ahead(self, frames: np.ndarray, k: int) -> np.ndarray:
-        """Global frame indices ``k`` frames after ``frames``, held at each one's plan's last frame."""
-        last = self.starts[np.searchsorted(self.starts, frames, side="right")] - 1
+        """Global frame indices ``k`` frames after ``frames``, held at each one's segment's last frame."""
+        seg = self.starts if self.segments is None else self.segments
+        last = seg[np.searchsorted(seg, frames, side="right")] - 1
         return np.minimum(frames + k, last)
 
     def preview(self, frames: np.ndarray, offsets: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
@@ -74,24 +116,46 @@ class ReferencePool:
         return BodyState(b.pos[frames], b.rot[frames], b.vel[frames], b.angvel[frames])
 
 
-def pool_from_plans(results) -> ReferencePool:
-    """A pool from already planned references (``planner.PlanResult``s), e.g. evaluation cases."""
+def pool_from_plans(results, blend: tuple | None = None) -> ReferencePool:
+    """A pool from already planned references (``planner.PlanResult``s), e.g. evaluation cases.
+
+    Args:
+        blend: ``(shown, frame)``: blend the first plan in from the ``shown`` (pos, rot, hinge)
+            pose from its frame ``frame`` on (a runtime re-path; the frames before it are the plan's).
+    """
     fields: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "rot", "hinge", "cmask", "now", "future")}
     starts = [0]
-    for result in results:
-        _append(fields, result)
+    for i, result in enumerate(results):
+        _append(fields, result, blend=blend if i == 0 else None)
         starts.append(starts[-1] + result.reference.num_frames)
     return _finish(fields, starts)
 
 
-def _append(fields: dict[str, list[np.ndarray]], result) -> None:
+def _append(fields: dict[str, list[np.ndarray]], result, frames: int | None = None,
+            blend: tuple | None = None) -> None:  # fmt: skip
+    """Append a plan's per-frame quantities (its first ``frames`` frames; None: all).
+
+    ``blend``: ``(shown, frame)``, the plan blended in from the ``shown`` (pos, rot, hinge) pose at its
+    ``frame`` (``pool_from_plans``).
+    """
     ref = result.reference
+    keep = slice(None) if frames is None else slice(0, frames)
     pos, grot = forward_kinematics(ref.local_rot, ref.root_pos)
-    times = result.times
-    fields["pos"].append(pos)
-    fields["rot"].append(grot)
-    fields["hinge"].append(mc.hinge_angles(ref))
-    fields["cmask"].append(result.content_mask)
+    hinge = mc.hinge_angles(ref)
+    if blend is not None:
+        shown, f0 = blend
+        f0 = int(np.clip(f0, 0, len(hinge) - 1))
+        offsets = blend_offsets(shown, (pos[f0], grot[f0], hinge[f0]))
+        n = min(len(hinge) - f0, int(np.ceil(BLEND_S * cv.CONTROL_HZ)))
+        part = slice(f0, f0 + n)
+        pos, grot, hinge = pos.copy(), grot.copy(), hinge.copy()
+        pos[part], grot[part], hinge[part] = apply_blend(pos[part], grot[part], hinge[part], offsets,
+                                                         blend_keep(np.arange(n)))  # fmt: skip
+    times = result.times[keep]
+    fields["pos"].append(pos[keep])
+    fields["rot"].append(grot[keep])
+    fields["hinge"].append(hinge[keep])
+    fields["cmask"].append(result.content_mask[keep])
     fields["now"].append(result.trajectory.position(times))
     future = times[:, None] + TRAJ_SPACING_S * np.arange(1, NUM_TRAJ_POINTS + 1)
     fields["future"].append(result.trajectory.position(future))
@@ -105,11 +169,13 @@ def build_pool(
     content_prob: float = 0.5,
     sampler: SamplerConfig | None = None,
     planner: PlannerConfig | None = None,
+    repath_prob: float = 0.0,
 ) -> ReferencePool:
     """Plan ``n_plans`` pedestrians on ``terrain`` (seeded), every path on the terrain.
 
     Paths that would leave the height field are drawn again (``sample_trajectory_on``): beyond its
-    border the simulation has no ground, only the planner's clamped height function.
+    border the simulation has no ground, only the planner's clamped height function. A share
+    ``repath_prob`` of the plans is re-pathed (``_repathed``; about ``duration`` + 1 s long).
 
     Raises:
         ValueError: no path of this length fits on the terrain.
@@ -119,25 +185,70 @@ def build_pool(
     gestures = [g for g in gesture_clips().values() if g.name != "stand_idle"]
     cfg = sampler or SamplerConfig(duration=duration)
     fields: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "rot", "hinge", "cmask", "now", "future")}
-    starts = [0]
+    starts, segments = [0], [0]
     for _ in range(n_plans):
-        traj = sample_trajectory_on(rng, terrain, cfg)
         content = gestures[rng.integers(len(gestures))] if rng.random() < content_prob else None
-        t0 = float(traj.times[0])
-        c_start = t0 + rng.uniform(0.5, max(duration - 5.0, 1.0))
-        result = plan(traj, content=content, content_start=c_start, height_fn=terrain, duration=duration,
-                      config=planner)  # fmt: skip
-        _append(fields, result)
-        starts.append(starts[-1] + result.reference.num_frames)
-    return _finish(fields, starts)
+        if rng.random() < repath_prob:
+            pieces = _repathed(rng, terrain, cfg, planner, content, duration)
+        else:
+            traj = sample_trajectory_on(rng, terrain, cfg)
+            c_start = float(traj.times[0]) + rng.uniform(0.5, max(duration - 5.0, 1.0))
+            pieces = [(plan(traj, content=content, content_start=c_start, height_fn=terrain, duration=duration,
+                            config=planner), None, None)]  # fmt: skip
+        for result, frames, shown in pieces:
+            _append(fields, result, frames, blend=None if shown is None else (shown, 0))
+            segments.append(segments[-1] + (result.reference.num_frames if frames is None else frames))
+        starts.append(segments[-1])
+    return _finish(fields, starts, segments)
 
 
-def _finish(fields: dict[str, list[np.ndarray]], starts: list[int]) -> ReferencePool:
+SWITCH_AT_END = 0.5
+"""Share of re-pathed plans whose first path is followed to its end (where the runtime's bench gives a
+new one); the rest switch mid-walk (a path re-published by a planner, the node's path topic)."""
+
+
+def _repathed(rng: np.random.Generator, terrain: Terrain, cfg: SamplerConfig, planner: PlannerConfig,
+              content, duration: float) -> list[tuple]:  # fmt: skip
+    """The pieces ``(PlanResult, frames kept, pose blended from)`` of a re-pathed plan, ~``duration`` + 1 s.
+
+    The first path (3 s to ``duration`` − 4 s, with the content if any) is planned as the runtime plans
+    it (to its end plus 1 s) and cut at its end or at a random time; the second starts at the
+    reference's pelvis there, fills the rest of ``duration`` and ends standing. Where no second path
+    fits on the terrain the first is kept whole.
+    """
+    first_s = rng.uniform(3.0, max(duration - 4.0, 3.5))
+    traj = sample_trajectory_on(rng, terrain, dataclasses.replace(cfg, duration=first_s))
+    t0 = float(traj.times[0])
+    c_start = t0 + rng.uniform(0.5, max(first_s - 2.0, 1.0))
+    first = plan(traj, content=content, content_start=c_start if content is not None else None, height_fn=terrain,
+                 config=planner)  # fmt: skip
+    switch_s = float(traj.times[-1]) if rng.random() < SWITCH_AT_END else rng.uniform(1.5, float(traj.times[-1]))
+    cut = int(np.clip(np.searchsorted(first.times, t0 + switch_s), 1, first.reference.num_frames))
+    at = first.reference.root_pos[cut - 1, :2]
+    try:
+        second_traj = sample_trajectory_on(rng, terrain, dataclasses.replace(cfg, duration=duration - switch_s),
+                                           start=(float(at[0]), float(at[1])))  # fmt: skip
+    except ValueError:  # nothing from here stays on the terrain
+        return [(first, None, None)]
+    second = plan(second_traj, height_fn=terrain, config=planner)
+    return [(first, cut, None), (second, None, plan_pose(first, cut))]
+
+
+def plan_pose(result, frame: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A plan's (body positions, rotations, hinge angles) at ``frame`` (held at its last)."""
+    ref = result.reference
+    f = min(int(frame), ref.num_frames - 1)
+    pos, grot = forward_kinematics(ref.local_rot[f : f + 1], ref.root_pos[f : f + 1])
+    return pos[0], grot[0], mc.hinge_angles(ref)[f]
+
+
+def _finish(fields: dict[str, list[np.ndarray]], starts: list[int],
+            segments: list[int] | None = None) -> ReferencePool:  # fmt: skip
     pos, grot = np.concatenate(fields["pos"]), np.concatenate(fields["rot"])
     hinge = np.concatenate(fields["hinge"])
     fps = float(cv.CONTROL_HZ)
     vel, angvel, hinge_vel = np.empty_like(pos), np.empty_like(pos), np.empty_like(hinge)
-    for a, b in itertools.pairwise(starts):  # differences never cross plans
+    for a, b in itertools.pairwise(starts if segments is None else segments):  # differences never cross a switch
         vel[a:b] = mc.linear_velocity(pos[a:b], fps)
         angvel[a:b] = mc.angular_velocity(grot[a:b], fps)
         hinge_vel[a:b] = np.gradient(np.unwrap(hinge[a:b], axis=0), 1.0 / fps, axis=0)
@@ -146,5 +257,5 @@ def _finish(fields: dict[str, list[np.ndarray]], starts: list[int]) -> Reference
         body=BodyState(pos, grot, vel, angvel), hinge=hinge, hinge_vel=hinge_vel, root_vel=vel[:, 0].copy(),
         root_angvel_local=root_angvel_local, content_mask=np.concatenate(fields["cmask"]),
         traj_now=np.concatenate(fields["now"]), traj_future=np.concatenate(fields["future"]),
-        starts=np.array(starts),
+        starts=np.array(starts), segments=None if segments is None or segments == starts else np.array(segments),
     )  # fmt: skip

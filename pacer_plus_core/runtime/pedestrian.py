@@ -10,15 +10,13 @@ import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
+from pacer_plus_core.env.control import ASSIST_DUTY_BW
 from pacer_plus_core.env.observations import previous_poses
-from pacer_plus_core.env.references import ReferencePool
+from pacer_plus_core.env.references import BLEND_S, ReferencePool, apply_blend, blend_keep, blend_offsets
 from pacer_plus_core.humanoid.body import BodyParams
 from pacer_plus_core.motion.clip import MotionClip
 from pacer_plus_core.planner import PlanResult
 from pacer_plus_core.trajectory import Trajectory
-
-BLEND_S = 0.5
-"""Seconds over which a kinematic pedestrian's offset from its last shown pose to a new reference decays."""
 
 
 class Mode(enum.StrEnum):
@@ -134,9 +132,7 @@ def start_from_reference_velocities(p: Pedestrian, f: int) -> None:
 
 def start_blend(p: Pedestrian, shown: tuple[np.ndarray, np.ndarray, np.ndarray], f: int, tick: int) -> None:
     """Blend from the ``shown`` (pos, rot, hinge) into the reference at frame ``f`` over ``BLEND_S``."""
-    b = p.pool.body
-    d_rot = rot.quat_mul(shown[1], rot.quat_conjugate(b.rot[f]))
-    p.blend = (shown[0] - b.pos[f], d_rot, shown[2] - p.pool.hinge[f], tick)
+    p.blend = (*blend_offsets(shown, (p.pool.body.pos[f], p.pool.body.rot[f], p.pool.hinge[f])), tick)
 
 
 def step_kinematic(p: Pedestrian, f: int, tick: int) -> None:
@@ -145,18 +141,33 @@ def step_kinematic(p: Pedestrian, f: int, tick: int) -> None:
     pos, quat, hinge = p.pool.body.pos[f], p.pool.body.rot[f], p.pool.hinge[f]
     p.hinge_vel = p.pool.hinge_vel[f]
     if p.blend is not None:  # decay the offset from the last shown pose (inertialisation-like)
-        d_pos, d_rot, d_hinge, start = p.blend
-        w = (tick - start) / (BLEND_S * cv.CONTROL_HZ)
-        if w >= 1.0:
+        *offsets, start = p.blend
+        if tick - start >= BLEND_S * cv.CONTROL_HZ:
             p.blend = None
         else:
-            keep = 0.5 + 0.5 * np.cos(np.pi * w)  # 1 → 0, smooth at both ends
-            pos = pos + keep * d_pos
-            ident = np.tile([1.0, 0.0, 0.0, 0.0], (cv.NUM_BODIES, 1))
-            quat = rot.quat_mul(rot.quat_slerp(ident, d_rot, np.full(cv.NUM_BODIES, keep)), quat)
-            hinge = hinge + keep * d_hinge
+            pos, quat, hinge = apply_blend(pos, quat, hinge, offsets, blend_keep(tick - start))
     p.pos, p.rot, p.hinge = pos, quat, hinge  # views of the plan (read-only use) unless blended
     p.assist_force = p.assist_torque = 0.0
+
+
+def set_inputs(peds: list[Pedestrian], ctrl: np.ndarray, force: np.ndarray, torque: np.ndarray,
+               weights: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """Load each physics pedestrian's PD targets, assist wrench and pending push into its ``MjData``.
+
+    Counts each one's assist; returns the force norms, weights and torque norms (``AssistTally.add``).
+    """
+    force_norm, torque_norm = np.linalg.norm(force, axis=1), np.linalg.norm(torque, axis=1)
+    for i, p in enumerate(peds):
+        d = p.data
+        d.ctrl[:] = ctrl[i]
+        push = np.zeros(3) if p.impulse is None else p.impulse / cv.CONTROL_DT
+        p.impulse = None
+        d.xfrc_applied[1, :3], d.xfrc_applied[1, 3:] = force[i] + push, torque[i]
+        p.assist_force, p.assist_torque = float(force_norm[i]), float(torque_norm[i])
+        p.assist_peak = max(p.assist_peak, p.assist_force)
+        p.assist_frames += 1
+        p.assist_busy += int(p.assist_force > ASSIST_DUTY_BW * weights[i])
+    return force_norm, weights, torque_norm
 
 
 NO_POLICY = "no policy loaded: physics pedestrians run KINEMATIC (planner playback, no physics)"

@@ -21,7 +21,8 @@ weight, the pedestrian's peak and duty so far) and whether it was released.
 A fallen physics pedestrian (the training termination's test) is flagged, left to fall for
 ``recover_after`` seconds, then re-initialised on its path and flagged ``recovering`` for a second.
 Kinematic → physics starts from the shown reference pose and velocities; physics → kinematic (and
-any re-plan of a kinematic pedestrian) blends from the last shown pose over ``BLEND_S``. Everything
+any re-plan of a kinematic pedestrian) blends from the last shown pose over ``BLEND_S``; a physics
+pedestrian's new path blends its reference in from the old one over the same time. Everything
 is deterministic for a given seed and input sequence.
 """
 
@@ -53,6 +54,7 @@ from pacer_plus_core.runtime.pedestrian import (
     Pedestrian,
     PedestrianState,
     read_states,
+    set_inputs,
     start_blend,
     start_from_reference_velocities,
     step_kinematic,
@@ -202,7 +204,7 @@ class Simulation:
             shown = (p.pos.copy(), p.rot.copy(), p.hinge.copy())
             if trajectory is not None:  # a new path: its times count from now
                 p.trajectory = trajectory
-                self._plan(p, trajectory, offset_tick=self.tick)
+                self._plan(p, trajectory, offset_tick=self.tick, blend=True)
             else:  # same path and clock, new content from now (the planner is deterministic: no jump)
                 tau = (self.tick - p.offset_tick) / cv.CONTROL_HZ
                 self._plan(p, p.trajectory, offset_tick=p.offset_tick, content_start=tau + 0.5)
@@ -254,12 +256,13 @@ class Simulation:
         """The mode a pedestrian is animated in now (kinematic when physics lacks a policy)."""
         return Mode.PHYSICS if self._physics(self._get(pid)) else Mode.KINEMATIC
 
-    def _plan(self, p: Pedestrian, traj: Trajectory, offset_tick: int, content_start: float | None = None) -> None:
+    def _plan(self, p: Pedestrian, traj: Trajectory, offset_tick: int, content_start: float | None = None,
+              blend: bool = False) -> None:  # fmt: skip
         """Plan ``traj`` for ``p``; trajectory time 0 is at ``offset_tick``; content from ``content_start``."""
         result, warnings = self._compute_plan(p, traj, content_start)
         for w in warnings:
             self._warn(p, w)
-        self._apply_plan(p, result, offset_tick)
+        self._apply_plan(p, result, offset_tick, blend=blend)
 
     def _compute_plan(self, p: Pedestrian, traj: Trajectory,
                       content_start: float | None = None) -> tuple[PlanResult, list[str]]:  # fmt: skip
@@ -269,11 +272,21 @@ class Simulation:
         self.timing["planner"] += _time.perf_counter() - t0
         return out
 
-    def _apply_plan(self, p: Pedestrian, result: PlanResult, offset_tick: int) -> None:
+    def _apply_plan(self, p: Pedestrian, result: PlanResult, offset_tick: int, blend: bool = False) -> None:
+        """Make ``result`` ``p``'s plan.
+
+        ``blend``: an active physics pedestrian's new reference blends in from its old one over
+        ``BLEND_S`` (as the kinematic pose does, and the training pool's re-paths).
+        """
+        shown = None
+        if blend and p.active and self._physics(p) and p.pool is not None:
+            f = self._frame(p)
+            shown = (p.pool.body.pos[f], p.pool.body.rot[f], p.pool.hinge[f])
+        start_tick = offset_tick + round(float(result.start_time) * cv.CONTROL_HZ)
         p.result = result
-        p.pool = pool_from_plans([result])
+        p.pool = pool_from_plans([result], blend=None if shown is None else (shown, self.tick - start_tick))
         p.offset_tick = offset_tick
-        p.plan_start_tick = offset_tick + round(float(result.start_time) * cv.CONTROL_HZ)
+        p.plan_start_tick = start_tick
 
     # -- re-planning off the loop -------------------------------------------------------------------
     def request_path(self, pid: str, trajectory: Trajectory) -> bool:
@@ -319,7 +332,7 @@ class Simulation:
                 self._warn(p, w)
             shown = (p.pos.copy(), p.rot.copy(), p.hinge.copy())
             p.trajectory = traj
-            self._apply_plan(p, result, offset_tick=tick)
+            self._apply_plan(p, result, offset_tick=tick, blend=True)
             if p.active and not self._physics(p):
                 self._start_blend(p, shown)
 
@@ -406,21 +419,10 @@ class Simulation:
         helped = np.array([p.fallen_at is None and p.released_at is None for p in peds])
         helped &= assist > 0.0
         force, torque = assist_wrenches(peds, f1, assist, cfg, helped)
-        force_norm, torque_norm = np.linalg.norm(force, axis=1), np.linalg.norm(torque, axis=1)
         weights = np.array([self.worlds.weight(p.body) for p in peds])
-        for i, p in enumerate(peds):
-            d = p.data
-            d.ctrl[:] = ctrl[i]
-            push = np.zeros(3) if p.impulse is None else p.impulse / cv.CONTROL_DT
-            p.impulse = None
-            d.xfrc_applied[1, :3], d.xfrc_applied[1, 3:] = force[i] + push, torque[i]
-            p.assist_force, p.assist_torque = float(force_norm[i]), float(torque_norm[i])
-            p.assist_peak = max(p.assist_peak, p.assist_force)
-            p.assist_frames += 1
-            p.assist_busy += int(p.assist_force > control.ASSIST_DUTY_BW * weights[i])
-        self.assist_tally.add(force_norm, weights, torque_norm)
+        self.assist_tally.add(*set_inputs(peds, ctrl, force, torque, weights))
         t3 = _time.perf_counter()
-        self._run_physics(peds)
+        self.worlds.step(peds)
         if self.vehicle_slots:
             self.vehicles.count_contacts(peds, self.time)
         t4 = _time.perf_counter()
@@ -460,9 +462,6 @@ class Simulation:
                 height of each (m; ``env.scene.VEHICLE_SIZE`` when not given).
         """
         self.vehicles.set(boxes)
-
-    def _run_physics(self, peds: list[Pedestrian]) -> None:
-        self.worlds.step(peds)
 
     # -- reading out --------------------------------------------------------------------------------
     def assist_figures(self) -> dict:

@@ -214,12 +214,29 @@ def _flatten(mapping: dict, prefix: str = "") -> dict[str, object]:
     return out
 
 
-def load_config(name_or_path: str, overrides: list[str] | None = None) -> TrainConfig:
-    """A preset name or a YAML file (``base: cpu`` plus nested overrides), then ``key=value`` pairs."""
+def _base_file(path: Path, base: str) -> Path | None:
+    """The YAML file a config's ``base`` names (relative to the config's folder), or None for a preset."""
+    if not base.endswith((".yaml", ".yml")):
+        return None
+    for candidate in (path.parent / base, Path(base)):
+        if candidate.is_file():
+            return candidate
+    raise ValueError(f"{path}: base {base!r} is not a file (next to it or from here)")
+
+
+def load_config(name_or_path: str, overrides: list[str] | None = None, _seen: tuple[Path, ...] = ()) -> TrainConfig:
+    """A preset name or a YAML file, then ``key=value`` pairs.
+
+    A YAML file has ``base:`` (a preset or another YAML file, default ``cpu``) and nested overrides.
+    """
     path = Path(name_or_path)
     if path.suffix in (".yaml", ".yml"):
         doc = yaml.safe_load(path.read_text()) or {}
-        cfg = preset(str(doc.pop("base", "cpu")))
+        base = str(doc.pop("base", "cpu"))
+        parent = _base_file(path, base)
+        if parent is not None and parent.resolve() in _seen:
+            raise ValueError(f"{path}: base {base!r} includes itself")
+        cfg = preset(base) if parent is None else load_config(str(parent), _seen=(*_seen, path.resolve()))
         for k, v in _flatten(doc).items():
             cfg = override(cfg, k, v)
     else:
@@ -228,12 +245,17 @@ def load_config(name_or_path: str, overrides: list[str] | None = None) -> TrainC
 
 
 def named_keys(name_or_path: str, overrides: list[str] | None = None) -> set[str]:
-    """The dotted keys that a YAML config file and ``key=value`` overrides set explicitly (a preset: none)."""
+    """The dotted keys set explicitly by a YAML config file, the files it is based on and overrides.
+
+    A preset sets none.
+    """
     path = Path(name_or_path)
     keys: set[str] = set()
     if path.suffix in (".yaml", ".yml"):
         doc = yaml.safe_load(path.read_text()) or {}
-        doc.pop("base", None)
+        parent = _base_file(path, str(doc.pop("base", "cpu")))
+        if parent is not None and parent.resolve() != path.resolve():
+            keys |= named_keys(str(parent))
         keys |= set(_flatten(doc))
     return keys | {item.partition("=")[0].strip() for item in overrides or []}
 

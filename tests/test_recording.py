@@ -119,6 +119,32 @@ def test_frames_with_changing_pedestrians(tmp_path):
         assert sizes == [24 * (1 + k % 3) for k in range(10)]
 
 
+def test_batched_frames_are_the_bytes_rosbags_writes(tmp_path, monkeypatch):
+    """``write_frame`` appends a frame's messages in one batch; the file is byte for byte the one
+    rosbags' per-message ``Writer.write`` makes (chunks closed on the flush and at 1 MiB alike)."""
+    from pacer_plus_core.recording import bag as bag_mod
+
+    def frames(rec):
+        for k in range(50):  # 1.7 s: a flush, and 60 pedestrians' frames pass 1 MiB within a chunk
+            rec.write_frame(k / 30, _states(60 if k > 40 else 2 + k % 3, k / 30))
+
+    with BagRecorder(tmp_path / "batched" / "bag") as rec:  # the same bag name: metadata names the file
+        frames(rec)
+
+    def one_by_one(writer, conn_ids, timestamp, datas):
+        conns = {c.id: c for c in writer.connections}
+        for cid, data in zip(conn_ids, datas, strict=True):
+            writer.write(conns[cid], timestamp, data)
+
+    monkeypatch.setattr(bag_mod, "_append_messages", one_by_one)
+    with BagRecorder(tmp_path / "plain" / "bag") as rec:
+        frames(rec)
+    batched, plain = ((tmp_path / d / "bag" / "bag.mcap").read_bytes() for d in ("batched", "plain"))
+    assert len(batched) > 2**21 and batched == plain
+    meta = [yaml.safe_load((tmp_path / d / "bag" / "metadata.yaml").read_text()) for d in ("batched", "plain")]
+    assert meta[0] == meta[1] and meta[0]["rosbag2_bagfile_information"]["message_count"] > 50 * 4
+
+
 # long enough that the run cannot finish before the signal, however fast the machine is
 _RUN = [sys.executable, "-m", "pacer_plus_core.cli", "run", "sidewalk_crowd", "--policy", "none", "--seconds", "600",
         "--no-progress", "--json"]  # fmt: skip

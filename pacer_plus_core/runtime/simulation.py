@@ -478,8 +478,9 @@ class Simulation:
         peds = [p for p in self.pedestrians.values() if p.active]
         if not peds:
             return []
-        return read_states(peds, [self._frame(p) for p in peds], [self._physics(p) for p in peds],
-                           [self.worlds.weight(p.body) for p in peds], self.policy is None)  # fmt: skip
+        physics = [self._physics(p) for p in peds]
+        weights = [self.worlds.weight(p.body) if ph else 1.0 for p, ph in zip(peds, physics, strict=True)]  # N
+        return read_states(peds, [self._frame(p) for p in peds], physics, weights, self.policy is None)
 
     def close(self) -> None:
         """Stop the worker threads (a background plan still running is waited for and dropped)."""

@@ -138,7 +138,8 @@ class PedestrianNode(Node):
             f"{self.prefix}/markers": self.marker_pub,
             f"{self.prefix}/states": self.state_pub,
         }  # FrameEncoder topic -> publisher; + joint states
-        self.create_subscription(pmsg.PedestrianCommand, f"{self.prefix}/command", self._on_command, 100)
+        self.create_subscription(pmsg.PedestrianCommand, f"{self.prefix}/command",
+                                 lambda msg: self._on_command(msg), 100)  # fmt: skip
         self.create_service(psrv.SpawnPedestrian, f"{self.prefix}/spawn", self._on_spawn)
         self.create_service(psrv.RemovePedestrian, f"{self.prefix}/remove", self._on_remove)
         self._publish_static()

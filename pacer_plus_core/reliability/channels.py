@@ -266,6 +266,38 @@ def _channels(work: Path) -> list[_Channel]:
     return out
 
 
+ROS_CHANNELS = {"ros_path": "nav_msgs/msg/Path", "ros_joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
+                "ros_command": "pacer_plus/msg/PedestrianCommand"}  # fmt: skip
+"""The ROS input channels and their message types."""
+
+
+def ros_inputs(count: int, seed: int = 0) -> list[tuple[str, str, bytes, bool]]:
+    """``count`` generated ROS inputs for a live node, round-robin over ``ROS_CHANNELS``.
+
+    Each is ``(channel, msgtype, CDR bytes, accepted)``: the bytes to deserialise with the client's
+    own message classes, and whether the conversion layer (``pacer_plus_ros.convert``) accepts it
+    (with the channel's default speed). Empty where the ROS package is not importable.
+    """
+    with tempfile.TemporaryDirectory() as tmp, np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        chans = [c for c in _channels(Path(tmp)) if c.name in ROS_CHANNELS]
+        if not chans:
+            return []
+        store, rng, out = typestore(), np.random.default_rng(seed), []
+        for k in range(count):
+            ch = chans[k % len(chans)]
+            x = ch.make(rng)
+            msg = x[0] if ch.name == "ros_path" else x
+            if ch.name == "ros_path":
+                x = (msg, 1.2)
+            try:
+                ok = bool(ch.valid(ch.parse(x)))
+            except ch.errors:
+                ok = False
+            out.append((ch.name, ROS_CHANNELS[ch.name], bytes(store.serialize_cdr(msg, ROS_CHANNELS[ch.name])), ok))
+        return out
+
+
 def fuzz_channels(inputs: int, seed: int = 0, only: tuple[str, ...] = ()) -> dict:
     """``inputs`` generated inputs through every channel; per channel the outcome counts."""
     import logging

@@ -1,0 +1,59 @@
+"""An independent rclpy client (its own process) that publishes pedestrians' paths, for the node's load tests.
+
+    python tests/ros/path_client.py MODE SECONDS [PEDESTRIANS]
+
+``MODE``: ``same`` (each pedestrian's path re-published unchanged at 10 Hz, as ROS planners do),
+``changing`` (a new path for each at 10 Hz), ``flood`` (one pedestrian's path topic at 1 kHz, a new
+path each time). Prints one JSON line: the messages published and the rate achieved.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import rclpy
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+from std_msgs.msg import Header
+
+
+def path(points) -> Path:
+    msg = Path(header=Header(frame_id="map"))
+    for x, y in points:
+        ps = PoseStamped(header=Header(frame_id="map"))
+        ps.pose.position.x, ps.pose.position.y = float(x), float(y)
+        ps.pose.orientation.w = 1.0
+        msg.poses.append(ps)
+    return msg
+
+
+def main(mode: str, seconds: float, pedestrians: int = 20) -> None:
+    rclpy.init()
+    node = rclpy.create_node("path_client")
+    ids = ["p0"] if mode == "flood" else [f"p{i}" for i in range(pedestrians)]
+    pubs = {pid: node.create_publisher(Path, f"/pedestrians/{pid}/path", 10) for pid in ids}
+    end = time.monotonic() + 10.0
+    while time.monotonic() < end and not all(p.get_subscription_count() for p in pubs.values()):
+        time.sleep(0.05)  # wait until the node subscribes
+    period = 0.001 if mode == "flood" else 0.1
+    sent, k = 0, 0
+    start = time.monotonic()
+    print(json.dumps({"ready": True}), flush=True)
+    while time.monotonic() - start < seconds:
+        k += 1
+        for i, pid in enumerate(ids):
+            shift = 0.0 if mode == "same" else 0.01 * (k % 50)
+            pubs[pid].publish(path([(0.0, i + shift), (30.0, i + shift)]))
+            sent += 1
+        next_at = start + k * period
+        time.sleep(max(0.0, next_at - time.monotonic()))
+    wall = time.monotonic() - start
+    print(json.dumps({"mode": mode, "sent": sent, "rate_hz": round(sent / wall, 1)}), flush=True)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], float(sys.argv[2]), int(sys.argv[3]) if len(sys.argv) > 3 else 20)

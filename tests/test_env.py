@@ -92,43 +92,6 @@ def test_reward_is_maximal_at_zero_error():
     np.testing.assert_allclose(empty["motion"], 1.0)  # nothing to track
 
 
-def test_alive_bonus_and_root_relative_positions():
-    rng = np.random.default_rng(4)
-    sim = _state(rng)
-    mask = np.ones((3, 24), dtype=bool)
-    z = np.zeros((3, 69))
-    shifted = BodyState(sim.pos + np.array([0.3, -0.2, 0.05]), sim.rot, sim.vel, sim.angvel)  # the whole body off
-    plain = reward_terms(shifted, sim, sim, mask, sim.pos[:, 0, :2], z, z, np.zeros(3), RewardConfig())
-    local = reward_terms(shifted, sim, sim, mask, sim.pos[:, 0, :2], z, z, np.zeros(3),
-                         RewardConfig(local_pos=True, alive_bonus=0.25))  # fmt: skip
-    assert np.all(plain["jpos"] < 0.01)
-    np.testing.assert_allclose(local["jpos"], 1.0)  # the pose is right; only the root is off
-    cfg = RewardConfig()
-    expected = plain["total"] + cfg.w_motion * cfg.w_pos / (cfg.w_pos + cfg.w_rot + cfg.w_vel + cfg.w_angvel) * (
-        local["jpos"] - plain["jpos"]) + 0.25  # fmt: skip
-    np.testing.assert_allclose(local["total"], expected)
-
-
-def test_feet_term_scores_the_feet_relative_to_the_root_whatever_the_mask():
-    rng = np.random.default_rng(5)
-    sim = _state(rng)
-    none = np.zeros((3, 24), dtype=bool)
-    z = np.zeros((3, 69))
-    cfg = RewardConfig(w_feet=0.2, k_feet=40.0)
-    shifted = BodyState(sim.pos + np.array([0.3, -0.2, 0.05]), sim.rot, sim.vel, sim.angvel)
-    same = reward_terms(shifted, sim, sim, none, sim.pos[:, 0, :2], z, z, np.zeros(3), cfg)
-    np.testing.assert_allclose(same["feet"], 1.0)  # the whole body moved: the feet keep their place on it
-    moved = sim.pos.copy()
-    moved[:, cv.BODY_INDEX["L_Toe"]] += np.array([0.2, 0.0, 0.0])  # one of four feet bodies 0.2 m off
-    off = reward_terms(BodyState(moved, sim.rot, sim.vel, sim.angvel), sim, sim, none, sim.pos[:, 0, :2], z, z,
-                       np.zeros(3), cfg)  # fmt: skip
-    np.testing.assert_allclose(off["feet"], np.exp(-40.0 * 0.04 / 4))
-    plain = reward_terms(BodyState(moved, sim.rot, sim.vel, sim.angvel), sim, sim, none, sim.pos[:, 0, :2], z, z,
-                         np.zeros(3), RewardConfig())  # fmt: skip
-    assert "feet" not in plain  # off by default: the earlier policies' reward
-    np.testing.assert_allclose(off["total"] - plain["total"], 0.2 * off["feet"])
-
-
 def _standing(n=1):
     pos = np.zeros((n, 24, 3))
     pos[..., 2] = 1.0

@@ -227,12 +227,6 @@ def test_periodic_eval_and_warm_start(tiny, tmp_path):
     d = Trainer(cfg_d, tmp_path / "d", env=PedestrianEnv(cfg_d.env, pool=pool, terrain=terrain))
     d.init_from(tmp_path / "a", keep_assist=True)
     assert d.progress.assist == 0.3 == d.env.assist_scale != a.progress.assist
-    # a warm start may lower the exploration noise it takes over (``ppo.warm_log_std``, from --set)
-    cfg_c = override(cfg, "ppo.warm_log_std", "-2.5")
-    c = Trainer(cfg_c, tmp_path / "c", env=PedestrianEnv(cfg_c.env, pool=pool, terrain=terrain))
-    c.init_from(tmp_path / "a")
-    torch.testing.assert_close(c.model.log_std, torch.full_like(c.model.log_std, -2.5))
-    torch.testing.assert_close(c.model.actor.state_dict(), a.model.actor.state_dict())
 
 
 def test_warm_start_from_a_policy_file(tiny, tmp_path):
@@ -595,3 +589,12 @@ def test_train_json_prints_one_json_document_and_progress_on_stderr(tmp_path, ca
     out = capsys.readouterr()
     assert json.loads(out.out)["samples"] >= 64  # the whole of standard output is the summary
     assert "samples" in out.err  # progress lines went to standard error
+
+
+def test_a_run_saved_with_retired_settings_off_resumes_and_one_that_used_them_does_not():
+    from pacer_plus_core.training.config import without_retired
+
+    saved = [("ppo.lr", 1e-4), ("env.reward.w_feet", 0.0), ("ppo.warm_log_std", None)]
+    assert without_retired(saved) == [("ppo.lr", 1e-4)]
+    with pytest.raises(ValueError, match=r"retired settings .*w_feet=0.2"):
+        without_retired([("env.reward.w_feet", 0.2)])

@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
         saved = json.loads(meta.read_text())
         saved["config"] = tc.with_recorded_physics(saved["config"])
         cfg = tc.load_config(saved["config"]["name"])
-        for key, value in _flatten_overrides(saved["config"]):
+        for key, value in tc.without_retired(_flatten_overrides(saved["config"])):
             cfg = tc.override(cfg, key, value)
         cfg = tc.apply_overrides(cfg, args.set)
     else:

@@ -11,7 +11,6 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.env.observations import BodyState
 
-FEET = tuple(cv.BODY_INDEX[n] for n in ("L_Ankle", "L_Toe", "R_Ankle", "R_Toe"))
 """The bodies of the ``feet`` reward term."""
 
 
@@ -28,13 +27,6 @@ class RewardConfig:
             task = r_traj + r_motion, 0.5 AMP, no prior).
         energy_coef: weight of the mean |torque x joint speed| penalty.
         smooth_coef: weight of the mean squared action change penalty.
-        alive_bonus: a constant added to every step's total (0: none, as in the paper).
-        local_pos: ``jpos`` on body positions relative to the root (pelvis) instead of global ones;
-            the trajectory term then carries the global position alone.
-        k_feet, w_feet: ``feet`` = exp(-k_feet * mean squared error of the ankles and toes relative
-            to the root), on every step whatever the mask (the gait's phase: the suite's walks fail
-            when the feet drift out of step with the reference's footfalls); weight in the total
-            (0: off, the earlier policies' reward).
         assist_coef: weight of the assist penalty ``assist`` = −(|force| / body weight + |torque| /
             (body weight · 1 m)) of the virtual assistant's pelvis wrench, so that a policy trained
             under the assist learns to need as little of it as it can (0: off).
@@ -56,10 +48,6 @@ class RewardConfig:
     w_amp: float = 0.0
     energy_coef: float = 1e-4
     smooth_coef: float = 0.02
-    alive_bonus: float = 0.0
-    local_pos: bool = False
-    k_feet: float = 40.0
-    w_feet: float = 0.0
     assist_coef: float = 0.0
 
 
@@ -90,10 +78,7 @@ def reward_terms(
     penalised with ``cfg.assist_coef``.
     """
     m = mask.astype(np.float64)
-    if cfg.local_pos:
-        dp = np.sum(((ref.pos - ref.pos[:, :1]) - (sim.pos - sim.pos[:, :1])) ** 2, axis=-1)
-    else:
-        dp = np.sum((ref.pos - sim.pos) ** 2, axis=-1)
+    dp = np.sum((ref.pos - sim.pos) ** 2, axis=-1)
     ang = rot.quat_angle(ref.rot, sim.rot) ** 2
     dv = np.sum((ref.vel - sim.vel) ** 2, axis=-1)
     dw = np.sum((ref.angvel - sim.angvel) ** 2, axis=-1)
@@ -108,18 +93,12 @@ def reward_terms(
         "smooth": -cfg.smooth_coef * np.mean((actions - prev_actions) ** 2, axis=1),
         "amp": np.zeros(len(mask)) if amp is None else amp,
     }
-    if cfg.w_feet:
-        f = list(FEET)
-        rel = (ref.pos[:, f] - ref.pos[:, :1]) - (sim.pos[:, f] - sim.pos[:, :1])
-        terms["feet"] = np.exp(-cfg.k_feet * np.mean(np.sum(rel**2, axis=-1), axis=1))
     motion = cfg.w_pos * terms["jpos"] + cfg.w_rot * terms["jrot"] + cfg.w_vel * terms["jvel"]
     motion = motion + cfg.w_angvel * terms["javel"]
     total_w = cfg.w_pos + cfg.w_rot + cfg.w_vel + cfg.w_angvel
     terms["motion"] = np.where(m.sum(axis=1) > 0, motion / total_w, 1.0)
     terms["total"] = (cfg.w_traj * terms["traj"] + cfg.w_motion * terms["motion"] + cfg.w_prior * terms["prior"]
-                      + cfg.w_amp * terms["amp"] + terms["energy"] + terms["smooth"] + cfg.alive_bonus)  # fmt: skip
-    if cfg.w_feet:
-        terms["total"] = terms["total"] + cfg.w_feet * terms["feet"]
+                      + cfg.w_amp * terms["amp"] + terms["energy"] + terms["smooth"])  # fmt: skip
     if cfg.assist_coef and assist_bw is not None:
         terms["assist"] = -cfg.assist_coef * assist_bw
         terms["total"] = terms["total"] + terms["assist"]

@@ -47,9 +47,6 @@ class PPOConfig:
         max_grad_norm: gradient clipping.
         actor_hidden, critic_hidden, disc_hidden: layer sizes.
         init_log_std: initial action log std.
-        warm_log_std: on a warm start (``--init``), replace the checkpoint's action log std with
-            this (None: keep it). Lower exploration noise for fine-tuning (``training/lab/LOG.md``,
-            2026-12-15).
         noise_corr: correlation of the exploration noise from one control step to the next (AR(1):
             ``eps_t = rho * eps_(t-1) + sqrt(1 - rho^2) * xi_t``, drawn afresh when an episode ends;
             each step's noise is still N(0, std), so the PPO ratio is unchanged). 0: white noise, as
@@ -102,7 +99,6 @@ class PPOConfig:
     critic_hidden: tuple[int, ...] = (256, 256)
     disc_hidden: tuple[int, ...] = (256, 128)
     init_log_std: float = -1.2
-    warm_log_std: float | None = None
     noise_corr: float = 0.0
     sym_coef: float = 0.0
     critic_warmup: int = 100
@@ -167,6 +163,25 @@ def preset(name: str) -> TrainConfig:
                         lr=2e-5, lr_final=2e-5, init_log_std=-2.9, height_map_embed=32)  # fmt: skip
         return TrainConfig(name="paper", env=env, ppo=ppo)
     raise ValueError(f"unknown config {name!r}; valid: cpu, paper")
+
+
+RETIRED = {"env.reward.alive_bonus": 0.0, "env.reward.local_pos": False, "env.reward.k_feet": 40.0,
+           "env.reward.w_feet": 0.0, "ppo.warm_log_std": None}  # fmt: skip
+"""Settings that were tried, closed (``training/lab/LOG.md``) and deleted, with the value that meant
+"off": a saved run config that has them at that value still resumes (``without_retired``)."""
+
+
+def without_retired(flat: list[tuple[str, object]]) -> list[tuple[str, object]]:
+    """A saved run config's ``(key, value)`` pairs without the retired settings it holds at their "off".
+
+    Raises:
+        ValueError: the run used a retired setting (it cannot be continued as it was trained).
+    """
+    used = [f"{k}={v!r}" for k, v in flat if k in RETIRED and v != RETIRED[k]]
+    if used:
+        raise ValueError(f"the run uses retired settings ({', '.join(used)}); continue it with the commit that "
+                         "trained it (its training_record.json names it)")  # fmt: skip
+    return [(k, v) for k, v in flat if k not in RETIRED]
 
 
 def _parse_value(current, text: str):

@@ -399,7 +399,7 @@ class Trainer:
         under ``training/runs/``, when the run's git-ignored checkpoint is gone): the actor, its log
         std and the observation normaliser; the critic starts fresh and the first
         ``ppo.critic_warmup`` iterations train only it. Optimisers and counters start fresh either
-        way. ``ppo.warm_log_std``, when set, replaces the action log std taken.
+        way.
 
         Raises:
             ValueError: a policy file whose networks or action settings differ from this config's
@@ -412,9 +412,6 @@ class Trainer:
             modules = {k: v for k, v in self._modules().items() if k != "ema"}
             meta = checkpoint.load(source, modules)
             self.progress.init_from = {"run": str(source), "samples": int(meta["progress"]["samples"])}
-        if self.cfg.ppo.warm_log_std is not None:
-            with torch.no_grad():
-                self.model.log_std.fill_(float(self.cfg.ppo.warm_log_std))
         if self.ema is not None:  # the average starts at the warm start's weights
             self.ema.load_state_dict(self.model.state_dict())
         if not keep_assist:

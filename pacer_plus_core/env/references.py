@@ -27,7 +27,7 @@ from pacer_plus_core.env.layout import NUM_TRAJ_POINTS, TRAJ_SPACING_S
 from pacer_plus_core.env.observations import BodyState
 from pacer_plus_core.motion import clip as mc
 from pacer_plus_core.motion.gestures import gesture_clips
-from pacer_plus_core.motion.skeleton import forward_kinematics
+from pacer_plus_core.motion.skeleton import forward_kinematics, global_to_local
 from pacer_plus_core.planner import PlannerConfig, plan
 from pacer_plus_core.terrain import Terrain
 from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on
@@ -136,21 +136,27 @@ def _append(fields: dict[str, list[np.ndarray]], result, frames: int | None = No
     """Append a plan's per-frame quantities (its first ``frames`` frames; None: all).
 
     ``blend``: ``(shown, frame)``, the plan blended in from the ``shown`` (pos, rot, hinge) pose at its
-    ``frame`` (``pool_from_plans``).
+    ``frame`` (``pool_from_plans``): joint by joint in the skeleton's own terms (the offset of each
+    local rotation and of the root position decays over ``BLEND_S``), then forward kinematics, so that
+    every blended frame is a pose of the body (a world-space blend of positions and rotations is not).
     """
     ref = result.reference
     keep = slice(None) if frames is None else slice(0, frames)
-    pos, grot = forward_kinematics(ref.local_rot, ref.root_pos)
-    hinge = mc.hinge_angles(ref)
+    local, root = ref.local_rot, ref.root_pos
     if blend is not None:
         shown, f0 = blend
-        f0 = int(np.clip(f0, 0, len(hinge) - 1))
-        offsets = blend_offsets(shown, (pos[f0], grot[f0], hinge[f0]))
-        n = min(len(hinge) - f0, int(np.ceil(BLEND_S * cv.CONTROL_HZ)))
-        part = slice(f0, f0 + n)
-        pos, grot, hinge = pos.copy(), grot.copy(), hinge.copy()
-        pos[part], grot[part], hinge[part] = apply_blend(pos[part], grot[part], hinge[part], offsets,
-                                                         blend_keep(np.arange(n)))  # fmt: skip
+        f0 = int(np.clip(f0, 0, ref.num_frames - 1))
+        n = min(ref.num_frames - f0, int(np.ceil(BLEND_S * cv.CONTROL_HZ)))
+        part, weight = slice(f0, f0 + n), blend_keep(np.arange(n))
+        d_rot = rot.quat_mul(global_to_local(shown[1]), rot.quat_conjugate(local[f0]))  # (24, 4)
+        local, root = local.copy(), root.copy()
+        ident = np.zeros((n, cv.NUM_BODIES, 4))
+        ident[..., 0] = 1.0
+        share = np.repeat(weight[:, None], cv.NUM_BODIES, 1)
+        local[part] = rot.quat_mul(rot.quat_slerp(ident, np.broadcast_to(d_rot, ident.shape), share), local[part])
+        root[part] += weight[:, None] * (shown[0][0] - root[f0])
+    pos, grot = forward_kinematics(local, root)
+    hinge = rot.quat_to_euler_xyz(local[:, 1:]).reshape(len(local), cv.NUM_DOF)  # ``clip.hinge_angles``
     times = result.times[keep]
     fields["pos"].append(pos[keep])
     fields["rot"].append(grot[keep])

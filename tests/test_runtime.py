@@ -452,3 +452,34 @@ def test_a_physics_pedestrians_new_path_blends_its_reference_in(untrained):
     plain = pool_from_plans([p.result])
     np.testing.assert_allclose(p.pool.body.pos[later:], plain.body.pos[later:], atol=1e-9)
     assert np.abs(plain.body.pos[f] - old[0]).max() > 0.05  # unblended, the new plan starts elsewhere
+
+
+def test_a_new_path_that_turns_back_starts_with_a_turn_on_the_spot():
+    """``planning.turn_first``: a path behind a pedestrian waits ``TURN_IN_PLACE_S`` while it turns,
+    one straight ahead starts at once; the runtime applies it to pedestrians already on their feet."""
+    from pacer_plus_core import rotations as rot
+    from pacer_plus_core.runtime.planning import TURN_IN_PLACE_S, turn_first
+
+    ahead = _walk()
+    assert turn_first(ahead, 0.0) is ahead
+    back = turn_first(ahead, math.pi)
+    assert back.times[1] - back.times[0] == pytest.approx(TURN_IN_PLACE_S)
+    np.testing.assert_allclose(back.points[1], back.points[0])
+    assert turn_first(ahead, math.pi / 2).times[1] == pytest.approx(TURN_IN_PLACE_S / 2)
+    assert turn_first(ahead, math.pi, turn_s=0.0) is ahead
+
+    sim = Simulation("flat")
+    sim.add("a", _walk())
+    for _ in range(30 * 8):  # to the end of its path, standing, facing +x
+        sim.step()
+    start = sim.pedestrians["a"].pos[0, :2].copy()
+    sim.update("a", trajectory=Trajectory.from_waypoints(np.vstack([start, start - [6.0, 0.0]]), speed=1.2))
+    xy, yaw = [], []
+    for _ in range(60):
+        sim.step()
+        xy.append(sim.pedestrians["a"].pos[0, :2].copy())
+        yaw.append(float(rot.heading_angle(sim.pedestrians["a"].rot[0])))
+    xy = np.array(xy)
+    assert np.linalg.norm(xy[:30] - start, axis=1).max() < 0.35  # turning on the spot for the first second
+    assert abs(math.cos(yaw[40])) > 0.9 and math.cos(yaw[40]) < 0  # facing back down -x by then
+    assert xy[-1, 0] < start[0] - 0.3  # and walking off along the new path

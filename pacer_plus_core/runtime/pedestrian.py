@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import logging
 from dataclasses import dataclass, field
 
 import mujoco
@@ -17,6 +18,8 @@ from pacer_plus_core.humanoid.body import BodyParams
 from pacer_plus_core.motion.clip import MotionClip
 from pacer_plus_core.planner import PlanResult
 from pacer_plus_core.trajectory import Trajectory
+
+log = logging.getLogger("pacer_plus.runtime")
 
 
 class Mode(enum.StrEnum):
@@ -168,6 +171,31 @@ def set_inputs(peds: list[Pedestrian], ctrl: np.ndarray, force: np.ndarray, torq
         p.assist_frames += 1
         p.assist_busy += int(p.assist_force > ASSIST_DUTY_BW * weights[i])
     return force_norm, weights, torque_norm
+
+
+def read_poses(peds: list[Pedestrian]) -> np.ndarray:
+    """Take each physics pedestrian's pose from its ``MjData`` after a step; returns the positions ``(N, 24, 3)``."""
+    for p in peds:
+        d = p.data
+        p.prev_pos, p.prev_rot = p.pos, p.rot
+        p.pos, p.rot = d.xpos[1 : 1 + cv.NUM_BODIES].copy(), d.xquat[1 : 1 + cv.NUM_BODIES].copy()
+        p.hinge, p.hinge_vel = d.qpos[7:].copy(), d.qvel[6:].copy()
+    return np.array([p.pos for p in peds])
+
+
+def flag_falls(peds: list[Pedestrian], down: np.ndarray, now: float) -> int:
+    """Flag the pedestrians that are ``down`` now and were up; end recovering flags after 1 s.
+
+    Returns how many fell in this frame.
+    """
+    new = 0
+    for p, is_down in zip(peds, down, strict=True):
+        if p.recovered_at is not None and now - p.recovered_at >= 1.0:
+            p.recovered_at = None
+        if p.fallen_at is None and is_down:
+            p.fallen_at, p.falls, new = now, p.falls + 1, new + 1
+            log.info("pedestrian %s fell at t=%.2f s", p.pid, now)
+    return new
 
 
 NO_POLICY = "no policy loaded: physics pedestrians run KINEMATIC (planner playback, no physics)"

@@ -39,6 +39,7 @@ import numpy as np
 import torch
 
 from pacer_plus_core import conventions as cv
+from pacer_plus_core import rotations as rot
 from pacer_plus_core.env import control
 from pacer_plus_core.env.pedestrian_env import EnvConfig
 from pacer_plus_core.env.references import pool_from_plans
@@ -47,19 +48,21 @@ from pacer_plus_core.humanoid.body import BodyParams
 from pacer_plus_core.motion.clip import MotionClip
 from pacer_plus_core.planner import PlanResult
 from pacer_plus_core.policy import Policy
+from pacer_plus_core.runtime import planning
 from pacer_plus_core.runtime.frame import assist_wrenches, observe
 from pacer_plus_core.runtime.pedestrian import (
     NO_POLICY,
     Mode,
     Pedestrian,
     PedestrianState,
+    flag_falls,
+    read_poses,
     read_states,
     set_inputs,
     start_blend,
     start_from_reference_velocities,
     step_kinematic,
 )
-from pacer_plus_core.runtime.planning import PARALLEL_PLANS_MIN, plan_in_processes, plan_with_content, same_path
 from pacer_plus_core.runtime.vehicles import Vehicles
 from pacer_plus_core.runtime.worlds import Worlds
 from pacer_plus_core.terrain import Terrain, make_terrain
@@ -89,11 +92,14 @@ class Simulation:
         assist_release_impulse: an external impulse above this (N·s, ``push``) releases the assist;
             a vehicle contact always does.
         assist_rearm_s: seconds undisturbed and upright before a released assist holds again.
+        turn_in_place_s: a pedestrian on its feet given a new path stands and turns toward it for
+            this long per half turn before walking off (``planning.turn_first``; 0: walk off at once).
     """
 
     def __init__(self, terrain: Terrain | str = "flat", policy=None, threads: int = 2, recover_after: float = 1.0,
                  seed: int = 0, vehicle_slots: int = 0, assist_release_impulse: float = ASSIST_RELEASE_IMPULSE,
-                 assist_rearm_s: float = ASSIST_REARM_S) -> None:  # fmt: skip
+                 assist_rearm_s: float = ASSIST_REARM_S,
+                 turn_in_place_s: float = planning.TURN_IN_PLACE_S) -> None:  # fmt: skip
         self.terrain = make_terrain(terrain, seed=seed) if isinstance(terrain, str) else terrain
         self.policy = Policy(policy) if isinstance(policy, str) or hasattr(policy, "__fspath__") else policy
         self.env_cfg = EnvConfig(**self.policy.env_overrides()) if self.policy is not None else EnvConfig()
@@ -104,6 +110,9 @@ class Simulation:
                              f"{assist_release_impulse!r}, {assist_rearm_s!r}")  # fmt: skip
         self.assist_release_impulse = float(assist_release_impulse)
         self.assist_rearm_s = float(assist_rearm_s)
+        if not turn_in_place_s >= 0.0:
+            raise ValueError(f"turn_in_place_s must be >= 0 s, got {turn_in_place_s!r}")
+        self.turn_in_place_s = float(turn_in_place_s)
         self.falls = 0
         """Falls of physics pedestrians so far (those removed since included)."""
         self.assist_releases = 0
@@ -171,18 +180,18 @@ class Simulation:
         """Add several pedestrians, as ``add(**entry)`` for each in order, planning in parallel.
 
         Pedestrians without content are planned in ``processes`` worker processes (default: one per
-        core) when there are at least ``PARALLEL_PLANS_MIN`` of them: planning is Python, so threads
-        would share one core. The plans are the same as ``add``'s (the planner is deterministic).
+        core) when there are at least ``planning.PARALLEL_PLANS_MIN`` of them: planning is Python, so
+        threads would share one core. The plans are the same as ``add``'s (the planner is deterministic).
         """
         plain = [e for e in entries if e.get("content") is None]
         procs = processes or os.cpu_count() or 1
-        if procs < 2 or len(plain) < PARALLEL_PLANS_MIN:
+        if procs < 2 or len(plain) < planning.PARALLEL_PLANS_MIN:
             for e in entries:
                 self.add(**e)
             return
         t0 = _time.perf_counter()
-        plans = plan_in_processes([e["trajectory"] for e in plain], [e.get("parts") for e in plain], self.terrain,
-                                  procs)  # fmt: skip
+        plans = planning.plan_in_processes([e["trajectory"] for e in plain], [e.get("parts") for e in plain],
+                                           self.terrain, procs)  # fmt: skip
         self.timing["planner"] += _time.perf_counter() - t0
         ready = {id(e): r for e, r in zip(plain, plans, strict=True)}
         for e in entries:
@@ -204,7 +213,7 @@ class Simulation:
             shown = (p.pos.copy(), p.rot.copy(), p.hinge.copy())
             if trajectory is not None:  # a new path: its times count from now
                 p.trajectory = trajectory
-                self._plan(p, trajectory, offset_tick=self.tick, blend=True)
+                self._plan(p, self._turned(p, trajectory), offset_tick=self.tick, blend=True)
             else:  # same path and clock, new content from now (the planner is deterministic: no jump)
                 tau = (self.tick - p.offset_tick) / cv.CONTROL_HZ
                 self._plan(p, p.trajectory, offset_tick=p.offset_tick, content_start=tau + 0.5)
@@ -268,7 +277,7 @@ class Simulation:
                       content_start: float | None = None) -> tuple[PlanResult, list[str]]:  # fmt: skip
         """The plan of ``traj`` with ``p``'s content, and the warnings met; changes nothing (thread-safe)."""
         t0 = _time.perf_counter()
-        out = plan_with_content(traj, p.content, p.parts, self.terrain, content_start)
+        out = planning.plan_with_content(traj, p.content, p.parts, self.terrain, content_start)
         self.timing["planner"] += _time.perf_counter() - t0
         return out
 
@@ -304,13 +313,14 @@ class Simulation:
         p = self._get(pid)
         with self._plan_lock:  # requests may come from another thread than ``step`` (a ROS callback)
             old = self._pending.get(p.pid)
-            if same_path(p.trajectory if old is None else old[1], trajectory):
+            if planning.same_path(p.trajectory if old is None else old[1], trajectory):
                 return False
             if self._planner_pool is None:
                 self._planner_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pacer-plan")
             if old is not None:  # a stale request still queued never runs (one already running is dropped)
                 old[2].cancel()
-            self._pending[p.pid] = (self.tick, trajectory, self._planner_pool.submit(self._compute_plan, p, trajectory))
+            self._pending[p.pid] = (self.tick, trajectory,
+                                    self._planner_pool.submit(self._compute_plan, p, self._turned(p, trajectory)))
         return True
 
     def _collect_plans(self) -> None:
@@ -335,6 +345,10 @@ class Simulation:
             self._apply_plan(p, result, offset_tick=tick, blend=True)
             if p.active and not self._physics(p):
                 self._start_blend(p, shown)
+
+    def _turned(self, p: Pedestrian, traj: Trajectory) -> Trajectory:
+        """A new path for ``p``: a pedestrian on its feet turns toward it first (``planning.turn_first``)."""
+        return planning.turn_first(traj, float(rot.heading_angle(p.rot[0])), self.turn_in_place_s) if p.active else traj
 
     @staticmethod
     def _warn(p: Pedestrian, text: str) -> None:
@@ -427,22 +441,11 @@ class Simulation:
             self.vehicles.count_contacts(peds, self.time)
         t4 = _time.perf_counter()
         now = self.time
-        for p in peds:
-            d = p.data
-            p.prev_pos, p.prev_rot = p.pos, p.rot
-            p.pos, p.rot = d.xpos[1 : 1 + cv.NUM_BODIES].copy(), d.xquat[1 : 1 + cv.NUM_BODIES].copy()
-            p.hinge, p.hinge_vel = d.qpos[7:].copy(), d.qvel[6:].copy()
-        pos = np.stack([p.pos for p in peds])
+        pos = read_poses(peds)
         down = fallen(pos[..., 2] - self.terrain.height_at(pos[..., :2]), self.termination)
-        for i, p in enumerate(peds):
-            if p.recovered_at is not None and now - p.recovered_at >= 1.0:
-                p.recovered_at = None
-            if p.fallen_at is None:
-                if down[i]:
-                    p.fallen_at, p.falls = now, p.falls + 1
-                    self.falls += 1
-                    log.info("pedestrian %s fell at t=%.2f s", p.pid, now)
-            elif now - p.fallen_at >= self.recover_after:
+        self.falls += flag_falls(peds, down, now)
+        for p in peds:
+            if p.fallen_at is not None and p.fallen_at < now and now - p.fallen_at >= self.recover_after:
                 f = self._frame(p)
                 self.worlds.init(p, f)
                 start_from_reference_velocities(p, f)

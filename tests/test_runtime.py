@@ -455,10 +455,10 @@ def test_a_physics_pedestrians_new_path_blends_its_reference_in(untrained):
 
 
 def test_a_new_path_that_turns_back_starts_with_a_turn_on_the_spot():
-    """``planning.turn_first``: a path behind a pedestrian waits ``TURN_IN_PLACE_S`` while it turns,
+    """``trajectory.turn_first``: a path behind a pedestrian waits ``TURN_IN_PLACE_S`` while it turns,
     one straight ahead starts at once; the runtime applies it to pedestrians already on their feet."""
     from pacer_plus_core import rotations as rot
-    from pacer_plus_core.runtime.planning import TURN_IN_PLACE_S, turn_first
+    from pacer_plus_core.trajectory import TURN_IN_PLACE_S, turn_first
 
     ahead = _walk()
     assert turn_first(ahead, 0.0) is ahead

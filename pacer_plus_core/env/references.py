@@ -7,9 +7,9 @@ observations, rewards and reference-state initialisation need are precomputed he
 
 A plan may be *re-pathed* the way the runtime re-paths a pedestrian: its first path is followed to
 its end or cut mid-walk, and a new path from where the reference stands takes over with a plan of
-its own that starts afresh and ends standing. The new plan is blended in from the pose it replaces
-over ``BLEND_S`` (``blend``), as ``runtime.Simulation`` blends every re-planned pedestrian, so the
-reference stays continuous. Each piece is a *segment*: look-aheads and previews stay within it, so
+its own that starts afresh (turning on the spot first, ``trajectory.turn_first``) and ends standing.
+The new plan is blended in from the pose it replaces over ``BLEND_S`` (``blend``), as
+``runtime.Simulation`` blends every re-planned pedestrian, so the reference stays continuous. Each piece is a *segment*: look-aheads and previews stay within it, so
 nothing of the next path is seen before the switch, as at runtime.
 """
 
@@ -30,7 +30,7 @@ from pacer_plus_core.motion.gestures import gesture_clips
 from pacer_plus_core.motion.skeleton import forward_kinematics, global_to_local
 from pacer_plus_core.planner import PlannerConfig, plan
 from pacer_plus_core.terrain import Terrain
-from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on
+from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on, turn_first
 
 BLEND_S = 0.5
 """Seconds over which a new plan is blended in from the pose it replaces (runtime and pool alike)."""
@@ -236,7 +236,8 @@ def _repathed(rng: np.random.Generator, terrain: Terrain, cfg: SamplerConfig, pl
                                            start=(float(at[0]), float(at[1])))  # fmt: skip
     except ValueError:  # nothing from here stays on the terrain
         return [(first, None, None)]
-    second = plan(second_traj, height_fn=terrain, config=planner)
+    heading = float(rot.heading_angle(first.reference.local_rot[cut - 1, 0]))  # the root's world rotation
+    second = plan(turn_first(second_traj, heading), height_fn=terrain, config=planner)  # turned to first, as at runtime
     return [(first, cut, None), (second, None, plan_pose(first, cut))]
 
 

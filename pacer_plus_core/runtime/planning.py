@@ -13,10 +13,6 @@ from pacer_plus_core.planner import PlanResult, plan
 from pacer_plus_core.terrain import Terrain
 from pacer_plus_core.trajectory import Trajectory
 
-TURN_IN_PLACE_S = 1.5
-"""Seconds a pedestrian given a new path stands and turns before it walks off, for a half turn
-(``turn_first``; in proportion for less, 0 for none)."""
-
 PARALLEL_PLANS_MIN = 16
 """``Simulation.add_many`` plans in worker processes from this many content-free pedestrians on."""
 
@@ -48,29 +44,6 @@ def plan_in_processes(trajectories: list[Trajectory], parts: list, terrain: Terr
     with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("fork")) as pool:
         return list(pool.map(plan_plain, trajectories, parts, [terrain] * len(trajectories),
                              chunksize=max(1, len(trajectories) // (4 * processes))))  # fmt: skip
-
-
-def turn_first(traj: Trajectory, heading: float, turn_s: float = TURN_IN_PLACE_S) -> Trajectory:
-    """``traj`` with a stand of ``turn_s`` · |turn| / π seconds at its first point (its times shifted by it).
-
-    A new path for a pedestrian already on its feet rarely starts the way it faces: walked off at
-    once, the fresh plan's root sets off along the new heading at full speed while the body still
-    faces the old one (the runtime falls came 1.4–3.1 s after such a switch, training/lab/LOG.md
-    2026-12-20). People turn on the spot first; so the path waits while the plan turns its standing
-    pedestrian. ``heading``: the pedestrian's pelvis heading now (rad); the path's own is that of its
-    first 0.3 m. A path that never moves that far, or one along the heading, is returned as it is.
-    """
-    pts = np.asarray(traj.points, dtype=np.float64)
-    far = np.flatnonzero(np.linalg.norm(pts - pts[0], axis=1) > 0.3)
-    if turn_s <= 0.0 or len(far) == 0:
-        return traj
-    d = pts[far[0]] - pts[0]
-    turn = abs((float(np.arctan2(d[1], d[0])) - heading + np.pi) % (2.0 * np.pi) - np.pi)
-    hold = turn_s * turn / np.pi
-    if hold < 1.0 / 30.0:
-        return traj
-    t0 = float(traj.times[0])
-    return Trajectory(np.concatenate([[t0], traj.times + hold]), np.vstack([pts[:1], pts]))
 
 
 def same_path(a: Trajectory, b: Trajectory) -> bool:

@@ -66,7 +66,7 @@ from pacer_plus_core.runtime.pedestrian import (
 from pacer_plus_core.runtime.vehicles import Vehicles
 from pacer_plus_core.runtime.worlds import Worlds
 from pacer_plus_core.terrain import Terrain, make_terrain
-from pacer_plus_core.trajectory import Trajectory
+from pacer_plus_core.trajectory import TURN_IN_PLACE_S, Trajectory, turn_first
 
 log = logging.getLogger("pacer_plus.runtime")
 
@@ -93,13 +93,13 @@ class Simulation:
             a vehicle contact always does.
         assist_rearm_s: seconds undisturbed and upright before a released assist holds again.
         turn_in_place_s: a pedestrian on its feet given a new path stands and turns toward it for
-            this long per half turn before walking off (``planning.turn_first``; 0: walk off at once).
+            this long per half turn before walking off (``turn_first``; 0: walk off at once).
     """
 
     def __init__(self, terrain: Terrain | str = "flat", policy=None, threads: int = 2, recover_after: float = 1.0,
                  seed: int = 0, vehicle_slots: int = 0, assist_release_impulse: float = ASSIST_RELEASE_IMPULSE,
                  assist_rearm_s: float = ASSIST_REARM_S,
-                 turn_in_place_s: float = planning.TURN_IN_PLACE_S) -> None:  # fmt: skip
+                 turn_in_place_s: float = TURN_IN_PLACE_S) -> None:  # fmt: skip
         self.terrain = make_terrain(terrain, seed=seed) if isinstance(terrain, str) else terrain
         self.policy = Policy(policy) if isinstance(policy, str) or hasattr(policy, "__fspath__") else policy
         self.env_cfg = EnvConfig(**self.policy.env_overrides()) if self.policy is not None else EnvConfig()
@@ -347,8 +347,8 @@ class Simulation:
                 self._start_blend(p, shown)
 
     def _turned(self, p: Pedestrian, traj: Trajectory) -> Trajectory:
-        """A new path for ``p``: a pedestrian on its feet turns toward it first (``planning.turn_first``)."""
-        return planning.turn_first(traj, float(rot.heading_angle(p.rot[0])), self.turn_in_place_s) if p.active else traj
+        """A new path for ``p``: a pedestrian on its feet turns toward it first (``turn_first``)."""
+        return turn_first(traj, float(rot.heading_angle(p.rot[0])), self.turn_in_place_s) if p.active else traj
 
     @staticmethod
     def _warn(p: Pedestrian, text: str) -> None:

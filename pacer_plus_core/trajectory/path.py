@@ -165,3 +165,31 @@ class Trajectory:
         yaw = yaw[np.where(last >= 0, last, first_moving)] if moving.any() else np.zeros_like(yaw)
         seg = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(yaw) - 1)
         return yaw[seg]
+
+
+TURN_IN_PLACE_S = 1.5
+"""Seconds a pedestrian given a new path stands and turns before it walks off, for a half turn
+(``turn_first``; in proportion for less, 0 for none)."""
+
+
+def turn_first(traj: Trajectory, heading: float, turn_s: float = TURN_IN_PLACE_S) -> Trajectory:
+    """``traj`` with a stand of ``turn_s`` · |turn| / π seconds at its first point (its times shifted by it).
+
+    A new path for a pedestrian already on its feet rarely starts the way it faces: walked off at
+    once, the fresh plan's root sets off along the new heading at full speed while the body still
+    faces the old one (physics pedestrians fell 1.4–3.1 s after such a switch, training/lab/LOG.md
+    2026-12-20). People turn on the spot first; so the path waits while the plan turns its standing
+    pedestrian. ``heading``: the pedestrian's pelvis heading now (rad); the path's own is that of its
+    first 0.3 m. A path that never moves that far, or one along the heading, is returned as it is.
+    """
+    pts = np.asarray(traj.points, dtype=np.float64)
+    far = np.flatnonzero(np.linalg.norm(pts - pts[0], axis=1) > 0.3)
+    if turn_s <= 0.0 or len(far) == 0:
+        return traj
+    d = pts[far[0]] - pts[0]
+    turn = abs((float(np.arctan2(d[1], d[0])) - heading + np.pi) % (2.0 * np.pi) - np.pi)
+    hold = turn_s * turn / np.pi
+    if hold < 1.0 / 30.0:
+        return traj
+    t0 = float(traj.times[0])
+    return Trajectory(np.concatenate([[t0], traj.times + hold]), np.vstack([pts[:1], pts]))

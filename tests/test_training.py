@@ -102,6 +102,23 @@ def test_resume_continues_exactly(tiny, tmp_path):
     assert a.progress.samples == b.progress.samples == 3 * 32
 
 
+def test_resume_onto_a_differently_planned_pool_restarts_the_episodes(tiny, tmp_path, caplog):
+    """A run resumed after the pool's plans changed (the planner, the pool's settings) keeps its networks
+    and counters and starts every episode afresh on the new pool."""
+    cfg, _, terrain = tiny
+    a = _trainer(tiny, tmp_path / "a")
+    a.iterate()
+    a.save()
+    other = build_pool(terrain, n_plans=3, duration=14.0, seed=1)
+    b = Trainer(cfg, tmp_path / "a", env=PedestrianEnv(cfg.env, pool=other, terrain=terrain))
+    with caplog.at_level("WARNING"):
+        b.resume()
+    assert "every episode restarts" in caplog.text
+    assert b.progress.samples == a.progress.samples and b.obs.shape == a.obs.shape
+    b.iterate()
+    assert b.progress.samples == 2 * 32
+
+
 def test_checkpoint_errors(tiny, tmp_path):
     t = _trainer(tiny, tmp_path / "c")
     with pytest.raises(CheckpointError, match="no checkpoint"):

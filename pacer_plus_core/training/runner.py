@@ -384,7 +384,13 @@ class Trainer:
         noise = state.pop("exploration_noise", None)
         if self.noise is not None and noise is not None:
             self.noise = torch.from_numpy(noise)
-        self.env.set_state(state)
+        if state["envfail_count"].shape == self.env.fail_count.shape:
+            self.env.set_state(state)
+        else:  # the pool is planned differently now (the planner or the pool's settings changed): start afresh
+            log.warning("the reference pool differs from the checkpoint's (%d frames, was %d): every episode "
+                        "restarts", len(self.env.fail_count), len(state["envfail_count"]))  # fmt: skip
+            self.obs = self.env.reset()
+            self.env_steps_before_reset = np.zeros_like(self.env_steps_before_reset)
         if self.replay is not None and replay is not None:
             self.replay.data[: len(replay)] = replay
             self.replay.size, self.replay.head = meta["replay"]["size"], meta["replay"]["head"]

@@ -9,8 +9,9 @@ A plan may be *re-pathed* the way the runtime re-paths a pedestrian: its first p
 its end or cut mid-walk, and a new path from where the reference stands takes over with a plan of
 its own that starts afresh (turning on the spot first, ``trajectory.turn_first``) and ends standing.
 The new plan is blended in from the pose it replaces over ``BLEND_S`` (``blend``), as
-``runtime.Simulation`` blends every re-planned pedestrian, so the reference stays continuous. Each piece is a *segment*: look-aheads and previews stay within it, so
-nothing of the next path is seen before the switch, as at runtime.
+``runtime.Simulation`` blends every re-planned pedestrian, so the reference stays continuous. Each
+piece is a *segment*: look-aheads and previews stay within it, so nothing of the next path is seen
+before the switch, as at runtime.
 """
 
 from __future__ import annotations

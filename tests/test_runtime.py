@@ -465,7 +465,8 @@ def test_a_new_path_that_turns_back_starts_with_a_turn_on_the_spot():
     back = turn_first(ahead, math.pi)
     assert back.times[1] - back.times[0] == pytest.approx(TURN_IN_PLACE_S)
     np.testing.assert_allclose(back.points[1], back.points[0])
-    assert turn_first(ahead, math.pi / 2).times[1] == pytest.approx(TURN_IN_PLACE_S / 2)
+    assert turn_first(ahead, math.pi / 2).times[1] == pytest.approx(TURN_IN_PLACE_S / 3)  # 45° past the free turn
+    assert turn_first(ahead, 0.7) is ahead  # within 45°: a path that continues is walked on
     assert turn_first(ahead, math.pi, turn_s=0.0) is ahead
 
     sim = Simulation("flat")

@@ -169,18 +169,23 @@ class Trajectory:
 
 TURN_IN_PLACE_S = 1.5
 """Seconds a pedestrian given a new path stands and turns before it walks off, for a half turn
-(``turn_first``; in proportion for less, 0 for none)."""
+(``turn_first``; less for less, none up to ``TURN_FREE``; 0: never)."""
+TURN_FREE = np.pi / 4
+"""A new path within this of the pedestrian's heading is walked on at once (a path that continues)."""
 
 
 def turn_first(traj: Trajectory, heading: float, turn_s: float = TURN_IN_PLACE_S) -> Trajectory:
-    """``traj`` with a stand of ``turn_s`` · |turn| / π seconds at its first point (its times shifted by it).
+    """``traj`` with a stand at its first point (its times shifted by it) if it turns the pedestrian round.
+
+    The stand grows from 0 at a turn of ``TURN_FREE`` to ``turn_s`` at a half turn.
 
     A new path for a pedestrian already on its feet rarely starts the way it faces: walked off at
     once, the fresh plan's root sets off along the new heading at full speed while the body still
     faces the old one (physics pedestrians fell 1.4–3.1 s after such a switch, training/lab/LOG.md
     2026-12-20). People turn on the spot first; so the path waits while the plan turns its standing
     pedestrian. ``heading``: the pedestrian's pelvis heading now (rad); the path's own is that of its
-    first 0.3 m. A path that never moves that far, or one along the heading, is returned as it is.
+    first 0.3 m. A path that never moves that far, or one within ``TURN_FREE`` of the heading (a path
+    re-published as the pedestrian walks it, the next stretch of a SUMO route), is returned as it is.
     """
     pts = np.asarray(traj.points, dtype=np.float64)
     far = np.flatnonzero(np.linalg.norm(pts - pts[0], axis=1) > 0.3)
@@ -188,7 +193,7 @@ def turn_first(traj: Trajectory, heading: float, turn_s: float = TURN_IN_PLACE_S
         return traj
     d = pts[far[0]] - pts[0]
     turn = abs((float(np.arctan2(d[1], d[0])) - heading + np.pi) % (2.0 * np.pi) - np.pi)
-    hold = turn_s * turn / np.pi
+    hold = turn_s * max(turn - TURN_FREE, 0.0) / (np.pi - TURN_FREE)
     if hold < 1.0 / 30.0:
         return traj
     t0 = float(traj.times[0])

@@ -2,8 +2,8 @@
 # plans switch to a new path part-way (at the first path's end or mid-walk, the new plan blended in
 # from the old one, as runtime.Simulation re-paths a pedestrian) and end standing, and the paths are
 # drawn with the runtime sampler's speeds and stops. Warm start from pa3:
-#   pacer-plus train --config training/configs/physics_repath.yaml --out runs/pa4 --init runs/pa3
-base: training/configs/physics_upright.yaml
+#   pacer-plus train --config training/lab/configs/physics_repath.yaml --out runs/pa4 --init runs/pa3
+base: ../../configs/physics_upright.yaml
 env:
   pool_repath: 0.5
   sampler:

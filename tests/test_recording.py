@@ -136,7 +136,7 @@ def test_batched_frames_are_the_bytes_rosbags_writes(tmp_path, monkeypatch):
         for cid, data in zip(conn_ids, datas, strict=True):
             writer.write(conns[cid], timestamp, data)
 
-    monkeypatch.setattr(bag_mod, "_append_messages", one_by_one)
+    monkeypatch.setattr(bag_mod, "append_messages", one_by_one)
     with BagRecorder(tmp_path / "plain" / "bag") as rec:
         frames(rec)
     batched, plain = ((tmp_path / d / "bag" / "bag.mcap").read_bytes() for d in ("batched", "plain"))

@@ -11,7 +11,7 @@ definition registered from ``msg_defs/`` so that readers decode it), ``/pedestri
 costs ~250 ms for 50 pedestrians. The per-frame messages therefore go through ``CdrTemplate``: the
 message is serialised once by rosbags with sentinel numbers in its varying fields, the sentinels'
 byte offsets are found, and later frames only overwrite those bytes (byte-exact to rosbags; tested).
-A frame's messages are then appended to the pending MCAP chunk in one write (``_append_messages``):
+A frame's messages are then appended to the pending MCAP chunk in one write (``chunks.append_messages``):
 rosbags' ``Writer.write`` checks each message's connection against a list of all of them and builds
 each record in its own buffer, ~60 µs a message at 1,000 pedestrians (the 1,000 joint states of a
 frame took 60 ms); the batch writes the same records (the MCAP ``Message`` layout, byte-exact to
@@ -28,19 +28,16 @@ from __future__ import annotations
 import contextlib
 import functools
 import os
-import struct
-from collections import defaultdict
 from collections.abc import Callable, Sequence
-from io import BytesIO
 from pathlib import Path
 
 import numpy as np
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.rosbag2.storage_mcap import PendingChunk
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from pacer_plus_core import conventions as cv
+from pacer_plus_core.recording.chunks import append_messages, close_chunk
 
 _PREFIXES = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(":") if p]
 MSG_DIRS = (Path(__file__).resolve().parents[2] / "msg_defs" / "msg",
@@ -345,84 +342,6 @@ class FrameEncoder:
         return tpl.serialize(values, t)
 
 
-_MESSAGE_HEAD = struct.Struct("<BQHIQQ")
-"""An MCAP ``Message`` record's opcode, length, channel id, sequence, log time and publish time."""
-_MESSAGE_OPCODE, _MESSAGE_FIXED = 0x05, 22  # the record's bytes besides the data: 2 + 4 + 8 + 8
-CHUNK_BYTES = 2**20
-"""A pending chunk is closed once it passes this size (rosbags' own threshold)."""
-
-
-def _append_messages(writer: Writer, conn_ids: Sequence[int], timestamp: int, datas: Sequence[bytes]) -> None:
-    """Append messages of one ``timestamp`` to ``writer``'s pending MCAP chunk, in one write per chunk.
-
-    The records are those rosbags' ``McapWriter.write`` makes (sequence 0, log time = publish time),
-    a chunk is closed after the message that takes it past ``CHUNK_BYTES`` as rosbags closes it, and
-    the chunk's message index, the channel statistics and the writer's counts and time range are kept
-    as rosbags keeps them: the file is the one rosbags writes (tested), and closing, flushing and
-    ``metadata.yaml`` see every message.
-    """
-    storage = writer.storage
-    pack, stats, counts = _MESSAGE_HEAD.pack, storage.channel_stats, writer.counts
-    writer.min_timestamp = min(timestamp, writer.min_timestamp)
-    writer.max_timestamp = max(timestamp, writer.max_timestamp)
-    storage.message_start_time = min(timestamp, storage.message_start_time)
-    storage.message_end_time = max(timestamp, storage.message_end_time)
-    k, n = 0, len(datas)
-    while k < n:
-        chunk = storage.chunk
-        chunk.message_start_time = min(timestamp, chunk.message_start_time)
-        chunk.message_end_time = max(timestamp, chunk.message_end_time)
-        pos, index, parts = chunk.bio.tell(), chunk.msgs, []
-        while k < n and pos <= CHUNK_BYTES:
-            cid, data = conn_ids[k], datas[k]
-            index[cid].append((timestamp, pos))
-            parts.append(pack(_MESSAGE_OPCODE, _MESSAGE_FIXED + len(data), cid, 0, timestamp, timestamp))
-            parts.append(data)
-            pos += _MESSAGE_HEAD.size + len(data)
-            stats[cid] += 1
-            counts[cid] += 1
-            k += 1
-        chunk.bio.write(b"".join(parts))
-        if pos > CHUNK_BYTES:
-            _close_chunk(storage)
-
-
-def _close_chunk(storage) -> None:
-    """Rosbags' ``McapWriter.close_chunk`` with each message index packed by numpy (byte-exact, tested).
-
-    rosbags writes every index entry with two Python calls; at 1,000 pedestrians a chunk holds
-    ~1,400 messages and that took ~10 ms per chunk.
-    """
-    chunk = storage.chunk
-    if not chunk.bio.tell() and not chunk.msgs:
-        return
-    u64, u32, u16 = struct.Struct("<Q").pack, struct.Struct("<I").pack, struct.Struct("<H").pack
-    comp = storage.compression.encode()
-    compressed = storage.compressor(chunk.bio.getvalue())
-    body = b"".join((u64(chunk.message_start_time), u64(chunk.message_end_time), u64(chunk.bio.tell()), u32(0),
-                     u32(len(comp)), comp, u64(len(compressed)), compressed))  # fmt: skip
-    out = storage.bio
-    chunk_start = out.tell()
-    out.write(b"\x06" + u64(len(body)) + body)
-    chunk_end = out.tell()
-    offsets, pos, records = [], chunk_end, []
-    for cid, msgs in chunk.msgs.items():
-        entries = np.asarray(msgs, dtype="<u8").tobytes()
-        rec = u16(cid) + u32(len(entries)) + entries
-        offsets.append((cid, pos))
-        records.append(b"\x07" + u64(len(rec)) + rec)
-        pos += 9 + len(rec)
-    out.write(b"".join(records))
-    index = b"".join(u16(cid) + u64(offset) for cid, offset in offsets)
-    info = BytesIO()  # rosbags writes the summary's chunk index from these, up to their position
-    info.write(b"".join((
-        u64(chunk.message_start_time), u64(chunk.message_end_time), u64(chunk_start), u64(chunk_end - chunk_start),
-        u32(len(offsets) * 10), index, u64(out.tell() - chunk_end), u32(len(comp)), comp, u64(len(compressed)),
-        u64(chunk.bio.tell()))))  # fmt: skip
-    storage.chunks.append(info)
-    storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
-
-
 class BagRecorder:
     """Write pedestrian frames into ``path`` (a rosbag2 directory; must not exist).
 
@@ -497,7 +416,7 @@ class BagRecorder:
         """
         messages = self.encoder.encode(t, states)
         conns = [self._conn(topic, msgtype) for topic, msgtype, _ in messages]
-        _append_messages(self.writer, [c.id for c in conns], round(t * 1e9), [m[2] for m in messages])
+        append_messages(self.writer, [c.id for c in conns], round(t * 1e9), [m[2] for m in messages])
         for topic, _, _ in messages:
             self.counts[topic] += 1
         if t - self._last_flush >= self.flush_s:
@@ -508,7 +427,7 @@ class BagRecorder:
         """Close the pending MCAP chunk and push it to disk."""
         storage = self.writer.storage
         if storage is not None and storage.chunk.bio.tell():
-            _close_chunk(storage)
+            close_chunk(storage)
             storage.bio.flush()
 
     def close(self) -> None:

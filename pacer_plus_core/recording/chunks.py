@@ -1,0 +1,98 @@
+"""Batched MCAP writes for the bag recorder: rosbags' own records, a frame at a time.
+
+rosbags' ``Writer.write`` checks each message's connection against a list of all of them and
+builds each record in its own buffer, ~60 µs a message at 1,000 pedestrians; ``append_messages``
+writes the same records for a frame in one write per chunk and ``close_chunk`` packs the chunk's
+message index with numpy. Both keep rosbags' bookkeeping (chunk index, channel statistics, counts,
+time range) as rosbags keeps it, so the file is the one rosbags writes, byte for byte
+(``tests/test_recording.py``); they use rosbags' internals (the pinned version's ``McapWriter``),
+and that test fails loudly if an upgrade changes them.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections import defaultdict
+from collections.abc import Sequence
+from io import BytesIO
+
+import numpy as np
+from rosbags.rosbag2 import Writer
+from rosbags.rosbag2.storage_mcap import PendingChunk
+
+_MESSAGE_HEAD = struct.Struct("<BQHIQQ")
+"""An MCAP ``Message`` record's opcode, length, channel id, sequence, log time and publish time."""
+_MESSAGE_OPCODE, _MESSAGE_FIXED = 0x05, 22  # the record's bytes besides the data: 2 + 4 + 8 + 8
+CHUNK_BYTES = 2**20
+"""A pending chunk is closed once it passes this size (rosbags' own threshold)."""
+
+
+def append_messages(writer: Writer, conn_ids: Sequence[int], timestamp: int, datas: Sequence[bytes]) -> None:
+    """Append messages of one ``timestamp`` to ``writer``'s pending MCAP chunk, in one write per chunk.
+
+    The records are those rosbags' ``McapWriter.write`` makes (sequence 0, log time = publish time),
+    a chunk is closed after the message that takes it past ``CHUNK_BYTES`` as rosbags closes it, and
+    the chunk's message index, the channel statistics and the writer's counts and time range are kept
+    as rosbags keeps them: the file is the one rosbags writes (tested), and closing, flushing and
+    ``metadata.yaml`` see every message.
+    """
+    storage = writer.storage
+    pack, stats, counts = _MESSAGE_HEAD.pack, storage.channel_stats, writer.counts
+    writer.min_timestamp = min(timestamp, writer.min_timestamp)
+    writer.max_timestamp = max(timestamp, writer.max_timestamp)
+    storage.message_start_time = min(timestamp, storage.message_start_time)
+    storage.message_end_time = max(timestamp, storage.message_end_time)
+    k, n = 0, len(datas)
+    while k < n:
+        chunk = storage.chunk
+        chunk.message_start_time = min(timestamp, chunk.message_start_time)
+        chunk.message_end_time = max(timestamp, chunk.message_end_time)
+        pos, index, parts = chunk.bio.tell(), chunk.msgs, []
+        while k < n and pos <= CHUNK_BYTES:
+            cid, data = conn_ids[k], datas[k]
+            index[cid].append((timestamp, pos))
+            parts.append(pack(_MESSAGE_OPCODE, _MESSAGE_FIXED + len(data), cid, 0, timestamp, timestamp))
+            parts.append(data)
+            pos += _MESSAGE_HEAD.size + len(data)
+            stats[cid] += 1
+            counts[cid] += 1
+            k += 1
+        chunk.bio.write(b"".join(parts))
+        if pos > CHUNK_BYTES:
+            close_chunk(storage)
+
+
+def close_chunk(storage) -> None:
+    """Rosbags' ``McapWriter.close_chunk`` with each message index packed by numpy (byte-exact, tested).
+
+    rosbags writes every index entry with two Python calls; at 1,000 pedestrians a chunk holds
+    ~1,400 messages and that took ~10 ms per chunk.
+    """
+    chunk = storage.chunk
+    if not chunk.bio.tell() and not chunk.msgs:
+        return
+    u64, u32, u16 = struct.Struct("<Q").pack, struct.Struct("<I").pack, struct.Struct("<H").pack
+    comp = storage.compression.encode()
+    compressed = storage.compressor(chunk.bio.getvalue())
+    body = b"".join((u64(chunk.message_start_time), u64(chunk.message_end_time), u64(chunk.bio.tell()), u32(0),
+                     u32(len(comp)), comp, u64(len(compressed)), compressed))  # fmt: skip
+    out = storage.bio
+    chunk_start = out.tell()
+    out.write(b"\x06" + u64(len(body)) + body)
+    chunk_end = out.tell()
+    offsets, pos, records = [], chunk_end, []
+    for cid, msgs in chunk.msgs.items():
+        entries = np.asarray(msgs, dtype="<u8").tobytes()
+        rec = u16(cid) + u32(len(entries)) + entries
+        offsets.append((cid, pos))
+        records.append(b"\x07" + u64(len(rec)) + rec)
+        pos += 9 + len(rec)
+    out.write(b"".join(records))
+    index = b"".join(u16(cid) + u64(offset) for cid, offset in offsets)
+    info = BytesIO()  # rosbags writes the summary's chunk index from these, up to their position
+    info.write(b"".join((
+        u64(chunk.message_start_time), u64(chunk.message_end_time), u64(chunk_start), u64(chunk_end - chunk_start),
+        u32(len(offsets) * 10), index, u64(out.tell() - chunk_end), u32(len(comp)), comp, u64(len(compressed)),
+        u64(chunk.bio.tell()))))  # fmt: skip
+    storage.chunks.append(info)
+    storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))

@@ -171,16 +171,10 @@ class PedestrianEnv:
         self.terrain = terrain or make_terrain(config.terrain, seed=config.terrain_seed, size=config.terrain_size)
         self.spec = design_body(config.body)
         self.model = scene_model(self.spec, self.terrain, physics=config.physics)
-        self.pool = pool or build_pool(
-            self.terrain,
-            config.pool_plans,
-            config.pool_seconds,
-            seed=config.seed,
-            content_prob=config.pool_content_prob,
-            sampler=dataclasses.replace(config.sampler, duration=config.pool_seconds),
-            planner=config.pool_planner,
-            repath_prob=config.pool_repath,
-        )
+        self.pool = pool or build_pool(self.terrain, config.pool_plans, config.pool_seconds, seed=config.seed,
+                                       content_prob=config.pool_content_prob,
+                                       sampler=dataclasses.replace(config.sampler, duration=config.pool_seconds),
+                                       planner=config.pool_planner, repath_prob=config.pool_repath)  # fmt: skip
         n = config.num_envs
         self.batch = Batch(self.model, n, nthread=config.threads, persistent=True)
         self._qpos, self._qvel, self._ctrl = (self.batch.bind(k) for k in ("qpos", "qvel", "ctrl"))

@@ -58,8 +58,7 @@ def apply_blend(pos: np.ndarray, quat: np.ndarray, hinge: np.ndarray, offsets, k
     d_pos, d_rot, d_hinge = offsets
     keep = np.asarray(keep, dtype=np.float64)
     k_b = np.broadcast_to(keep[..., None], quat.shape[:-1])
-    ident = np.zeros(quat.shape)
-    ident[..., 0] = 1.0
+    ident = rot.quat_identity(quat.shape[:-1])
     quat = rot.quat_mul(rot.quat_slerp(ident, np.broadcast_to(d_rot, quat.shape), k_b), quat)
     return pos + keep[..., None, None] * d_pos, quat, hinge + keep[..., None] * d_hinge
 
@@ -151,13 +150,12 @@ def _append(fields: dict[str, list[np.ndarray]], result, frames: int | None = No
         part, weight = slice(f0, f0 + n), blend_keep(np.arange(n))
         d_rot = rot.quat_mul(global_to_local(shown[1]), rot.quat_conjugate(local[f0]))  # (24, 4)
         local, root = local.copy(), root.copy()
-        ident = np.zeros((n, cv.NUM_BODIES, 4))
-        ident[..., 0] = 1.0
+        ident = rot.quat_identity((n, cv.NUM_BODIES))
         share = np.repeat(weight[:, None], cv.NUM_BODIES, 1)
         local[part] = rot.quat_mul(rot.quat_slerp(ident, np.broadcast_to(d_rot, ident.shape), share), local[part])
         root[part] += weight[:, None] * (shown[0][0] - root[f0])
     pos, grot = forward_kinematics(local, root)
-    hinge = rot.quat_to_euler_xyz(local[:, 1:]).reshape(len(local), cv.NUM_DOF)  # ``clip.hinge_angles``
+    hinge = mc.hinges_of(local)
     times = result.times[keep]
     fields["pos"].append(pos[keep])
     fields["rot"].append(grot[keep])
@@ -247,7 +245,7 @@ def plan_pose(result, frame: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ref = result.reference
     f = min(int(frame), ref.num_frames - 1)
     pos, grot = forward_kinematics(ref.local_rot[f : f + 1], ref.root_pos[f : f + 1])
-    return pos[0], grot[0], mc.hinge_angles(ref)[f]
+    return pos[0], grot[0], mc.hinges_of(ref.local_rot[f : f + 1])[0]
 
 
 def _finish(fields: dict[str, list[np.ndarray]], starts: list[int],

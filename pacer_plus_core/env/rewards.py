@@ -11,8 +11,6 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.env.observations import BodyState
 
-"""The bodies of the ``feet`` reward term."""
-
 
 @dataclass(frozen=True)
 class RewardConfig:

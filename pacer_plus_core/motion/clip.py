@@ -147,7 +147,12 @@ def foot_contacts(
 
 def hinge_angles(clip: MotionClip) -> np.ndarray:
     """``(T, 69)`` hinge angles (x, y, z per joint, ``conventions.JOINT_NAMES`` order)."""
-    return rot.quat_to_euler_xyz(clip.local_rot[:, 1:]).reshape(clip.num_frames, cv.NUM_DOF)
+    return hinges_of(clip.local_rot)
+
+
+def hinges_of(local_rot: np.ndarray) -> np.ndarray:
+    """``(T, 69)`` hinge angles of ``(T, 24, 4)`` local rotations (``hinge_angles`` without a clip)."""
+    return rot.quat_to_euler_xyz(local_rot[:, 1:]).reshape(len(local_rot), cv.NUM_DOF)
 
 
 def local_rot_from_hinges(angles: np.ndarray) -> np.ndarray:

@@ -287,9 +287,10 @@ def ros_inputs(count: int, seed: int = 0) -> list[tuple[str, str, bytes, bool]]:
         for k in range(count):
             ch = chans[k % len(chans)]
             x = ch.make(rng)
-            msg = x[0] if ch.name == "ros_path" else x
-            if ch.name == "ros_path":
-                x = (msg, 1.2)
+            if ch.name == "ros_path":  # (message, speed): the node converts with its default speed
+                msg, x = x[0], (x[0], 1.2)
+            else:
+                msg = x
             try:
                 ok = bool(ch.valid(ch.parse(x)))
             except ch.errors:

@@ -14,19 +14,8 @@ import sys
 import time
 
 import rclpy
-from geometry_msgs.msg import PoseStamped
+from messages import path_msg  # beside this script
 from nav_msgs.msg import Path
-from std_msgs.msg import Header
-
-
-def path(points) -> Path:
-    msg = Path(header=Header(frame_id="map"))
-    for x, y in points:
-        ps = PoseStamped(header=Header(frame_id="map"))
-        ps.pose.position.x, ps.pose.position.y = float(x), float(y)
-        ps.pose.orientation.w = 1.0
-        msg.poses.append(ps)
-    return msg
 
 
 def main(mode: str, seconds: float, pedestrians: int = 20) -> None:
@@ -45,7 +34,7 @@ def main(mode: str, seconds: float, pedestrians: int = 20) -> None:
         k += 1
         for i, pid in enumerate(ids):
             shift = 0.0 if mode == "same" else 0.01 * (k % 50)
-            pubs[pid].publish(path([(0.0, i + shift), (30.0, i + shift)]))
+            pubs[pid].publish(path_msg([(0.0, i + shift), (30.0, i + shift)]))
             sent += 1
         next_at = start + k * period
         time.sleep(max(0.0, next_at - time.monotonic()))

@@ -2,97 +2,34 @@
 
 Run through ``scripts/ros-ci-test`` (``make test`` does), which builds the interfaces with colcon and
 starts this module under ``scripts/netns-run``. Skipped where rclpy or the built interfaces are
-missing; fails loudly if any network interface but ``lo`` is visible.
+missing; fails loudly if any network interface but ``lo`` is visible (``conftest.py``).
 """
 
-import os
-import socket
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-IFACES = sorted(name for _, name in socket.if_nameindex())
-if IFACES != ["lo"]:  # never start DDS where packets could leave the machine
-    raise RuntimeError(f"ROS tests must run in a loopback-only network namespace; interfaces: {IFACES}")
-assert os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == "LOCALHOST"
-
 rclpy = pytest.importorskip("rclpy")
 pytest.importorskip("pacer_plus.msg")
 pytest.importorskip("tf2_msgs.msg")
 
 from builtin_interfaces.msg import Duration  # noqa: E402
-from geometry_msgs.msg import PoseStamped  # noqa: E402
+from harness import Harness  # noqa: E402
+from messages import path_msg  # noqa: E402
 from nav_msgs.msg import Path as PathMsg  # noqa: E402
 from pacer_plus import msg as pmsg  # noqa: E402
 from pacer_plus import srv as psrv  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
-from std_msgs.msg import Header  # noqa: E402
 from tf2_msgs.msg import TFMessage  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 
 from pacer_plus_core import conventions as cv  # noqa: E402
-from pacer_plus_ros.pedestrian_node import PedestrianNode  # noqa: E402
 
 POLICY = Path(__file__).resolve().parents[2] / "pacer_plus_core" / "policy" / "data" / "pedestrian.safetensors"
-
-
-class Harness:
-    """The node under test, a probe node and one executor, in their own rclpy context."""
-
-    def __init__(self, **params) -> None:
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx)
-        overrides = [Parameter(k, value=v) for k, v in {"policy": "none", **params}.items()]
-        self.node = PedestrianNode(context=self.ctx, parameter_overrides=overrides)
-        self.warnings: list[str] = []
-        warn = self.node._warn
-        self.node._warn = lambda text: (self.warnings.append(text), warn(text))
-        self.probe = rclpy.create_node("probe", context=self.ctx)
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
-        self.ex.add_node(self.probe)
-        self.got: dict[str, list] = {}
-
-    def listen(self, msg_type, topic: str, depth: int = 50) -> list:
-        box = self.got.setdefault(topic, [])
-        self.probe.create_subscription(msg_type, topic, box.append, depth)
-        return box
-
-    def spin_until(self, pred, timeout: float) -> bool:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            self.ex.spin_once(timeout_sec=0.02)
-            if pred():
-                return True
-        return bool(pred())
-
-    def close(self) -> None:
-        self.ex.shutdown()
-        self.node.destroy_node()
-        self.probe.destroy_node()
-        rclpy.shutdown(context=self.ctx)
-
-
-@pytest.fixture
-def harness(request):
-    h = Harness(**getattr(request, "param", {}))
-    yield h
-    h.close()
-
-
-def _path(points, frame="map"):
-    msg = PathMsg(header=Header(frame_id=frame))
-    for x, y in points:
-        ps = PoseStamped(header=Header(frame_id=frame))
-        ps.pose.position.x, ps.pose.position.y = float(x), float(y)
-        ps.pose.orientation.w = 1.0
-        msg.poses.append(ps)
-    return msg
 
 
 def _wave(names=("R_Shoulder_y", "R_Elbow_y"), n=2):
@@ -112,7 +49,7 @@ def test_path_and_motion_for_a_new_pedestrian(harness):
     motion_pub = h.probe.create_publisher(JointTrajectory, "/pedestrians/alice/motion", 10)
     t0 = time.monotonic()
     assert h.spin_until(lambda: "alice" in h.node._subs, 2.0)  # the node discovered the new topic
-    path_pub.publish(_path([(0, 0), (5, 0)]))
+    path_pub.publish(path_msg([(0, 0), (5, 0)]))
     assert h.spin_until(lambda: "alice" in h.node.sim.pedestrians, 2.0)
     motion_pub.publish(_wave())
     assert h.spin_until(lambda: js and any(t.child_frame_id == "ped_alice/Pelvis" for m in tf for t in m.transforms)
@@ -128,7 +65,7 @@ def test_command_and_services_spawn_and_remove(harness):
     h = harness
     states = h.listen(pmsg.PedestrianStateArray, "/pedestrians/states")
     cmd_pub = h.probe.create_publisher(pmsg.PedestrianCommand, "/pedestrians/command", 10)
-    cmd = pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id="bob", path=_path([(0, 2), (4, 2)]),
+    cmd = pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id="bob", path=path_msg([(0, 2), (4, 2)]),
                                  content="wave_right", parts="right_arm", mode="kinematic")  # fmt: skip
     h.spin_until(lambda: cmd_pub.get_subscription_count() > 0, 2.0)
     cmd_pub.publish(cmd)
@@ -142,7 +79,7 @@ def test_command_and_services_spawn_and_remove(harness):
     remove = h.probe.create_client(psrv.RemovePedestrian, "/pedestrians/remove")
     assert spawn.wait_for_service(timeout_sec=2.0) and remove.wait_for_service(timeout_sec=2.0)
     fut = spawn.call_async(psrv.SpawnPedestrian.Request(command=pmsg.PedestrianCommand(
-        id="carl", path=_path([(1, 1), (1, 6)]), height=1.9, mass=90.0, sex="male")))  # fmt: skip
+        id="carl", path=path_msg([(1, 1), (1, 6)]), height=1.9, mass=90.0, sex="male")))  # fmt: skip
     assert h.spin_until(fut.done, 5.0) and fut.result().success, fut.result()
     assert h.node.sim.pedestrians["carl"].body.height == 1.9
     fut = remove.call_async(psrv.RemovePedestrian.Request(id="carl"))
@@ -159,7 +96,7 @@ def test_parameters_take_effect(harness):
     js = h.listen(JointState, "/peds/dora/joint_states")
     pub = h.probe.create_publisher(PathMsg, "/peds/dora/path", 10)
     assert h.spin_until(lambda: "dora" in h.node._subs, 2.0)
-    pub.publish(_path([(0, 0), (6, 0)], frame="world"))
+    pub.publish(path_msg([(0, 0), (6, 0)], frame="world"))
     assert h.spin_until(lambda: js and tf, 2.0)
     assert all(t.header.frame_id == "world" for t in tf[-1].transforms)
     assert h.node.sim.pedestrians["dora"].trajectory.duration == pytest.approx(10.0)  # 6 m at 0.6 m/s
@@ -174,12 +111,12 @@ def test_malformed_messages_are_rejected_and_the_node_keeps_running(harness):
     pub = h.probe.create_publisher(PathMsg, "/pedestrians/eve/path", 10)
     motion = h.probe.create_publisher(JointTrajectory, "/pedestrians/eve/motion", 10)
     assert h.spin_until(lambda: "eve" in h.node._subs, 2.0)
-    pub.publish(_path([]))  # empty
-    pub.publish(_path([(0, 0), (float("nan"), 1)]))  # NaN
-    pub.publish(_path([(0, 0), (1, 0)], frame="odom"))  # unknown frame
+    pub.publish(path_msg([]))  # empty
+    pub.publish(path_msg([(0, 0), (float("nan"), 1)]))  # NaN
+    pub.publish(path_msg([(0, 0), (1, 0)], frame="odom"))  # unknown frame
     assert h.spin_until(lambda: len(h.warnings) >= 3, 2.0), h.warnings
     assert "eve" not in h.node.sim.pedestrians
-    pub.publish(_path([(0, 0), (3, 0)]))
+    pub.publish(path_msg([(0, 0), (3, 0)]))
     assert h.spin_until(lambda: "eve" in h.node.sim.pedestrians, 2.0)
     motion.publish(_wave(names=("R_Elbow_y", "Tail_x")))  # unknown joint
     motion.publish(_wave(n=3))  # 3 positions for 2 joints
@@ -197,7 +134,7 @@ def _rate_with_20(h) -> tuple[float, float]:
     h.spin_until(lambda: cmd_pub.get_subscription_count() > 0, 2.0)
     for i in range(20):
         cmd_pub.publish(pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id=f"p{i}",
-                                               path=_path([(0, i), (30, i)])))  # fmt: skip
+                                               path=path_msg([(0, i), (30, i)])))  # fmt: skip
     ok = h.spin_until(lambda: len(h.node.sim.pedestrians) == 20 and js, 10.0)
     assert ok, (len(h.node.sim.pedestrians), len(js), h.node.tick_times[-5:])
     n0, t0 = len(js), time.monotonic()
@@ -229,7 +166,7 @@ def test_type_hashes_match_rosbags(harness):
     h = harness
     pub = h.probe.create_publisher(PathMsg, "/pedestrians/fay/path", 10)
     assert h.spin_until(lambda: "fay" in h.node._subs, 2.0)
-    pub.publish(_path([(0, 0), (2, 0)]))
+    pub.publish(path_msg([(0, 0), (2, 0)]))
     assert h.spin_until(lambda: "fay" in h.node._ped_pubs, 2.0)
     store = typestore()
     for topic, msgtype in [("/pedestrians/fay/joint_states", "sensor_msgs/msg/JointState"),
@@ -249,7 +186,7 @@ def test_recording_and_clean_shutdown_close_the_bag(tmp_path):
     try:
         pub = h.probe.create_publisher(PathMsg, "/pedestrians/gus/path", 10)
         assert h.spin_until(lambda: "gus" in h.node._subs, 2.0)
-        pub.publish(_path([(0, 0), (3, 0)]))
+        pub.publish(path_msg([(0, 0), (3, 0)]))
         assert h.spin_until(lambda: h.node.recorder.counts.get("/pedestrians/gus/joint_states", 0) >= 20, 3.0)
     finally:
         h.close()  # destroy_node closes the bag
@@ -281,7 +218,7 @@ def test_sumo_co_simulation_mode(town):
         js = h.listen(JointState, "/pedestrians/bob/joint_states")
         pub = h.probe.create_publisher(PathMsg, "/pedestrians/bob/path", 10)
         assert h.spin_until(lambda: "bob" in h.node._subs, 3.0)
-        pub.publish(_path([tuple(a - b.offset), tuple(c - b.offset)]))
+        pub.publish(path_msg([tuple(a - b.offset), tuple(c - b.offset)]))
         assert h.spin_until(lambda: "bob" in h.node.sim.pedestrians and js, 5.0)
         assert b.owned.get("ros_bob") == "bob"
         # SUMO pedestrians are taken over after 3 s of walking in SUMO, then published like any other

@@ -6,8 +6,6 @@ the node would.
 """
 
 import json
-import os
-import socket
 import subprocess
 import sys
 import time
@@ -16,20 +14,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-IFACES = sorted(name for _, name in socket.if_nameindex())
-if IFACES != ["lo"]:  # never start DDS where packets could leave the machine
-    raise RuntimeError(f"ROS tests must run in a loopback-only network namespace; interfaces: {IFACES}")
-assert os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == "LOCALHOST"
-
 rclpy = pytest.importorskip("rclpy")
 pytest.importorskip("pacer_plus.msg")
 
+from messages import path_msg  # noqa: E402
 from nav_msgs.msg import Path as PathMsg  # noqa: E402
 from pacer_plus import msg as pmsg  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.serialization import deserialize_message  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
-from test_node import Harness, _path  # noqa: E402
 from trajectory_msgs.msg import JointTrajectory  # noqa: E402
 
 from pacer_plus_core.reliability.channels import ros_inputs  # noqa: E402
@@ -37,13 +30,6 @@ from pacer_plus_core.reliability.channels import ros_inputs  # noqa: E402
 CLIENT = Path(__file__).with_name("path_client.py")
 TYPES = {"nav_msgs/msg/Path": PathMsg, "trajectory_msgs/msg/JointTrajectory": JointTrajectory,
          "pacer_plus/msg/PedestrianCommand": pmsg.PedestrianCommand}  # fmt: skip
-
-
-@pytest.fixture
-def harness(request):
-    h = Harness(**getattr(request, "param", {}))
-    yield h
-    h.close()
 
 
 def _live_inputs(h, count: int) -> dict:
@@ -54,7 +40,7 @@ def _live_inputs(h, count: int) -> dict:
             "ros_joint_trajectory": h.probe.create_publisher(JointTrajectory, "/pedestrians/fz/motion", 1000),
             "ros_command": h.probe.create_publisher(pmsg.PedestrianCommand, "/pedestrians/command", 1000)}  # fmt: skip
     assert h.spin_until(lambda: "fz" in h.node._subs and all(p.get_subscription_count() for p in pubs.values()), 5.0)
-    pubs["ros_path"].publish(_path([(0, 0), (6, 0)]))  # a pedestrian for the motion inputs to land on
+    pubs["ros_path"].publish(path_msg([(0, 0), (6, 0)]))  # a pedestrian for the motion inputs to land on
     assert h.spin_until(lambda: "fz" in h.node.sim.pedestrians, 5.0)
     received = {"n": 0}
     for cb_name in ("_on_path", "_on_motion", "_on_command"):  # the subscriptions look these up at each message
@@ -99,7 +85,7 @@ def _rate_under_client(h, mode: str, seconds: float = 8.0) -> dict:
     h.spin_until(lambda: cmd_pub.get_subscription_count() > 0, 3.0)
     for i in range(20):
         cmd_pub.publish(pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id=f"p{i}",
-                                               path=_path([(0, i), (30, i)])))  # fmt: skip
+                                               path=path_msg([(0, i), (30, i)])))  # fmt: skip
     assert h.spin_until(lambda: len(h.node.sim.pedestrians) == 20 and js, 15.0)
     client = subprocess.Popen([sys.executable, str(CLIENT), mode, str(seconds)], stdout=subprocess.PIPE, text=True)
     try:
@@ -158,7 +144,7 @@ def test_a_new_pedestrians_first_joint_state_comes_within_3_s():
         t_ready = time.monotonic()
         assert pub.get_subscription_count() > 0, "the node never subscribed to /pedestrians/command"
         pub.publish(pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id="newbie", mode="physics",
-                                           path=_path([(0, 0), (8, 0)])))  # fmt: skip
+                                           path=path_msg([(0, 0), (8, 0)])))  # fmt: skip
         t_spawn = time.monotonic()
         while not got and time.monotonic() < t_spawn + 20.0:
             ex.spin_once(timeout_sec=0.02)

@@ -1,11 +1,16 @@
+import argparse
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pacer_plus_core.cli import main
+from pacer_plus_core.cli.args import Number
 
 
 def test_humanoid_json_summary_and_files(tmp_path, capsys):
@@ -123,7 +128,11 @@ def test_plan_help_states_the_planners_smoothing_default(capsys):
                                                (["--path", "0,0;1,0", "--parts", "tail"], "unknown --parts"),
                                                (["--path", "0,0;1,0", "--path-smoothing", "nan"], "--path-smoothing")])
 def test_plan_bad_input_exits_2(args, message, capsys):
-    assert main(["plan", *args]) == 2
+    try:
+        rc = main(["plan", *args])
+    except SystemExit as exc:  # rejected by the parser itself (a number out of its flag's range)
+        rc = exc.code
+    assert rc == 2
     assert message in capsys.readouterr().err
 
 
@@ -166,3 +175,32 @@ def test_train_init_keeps_an_assist_the_config_names(tmp_path):
     assert "env.assist" not in named_keys(str(silent), ["ppo.lr=1e-4"]) and not named_keys("cpu", [])
     assert named_keys(str(silent), ["ppo.lr=1e-4"]) == {"env.pool_plans", "ppo.lr"}
     assert "env.assist" in named_keys(str(Path(__file__).parents[1] / "training/configs/physics_assist.yaml"), [])
+
+
+@settings(max_examples=200, deadline=None)
+@given(text=st.one_of(st.text(max_size=12), st.floats(allow_nan=True, allow_infinity=True).map(repr),
+                      st.integers(-10**12, 10**12).map(str)),
+       lo=st.sampled_from([None, 0.0, 1.0]), hi=st.sampled_from([None, 5.0, 3600.0]), integer=st.booleans(),
+       lo_open=st.booleans())  # fmt: skip
+def test_number_arguments_are_finite_and_in_range_or_rejected_in_one_line(text, lo, hi, integer, lo_open):
+    t = Number(lo, hi, lo_open=lo_open, integer=integer)
+    try:
+        v = t(text)
+    except argparse.ArgumentTypeError as exc:
+        assert "\n" not in str(exc) and repr(text) in str(exc) and str(exc).startswith("must be ")
+        return
+    assert math.isfinite(v) and isinstance(v, int if integer else float)
+    assert (lo is None or (v > lo if lo_open else v >= lo)) and (hi is None or v <= hi)
+
+
+@pytest.mark.parametrize("argv,flag", [(["sumo", "--duration", "nan"], "--duration"),
+                                       (["sumo", "--seed", "-3"], "--seed"),
+                                       (["demo", "--pedestrians", "0"], "--pedestrians"),
+                                       (["eval", "--assist", "2"], "--assist"),
+                                       (["bench", "runtime", "--threads", "inf"], "--threads"),
+                                       (["plan", "--path", "0,0;1,0", "--speed", "-1"], "--speed")])  # fmt: skip
+def test_a_bad_number_is_rejected_before_any_work_naming_its_flag(argv, flag, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert exc.value.code == 2 and err[-1].startswith(f"pacer-plus {argv[0]}") and f"argument {flag}" in err[-1]

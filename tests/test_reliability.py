@@ -6,21 +6,28 @@ import pytest
 
 from pacer_plus_core import reliability as rel
 from pacer_plus_core.cli import main
+from pacer_plus_core.reliability.channels import CHANNEL_NAMES
 
 CHANNELS = {"ros_path", "ros_joint_trajectory", "ros_command", "scenario_yaml", "suite_yaml", "motion_file",
-            "track_file", "policy_file"}  # fmt: skip
+            "track_file", "policy_file", "cli_args", "sumo_network", "sumo_config"}  # fmt: skip
+END_TO_END = {"cli_run": 0.1, "sumo_run": 0.002}
+"""Channels that run whole commands, and the share of the inputs they take."""
 
 
 def _clean(channels: dict, inputs: int) -> None:
-    assert set(channels) == CHANNELS
+    assert set(channels) == CHANNELS | set(END_TO_END)
     for name, c in channels.items():
-        assert c["inputs"] == inputs and c["accepted"] + c["rejected"] == inputs, (name, c)
+        n = max(1, round(inputs * END_TO_END.get(name, 1.0)))
+        assert c["inputs"] == n and c["accepted"] + c["rejected"] == n, (name, c)
         assert c["crashes"] == c["hangs"] == c["silent_accepts"] == 0, (name, c)
-    assert sum(c["accepted"] for c in channels.values()) > 0 and all(c["rejected"] for c in channels.values())
+    assert sum(c["accepted"] for c in channels.values()) > 0 and all(channels[k]["rejected"] for k in CHANNELS)
 
 
 def test_fuzzed_channels_accept_or_reject_cleanly():
+    assert set(CHANNEL_NAMES) == CHANNELS | set(END_TO_END)
     _clean(rel.fuzz_channels(60, seed=1), 60)
+    with pytest.raises(ValueError, match="unknown channels: nope"):
+        rel.fuzz_channels(1, only=("nope",))
 
 
 def test_a_killed_recording_repairs_with_at_most_a_second_lost():

@@ -139,6 +139,31 @@ def test_bad_network_fails_clearly_with_a_closed_bag(tmp_path):
     assert rc == 2 and "error:" in err
 
 
+@pytest.mark.parametrize("change", ["far", "nan", "offset", "width"])
+def test_hostile_network_values_are_rejected_naming_the_problem(town, tmp_path, change):
+    """A junction 1e6 m away (its ground would be a height field the size of a country), NaN coordinates,
+    a one-number netOffset or a NaN lane width: one line, not a MemoryError or NaN terrain."""
+    import re
+
+    from pacer_plus_core.sumo.network import SumoError, net_file_of, read_network
+
+    text = net_file_of(town).read_text()
+    junction = r'(<junction id="[^"]*" type="[^"]*" x='
+    text = {"far": lambda t: re.sub(junction + r'")[^"]*"', r'\g<1>1000000.0"', t, count=1),
+            "nan": lambda t: re.sub(junction + r'"[^"]*" y=")[^"]*"', r'\g<1>nan"', t, count=1),
+            "offset": lambda t: re.sub(r'netOffset="[^"]*"', 'netOffset="5.0"', t, count=1),
+            "width": lambda t: re.sub(r'(<lane id="[^"]*" index="0" )', r'\g<1>width="nan" ', t, count=1)}[change](text)
+    (tmp_path / "n.net.xml").write_text(text)
+    cfg = tmp_path / "n.sumocfg"
+    cfg.write_text('<configuration><input><net-file value="n.net.xml"/></input></configuration>')
+    with pytest.raises(SumoError) as err:
+        read_network(cfg)
+    msg = str(err.value)
+    assert "\n" not in msg and "n.net.xml" in msg, msg
+    assert {"far": "spans more than", "nan": "not finite", "offset": "netOffset", "width": "lane width"}[change] in msg
+    assert read_network(town).getNodes()  # the unchanged town reads
+
+
 def test_sumo_exiting_mid_run_ends_cleanly(town, tmp_path):
     rc, out, err = _script(f"""
         import json

@@ -9,14 +9,17 @@ import tempfile
 import time
 from pathlib import Path
 
+from pacer_plus_core.cli.args import integer, number
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add ``bench env``."""
     p = sub.add_parser("bench", help="throughput benchmarks")
     bsub = p.add_subparsers(dest="bench_command", required=True, metavar="TARGET")
     env = bsub.add_parser("env", help="environment control steps per second (no policy)")
-    env.add_argument("--envs", type=int, default=64, help="parallel pedestrians (default 64)")
-    env.add_argument("--seconds", type=float, default=10.0, help="wall seconds to run (default 10)")
+    env.add_argument("--envs", type=integer(1, 4096), default=64, help="parallel pedestrians (default 64)")
+    env.add_argument("--seconds", type=number(0.0, 3600.0, lo_open=True), default=10.0,
+                     help="wall seconds to run (default 10)")
     env.add_argument("--terrain", default="mixed", help="terrain family (default mixed)")
     env.add_argument("--actions", choices=["zero", "random"], default="zero",
                      help="residual actions: zero (track the reference) or uniform random")  # fmt: skip
@@ -26,13 +29,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     rt.add_argument("--pedestrians", default="10,50,100",
                     help="comma-separated physics pedestrian counts (default 10,50,100)")  # fmt: skip
     rt.add_argument("--kinematic", default="1000", help="comma-separated kinematic counts (default 1000)")
-    rt.add_argument("--threads", type=int, default=2, help="physics threads (default 2)")
+    rt.add_argument("--threads", type=integer(1, 64), default=2, help="physics threads (default 2)")
     rt.add_argument("--no-record", dest="record", action="store_false", help="do not write a bag")
-    rt.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per count (default 5)")
-    rt.add_argument("--path-seconds", type=float,
+    rt.add_argument("--seconds", type=number(0.0, 86400.0, lo_open=True), default=5.0,
+                    help="simulated seconds per count (default 5)")
+    rt.add_argument("--path-seconds", type=number(0.0, 3600.0, lo_open=True),
                     help="each random path lasts this long, and a pedestrian gets a new one from where it is when its "
                     "path ends (default: one path for the whole run); for long runs on a small terrain")  # fmt: skip
-    rt.add_argument("--terrain-size", type=float, default=20.0,
+    rt.add_argument("--terrain-size", type=number(5.0, 500.0), default=20.0,
                     help="side of the curb terrain (m, default 20); long runs need room for their random paths")
     rt.add_argument("--policy", type=Path,
                     help="policy file (default: the shipped one, else the newest in training/runs)")
@@ -40,14 +44,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     rt.set_defaults(run=_runtime)
     rel = bsub.add_parser("reliability", help="bad input, faults and long runs: fuzzed channels, SIGKILL while "
                           "recording, a full disk, a path flood, add/remove churn, a soak")  # fmt: skip
-    rel.add_argument("--inputs", type=int, default=10000, help="generated inputs per channel (default 10000)")
-    rel.add_argument("--trials", type=int, default=20, help="SIGKILLs of a recording child (default 20)")
-    rel.add_argument("--churn", type=int, default=1000, help="add/remove cycles (default 1000)")
-    rel.add_argument("--flood-seconds", type=float, default=30.0,
+    rel.add_argument("--inputs", type=integer(0), default=10000, help="generated inputs per channel (default 10000)")
+    rel.add_argument("--channels", metavar="NAMES",
+                     help="only these input channels, comma-separated (default: every one; names as in the JSON)")
+    rel.add_argument("--trials", type=integer(0), default=20, help="SIGKILLs of a recording child (default 20)")
+    rel.add_argument("--churn", type=integer(0), default=1000, help="add/remove cycles (default 1000)")
+    rel.add_argument("--flood-seconds", type=number(0.0, 3600.0, lo_open=True), default=30.0,
                      help="seconds of a 30 Hz runtime under 1 kHz path requests (default 30)")  # fmt: skip
-    rel.add_argument("--soak-minutes", type=float, default=60.0,
+    rel.add_argument("--soak-minutes", type=number(0.0, 1440.0), default=60.0,
                      help="simulated minutes of the soak (default 60; 0: no soak)")  # fmt: skip
-    rel.add_argument("--soak-pedestrians", type=int, default=50, help="pedestrians in the soak (default 50)")
+    rel.add_argument("--soak-pedestrians", type=integer(0, 10000), default=50,
+                     help="pedestrians in the soak (default 50)")
     rel.add_argument("--soak-mode", choices=["physics", "kinematic"], default="physics",
                      help="physics (the shipped policy) or kinematic pedestrians in the soak (default physics)")
     rel.add_argument("--json", action="store_true", help="print JSON")
@@ -197,8 +204,9 @@ def _reliability(args: argparse.Namespace) -> int:
         raise ValueError("--inputs, --trials, --churn and --soak-pedestrians must be >= 0, --flood-seconds > 0 "
                          "and --soak-minutes >= 0")  # fmt: skip
     t0 = time.perf_counter()
+    only = tuple(c.strip() for c in (args.channels or "").split(",") if c.strip())
     out = reliability.run_all(args.inputs, args.trials, args.churn, args.flood_seconds, args.soak_minutes,
-                              args.soak_pedestrians, args.soak_mode == "physics")  # fmt: skip
+                              args.soak_pedestrians, args.soak_mode == "physics", only)  # fmt: skip
     out["wall_s"] = round(time.perf_counter() - t0, 1)
     if args.json:
         print(json.dumps(out))

@@ -8,13 +8,15 @@ import logging
 import sys
 from pathlib import Path
 
+from pacer_plus_core.cli.args import ASSIST, SEED, integer, number
+
 
 def _common(p: argparse.ArgumentParser, out_default: str) -> None:
     p.add_argument("--out", type=Path, default=Path(out_default), help=f"output directory (default {out_default})")
     p.add_argument("--video", type=Path, help="render a video (.mp4 or .gif)")
     p.add_argument("--policy", default="default",
                    help="policy file, 'default' (the shipped one) or 'none' (kinematic only)")  # fmt: skip
-    p.add_argument("--assist", type=float, metavar="SCALE",
+    p.add_argument("--assist", type=ASSIST, metavar="SCALE",
                    help="run the policy with this virtual-assistant scale (0-1: a capped pelvis wrench toward the "
                    "reference, reported as assist_force; 0 = unassisted physics; default: the policy file's)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -25,14 +27,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``demo`` and ``run`` subcommands."""
     p = sub.add_parser("demo", help="animate a street of pedestrians, record an MCAP bag and a video")
     _common(p, "out/demo")
-    p.add_argument("--pedestrians", type=int, default=6, help="number of pedestrians (default 6)")
-    p.add_argument("--seconds", type=float, default=12.0, help="simulated seconds (default 12)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--pedestrians", type=integer(1, 200), default=6, help="number of pedestrians (default 6)")
+    p.add_argument("--seconds", type=number(0.0, 600.0, lo_open=True), default=12.0,
+                   help="simulated seconds (default 12)")
+    p.add_argument("--seed", type=SEED, default=0, help="random seed (default 0)")
     p.set_defaults(run=run_demo)
     r = sub.add_parser("run", help="run a scenario file (YAML) and record it")
     r.add_argument("scenario", help="scenario YAML file, or a shipped example: crossing, sidewalk_crowd, wave_at_car")
     _common(r, "out/run")
-    r.add_argument("--seconds", type=float, help="override the scenario's duration")
+    r.add_argument("--seconds", type=number(0.0, 3600.0, lo_open=True), help="override the scenario's duration")
     r.set_defaults(run=run_scenario)
 
 

@@ -6,6 +6,8 @@ import argparse
 import json
 from pathlib import Path
 
+from pacer_plus_core.cli.args import ASSIST, integer
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``eval`` subcommand."""
@@ -23,11 +25,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--stops", choices=("suite", "falls"), default="suite",
                    help="suite: the standard stop rules (default); falls: only a fall ends a case, a diagnostic "
                    "of how long a policy stays up (success is then no fall and PHC's 0.5 m mean rule)")
-    p.add_argument("--repeats", type=int, default=1,
+    p.add_argument("--repeats", type=integer(1, 100), default=1,
                    help="with --policy: run each case N times, repeats after the first starting with hinge "
                    "velocities perturbed by 0.01 rad/s (seeded); a 20 s rollout is chaotic, so single rollouts "
                    "rank policies noisily; the aggregate is over all runs, each row has its repeat (default 1)")
-    p.add_argument("--assist", type=float, metavar="SCALE",
+    p.add_argument("--assist", type=ASSIST, metavar="SCALE",
                    help="run the policy with this assist scale (0-1; 0 = unassisted physics) instead of the one "
                    "its file records; every row and the aggregate report the assist's pelvis force (mean, p95, "
                    "peak, share of body weight, duty) and the report its scale (assist)")

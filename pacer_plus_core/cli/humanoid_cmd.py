@@ -6,6 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
+from pacer_plus_core.cli.args import number
 from pacer_plus_core.humanoid import build_humanoid
 from pacer_plus_core.humanoid.body import HEIGHT_RANGE_M, MASS_RANGE_KG, BodyParams
 
@@ -19,9 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Design a pedestrian body from stature, mass and sex (de Leva 1996 segment masses, "
         "SMPL mean-shape proportions) and write it as MJCF and/or URDF.",
     )
-    p.add_argument("--height", type=float, default=defaults.height,
+    p.add_argument("--height", type=number(0.0, lo_open=True), default=defaults.height,
                    help=f"stature in m, {HEIGHT_RANGE_M[0]}-{HEIGHT_RANGE_M[1]} (default {defaults.height})")
-    p.add_argument("--mass", type=float, default=defaults.mass,
+    p.add_argument("--mass", type=number(0.0, lo_open=True), default=defaults.mass,
                    help=f"mass in kg, {MASS_RANGE_KG[0]:g}-{MASS_RANGE_KG[1]:g} (default {defaults.mass:g})")
     p.add_argument("--sex", default=defaults.sex.value, help="male or female (default male)")
     p.add_argument("--mjcf", type=Path, help="write the MuJoCo model here")

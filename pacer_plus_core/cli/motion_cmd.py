@@ -6,6 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
+from pacer_plus_core.cli.args import number
 from pacer_plus_core.motion.io import MotionFormat
 
 
@@ -26,9 +27,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     imp.add_argument("--format", default="auto", choices=[f.value for f in MotionFormat],
                      help="file format (default: from the extension and contents)")
     imp.add_argument("--out", type=Path, help="save the converted clip (pacer_plus .npz)")
-    imp.add_argument("--fps", type=float, default=30.0, help="output frame rate (default 30)")
+    imp.add_argument("--fps", type=number(1.0, 1000.0), default=30.0, help="output frame rate (default 30)")
     imp.add_argument("--up", choices=["z", "y"], default="z", help="world up axis of SMPL .npz data (default z)")
-    imp.add_argument("--confidence-threshold", type=float, default=0.5,
+    imp.add_argument("--confidence-threshold", type=number(0.0, 1.0), default=0.5,
                      help="video-derived SMPL: joints below this confidence get mask 0 (default 0.5)")
     imp.add_argument("--bvh-reference", default="first",
                      help="BVH reference posture: first (frame 0 is a T-pose), rest, or a BVH file of the same rig")

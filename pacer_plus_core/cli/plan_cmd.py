@@ -8,6 +8,7 @@ import json
 import time
 from pathlib import Path
 
+from pacer_plus_core.cli.args import number
 from pacer_plus_core.trajectory import SPEED_RANGE
 
 
@@ -30,12 +31,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Motion matching over the shipped locomotion along a path, with optional "
                        "masked content (a gesture, a library clip, a motion file or a text prompt).")  # fmt: skip
     p.add_argument("--path", required=True, help='waypoints "x,y;x,y;..." in metres')
-    p.add_argument("--speed", type=float, default=1.3,
+    p.add_argument("--speed", type=number(0.0, 10.0, lo_open=True), default=1.3,
                    help=f"walking speed in m/s (clamped to {SPEED_RANGE[0]}-{SPEED_RANGE[1]}; default 1.3)")
     p.add_argument("--content", help="text prompt, library clip name, or motion file (.bvh/.txt/.npz)")
     p.add_argument("--parts", help="body-part preset for the content (default: from the prompt or clip)")
-    p.add_argument("--content-start", type=float, default=1.0, help="content start time in s (default 1)")
-    p.add_argument("--path-smoothing", type=float, default=None, metavar="S",
+    p.add_argument("--content-start", type=number(0.0, 3600.0), default=1.0, help="content start time in s (default 1)")
+    p.add_argument("--path-smoothing", type=number(0.0, 5.0), default=None, metavar="S",
                    help="follow the path averaged over +-S seconds, so corners, stops and pace changes take "
                    "2S seconds at a bounded acceleration (default 0.9, PlannerConfig.path_smoothing; 0: the path "
                    "exactly as given, corners in one instant)")

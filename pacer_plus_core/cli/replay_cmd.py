@@ -8,6 +8,8 @@ import logging
 import sys
 from pathlib import Path
 
+from pacer_plus_core.cli.args import ASSIST, integer, number
+
 
 def _floats(text: str, n: int, name: str) -> tuple[float, ...]:
     try:
@@ -29,10 +31,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("tracks", type=Path, help="the track file")
     p.add_argument("--format", dest="fmt", choices=("csv", "eth", "trajnet"), default="csv",
                    help="track file format (default csv)")
-    p.add_argument("--fps", type=float, help="frame rate of frame-numbered formats (eth default 25, trajnet: the "
+    p.add_argument("--fps", type=number(0.0, 1000.0, lo_open=True),
+                   help="frame rate of frame-numbered formats (eth default 25, trajnet: the "
                    "scene's, else 2.5)")  # fmt: skip
     p.add_argument("--window", help="A,B: replay only log seconds A to B")
-    p.add_argument("--max", dest="max_tracks", type=int, help="replay at most N tracks (the earliest)")
+    p.add_argument("--max", dest="max_tracks", type=integer(1), help="replay at most N tracks (the earliest)")
     p.add_argument("--transform", default="0,0,0,1",
                    help="x,y,yaw,scale from the log's frame into the map: scale, rotate by yaw (rad), then offset "
                    "(default 0,0,0,1)")  # fmt: skip
@@ -40,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--mode", choices=("physics", "kinematic"), default="kinematic",
                    help="physics: the policy in MuJoCo with its assist; kinematic: the planner (default)")
     p.add_argument("--policy", default=None, help="policy file for physics mode (default: the shipped one)")
-    p.add_argument("--assist", type=float, metavar="SCALE",
+    p.add_argument("--assist", type=ASSIST, metavar="SCALE",
                    help="run the policy with this assist scale (0-1; default: the policy file's)")
     p.add_argument("--scenario-out", type=Path, help="also write the equivalent scenario YAML here")
     p.add_argument("--video", type=Path, help="render a video (.mp4 or .gif)")

@@ -8,6 +8,8 @@ import logging
 import sys
 from pathlib import Path
 
+from pacer_plus_core.cli.args import ASSIST, SEED, integer, number
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``sumo`` subcommand."""
@@ -17,26 +19,29 @@ def register(sub: argparse._SubParsersAction) -> None:
     src.add_argument("--town", choices=["grid", "zebra"], default="grid",
                      help="generate a town: a 4x4 grid with traffic lights (default) or with unsignalised "
                      "zebra crossings")  # fmt: skip
-    p.add_argument("--duration", type=float, default=60.0, help="simulated seconds (default 60)")
-    p.add_argument("--physics-radius", type=float, default=30.0,
+    p.add_argument("--duration", type=number(0.0, 3600.0, lo_open=True), default=60.0,
+                   help="simulated seconds (default 60)")
+    p.add_argument("--physics-radius", type=number(0.0, 10000.0), default=30.0,
                    help="SUMO pedestrians this close to the focus become physics pedestrians (m)")  # fmt: skip
-    p.add_argument("--max-physics", type=int, default=10, help="at most this many physics pedestrians (default 10)")
-    p.add_argument("--kinematic-radius", type=float, default=60.0,
+    p.add_argument("--max-physics", type=integer(0, 1000), default=10,
+                   help="at most this many physics pedestrians (default 10)")
+    p.add_argument("--kinematic-radius", type=number(0.0, 10000.0), default=60.0,
                    help="SUMO pedestrians this close become full-body kinematic pedestrians (m; 0: none)")  # fmt: skip
     p.add_argument("--wave-at-stopped-cars", action="store_true",
                    help="content rule: pacer_plus pedestrians wave (right arm) at a car that stops within 12 m")
-    p.add_argument("--cars", type=int, default=50, help="cars departing in the first seconds (default 50)")
-    p.add_argument("--pedestrians", type=int, default=50, help="SUMO pedestrians (default 50)")
+    p.add_argument("--cars", type=integer(0, 100000), default=50,
+                   help="cars departing in the first seconds (default 50)")
+    p.add_argument("--pedestrians", type=integer(0, 100000), default=50, help="SUMO pedestrians (default 50)")
     p.add_argument("--focus", help="x,y of the focus (default: the junction nearest the network's centre)")
     p.add_argument("--focus-vehicle", metavar="ID",
                    help="the focus follows this SUMO vehicle (an ego car, e.g. veh0) while it drives")
     p.add_argument("--no-driver-layer", action="store_true",
                    help="leave braking to SUMO alone (by default cars also brake for pacer_plus bodies in their path)")
     p.add_argument("--policy", default="default", help="policy file, 'default' or 'none' (kinematic bodies)")
-    p.add_argument("--assist", type=float, metavar="SCALE",
+    p.add_argument("--assist", type=ASSIST, metavar="SCALE",
                    help="run the policy with this virtual-assistant scale (0-1: a capped pelvis wrench toward the "
                    "reference, reported as assist_force; 0 = unassisted physics; default: the policy file's)")
-    p.add_argument("--seed", type=int, default=42, help="trip and SUMO seed (default 42)")
+    p.add_argument("--seed", type=SEED, default=42, help="trip and SUMO seed (default 42)")
     p.add_argument("--out", type=Path, default=Path("out/sumo"), help="output directory (default out/sumo)")
     p.add_argument("--video", type=Path, help="render the pacer_plus pedestrians to a video (.mp4 or .gif)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -8,6 +8,8 @@ import os
 import sys
 from pathlib import Path
 
+from pacer_plus_core.cli.args import integer
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``train`` subcommand."""
@@ -22,7 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "the YAML config or --set names env.assist; "
                    "fresh optimiser and counters) or from a policy file (.safetensors: the actor; the critic "
                    "starts fresh and trains alone for ppo.critic_warmup iterations)")
-    p.add_argument("--max-samples", type=int, help="stop after this many environment steps in total")
+    p.add_argument("--max-samples", type=integer(1), help="stop after this many environment steps in total")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a setting, e.g. --set ppo.lr=1e-4 --set env.num_envs=32")
     p.add_argument("--export", type=Path, help="also write the fp16 policy file here at the end")

@@ -465,6 +465,8 @@ def repair(path: str | Path, out: str | Path) -> Path:
     files = [path] if path.suffix == ".mcap" else sorted(path.glob("*.mcap"))
     if not files:
         raise FileNotFoundError(f"{path}: no .mcap file")
+    if Path(out).exists():
+        raise FileExistsError(f"{out}: exists already; name a new bag directory")
     rec = BagRecorder(out)
     schemas: dict[int, str] = {}
     channels: dict[int, tuple[str, str]] = {}

@@ -34,9 +34,9 @@ __all__ = ["HANG_S", "bag_kill", "churn", "disk_full", "flood", "fuzz_channels",
 
 
 def run_all(inputs: int, trials: int, churn_cycles: int, flood_seconds: float, soak_minutes: float,
-            soak_pedestrians: int, physics: bool) -> dict:  # fmt: skip
-    """Every part at the given size (``soak_minutes`` 0: no soak)."""
-    out = {"channels": fuzz_channels(inputs), "bag_kill": bag_kill(trials), "disk_full": disk_full(),
+            soak_pedestrians: int, physics: bool, channels: tuple[str, ...] = ()) -> dict:  # fmt: skip
+    """Every part at the given size (``soak_minutes`` 0: no soak; ``channels``: only these input channels)."""
+    out = {"channels": fuzz_channels(inputs, only=channels), "bag_kill": bag_kill(trials), "disk_full": disk_full(),
            "flood": flood(seconds=flood_seconds), "churn": churn(churn_cycles)}  # fmt: skip
     out["soak"] = soak(soak_minutes, soak_pedestrians, physics) if soak_minutes > 0 else None
     return out

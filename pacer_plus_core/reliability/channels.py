@@ -20,6 +20,8 @@ from pacer_plus_core.motion.io import load_motion_file, resolve_content
 from pacer_plus_core.motion.library import MotionError, shipped_library
 from pacer_plus_core.policy import SHIPPED_POLICY, Policy, PolicyError
 from pacer_plus_core.recording.bag import typestore
+from pacer_plus_core.reliability.cli_args import cli_channels
+from pacer_plus_core.reliability.sumo_files import sumo_channels
 from pacer_plus_core.runtime.scenario import ScenarioError, parse_scenario
 from pacer_plus_core.tracks import TrackError, read_tracks
 
@@ -66,11 +68,15 @@ class _Channel:
     """One input channel.
 
     ``make(rng)`` gives an input, ``parse(x)`` accepts it (returning the value) or raises ``errors``;
-    ``valid(value)`` checks an accepted value.
+    ``valid(value)`` checks an accepted value. ``share``: the channel takes this share of the
+    ``inputs`` asked for (at least one): the end-to-end channels run whole commands; an input that
+    takes over ``hang_s`` is a hang.
     """
 
-    def __init__(self, name: str, make: Callable, parse: Callable, errors: tuple, valid: Callable) -> None:
+    def __init__(self, name: str, make: Callable, parse: Callable, errors: tuple, valid: Callable,
+                 share: float = 1.0, hang_s: float = HANG_S) -> None:  # fmt: skip
         self.name, self.make, self.parse, self.errors, self.valid = name, make, parse, errors, valid
+        self.share, self.hang_s = share, hang_s
 
 
 def _finite_traj(t) -> bool:
@@ -263,8 +269,13 @@ def _channels(work: Path) -> list[_Channel]:
 
     if policy_bytes:
         out.append(_Channel("policy_file", policy, parse_policy, (PolicyError,), good_policy))
+    out += [_Channel(*c) for c in cli_channels(work / "cli") + sumo_channels(work / "sumo")]
     return out
 
+
+CHANNEL_NAMES = ("ros_path", "ros_joint_trajectory", "ros_command", "scenario_yaml", "suite_yaml", "motion_file",
+                 "track_file", "policy_file", "cli_args", "cli_run", "sumo_network", "sumo_config", "sumo_run")
+"""Every input channel, in the order they run (the ROS and SUMO ones only where those packages import)."""
 
 ROS_CHANNELS = {"ros_path": "nav_msgs/msg/Path", "ros_joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
                 "ros_command": "pacer_plus/msg/PedestrianCommand"}  # fmt: skip
@@ -310,6 +321,9 @@ def fuzz_channels(inputs: int, seed: int = 0, only: tuple[str, ...] = ()) -> dic
     with contextlib.suppress(Exception):
         resolve_content("a person waving")  # the text-to-content embedding
     report = {}
+    unknown = set(only) - set(CHANNEL_NAMES)
+    if unknown:
+        raise ValueError(f"unknown channels: {', '.join(sorted(unknown))}; known: {', '.join(CHANNEL_NAMES)}")
     try:
         # numpy's warnings about hostile values (NaN, overflow) would flood standard error
         with tempfile.TemporaryDirectory() as tmp, np.errstate(all="ignore"), warnings.catch_warnings():
@@ -323,7 +337,7 @@ def fuzz_channels(inputs: int, seed: int = 0, only: tuple[str, ...] = ()) -> dic
                 # warm-up, not counted: the first call loads what parsing needs (motion library, torch)
                 with contextlib.suppress(Exception):
                     ch.parse(ch.make(np.random.default_rng(seed)))
-                for _ in range(inputs):
+                for _ in range(max(1, round(inputs * ch.share)) if inputs else 0):
                     x = ch.make(rng)
                     t0 = time.perf_counter()
                     kind = "accepted"
@@ -342,7 +356,7 @@ def fuzz_channels(inputs: int, seed: int = 0, only: tuple[str, ...] = ()) -> dic
                         kind = "crashes"
                         if len(examples) < 3:
                             examples.append(f"{type(exc).__name__}: {str(exc)[:160]}")
-                    if time.perf_counter() - t0 > HANG_S:
+                    if time.perf_counter() - t0 > ch.hang_s:
                         kind = "hangs"
                     counts["inputs"] += 1
                     counts[kind] += 1

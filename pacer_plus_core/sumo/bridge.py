@@ -27,7 +27,14 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.runtime import Mode, Simulation
 from pacer_plus_core.sumo.config import BridgeConfig, ContentRule, parse_focus
-from pacer_plus_core.sumo.network import SumoError, ahead_of, flat_terrain_for, keep_route, net_file_of, zebra_crossings
+from pacer_plus_core.sumo.network import (
+    SumoError,
+    ahead_of,
+    flat_terrain_for,
+    keep_route,
+    read_network,
+    zebra_crossings,
+)
 from pacer_plus_core.sumo.scene import terrain_from_network
 from pacer_plus_core.sumo.town import STEP_LENGTH, sumo_binary
 from pacer_plus_core.trajectory import Trajectory
@@ -79,19 +86,12 @@ class SumoBridge:
 
     def __init__(self, cfg: BridgeConfig, policy=None, recorder=None) -> None:
         import libsumo
-        import sumolib
 
         self.cfg = cfg
         self.ls = libsumo
         self.recorder = recorder
         cfg_path = Path(cfg.sumocfg)
-        if not cfg_path.is_file():
-            raise SumoError(f"{cfg_path}: no such SUMO configuration")
-        net_file = net_file_of(cfg_path)
-        try:
-            self.net = sumolib.net.readNet(str(net_file), withInternal=True, withPedestrianConnections=True)
-        except Exception as exc:  # sumolib raises plain exceptions (xml.sax errors, KeyError, ...)
-            raise SumoError(f"{net_file}: not a readable SUMO network ({type(exc).__name__}: {exc})") from None
+        self.net = read_network(cfg_path)
         self.offset = np.array(self.net.getLocationOffset(), dtype=np.float64)
         self.zebras = zebra_crossings(self.net)
         (x0, y0), (x1, y1) = self.net.getBBoxXY()

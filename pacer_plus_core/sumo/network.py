@@ -85,6 +85,50 @@ def ahead_of(shape: np.ndarray, p: np.ndarray) -> np.ndarray:
     return shape[cum > along + 0.05]
 
 
+MAX_EXTENT_M = 20000.0
+"""The largest network side the bridge takes (m): its ground is a height field over the whole box."""
+
+
+def read_network(cfg: str | Path):
+    """The ``sumolib`` network (with internal edges) that a ``.sumocfg`` names, checked.
+
+    Raises:
+        SumoError: one line naming the file and what is wrong: no configuration, no or a missing
+            network file, not a readable network, no junctions, coordinates that are not finite, or
+            a box over ``MAX_EXTENT_M`` on a side.
+    """
+    import sumolib
+
+    cfg = Path(cfg)
+    if not cfg.is_file():
+        raise SumoError(f"{cfg}: no such SUMO configuration")
+    net_file = net_file_of(cfg)
+    try:
+        net = sumolib.net.readNet(str(net_file), withInternal=True, withPedestrianConnections=True)
+        nodes = np.array([n.getCoord()[:2] for n in net.getNodes()], dtype=np.float64).reshape(-1, 2)
+        lanes = [lane for e in net.getEdges(withInternal=True) for lane in e.getLanes()]
+        shapes = [np.array([pt[:2] for pt in lane.getShape()], dtype=np.float64).reshape(-1, 2) for lane in lanes]
+        shapes += [np.array([pt[:2] for pt in n.getShape()], dtype=np.float64).reshape(-1, 2) for n in net.getNodes()]
+        widths = np.array([lane.getWidth() for lane in lanes], dtype=np.float64)
+        box = np.array(net.getBBoxXY(), dtype=np.float64).reshape(2, 2)
+        offset = np.array(net.getLocationOffset(), dtype=np.float64).reshape(-1)
+    except Exception as exc:  # sumolib raises plain exceptions (xml.sax errors, KeyError, IndexError, ...)
+        raise SumoError(f"{net_file}: not a readable SUMO network ({type(exc).__name__}: "
+                        f"{str(exc).splitlines()[0] if str(exc) else ''})") from None  # fmt: skip
+    if not len(nodes):
+        raise SumoError(f"{net_file}: the network has no junctions")
+    if offset.shape[0] not in (2, 3):
+        raise SumoError(f"{net_file}: netOffset must be 2 or 3 numbers, got {offset.shape[0]}")
+    if not (np.isfinite(nodes).all() and np.isfinite(box).all() and np.isfinite(offset).all()
+            and all(np.isfinite(sh).all() for sh in shapes)):  # fmt: skip
+        raise SumoError(f"{net_file}: coordinates that are not finite numbers (junctions, shapes or netOffset)")
+    if not (np.isfinite(widths).all() and (widths > 0).all() and (widths < 100).all()):
+        raise SumoError(f"{net_file}: a lane width that is not a number in (0, 100) m")
+    if (box[1] - box[0]).max() > MAX_EXTENT_M or np.abs(box).max() > 1e7:
+        raise SumoError(f"{net_file}: the network spans more than {MAX_EXTENT_M:g} m (its box: {box.tolist()})")
+    return net
+
+
 def net_file_of(cfg: Path) -> Path:
     """The network file a ``.sumocfg`` names (``SumoError`` when it is not valid XML, names none, or it is missing)."""
     import xml.etree.ElementTree as ET

@@ -109,20 +109,6 @@ def _default_policy():
     raise ValueError("no policy file: pass --policy")
 
 
-def _path_from(rng, terrain, start, seconds: float):
-    """A random path of ``seconds`` from ``start`` that stays on ``terrain`` (else straight back to its middle)."""
-    import numpy as np
-
-    from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory_on
-
-    try:
-        return sample_trajectory_on(rng, terrain, SamplerConfig(duration=seconds), start=(float(start[0]),
-                                                                                          float(start[1])))
-    except ValueError:  # no random path from here stays on the terrain
-        middle = np.asarray(terrain.origin) + np.asarray(terrain.size) / 2
-        return Trajectory.from_waypoints(np.array([start, middle]), speed=1.0)
-
-
 def _runtime(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -130,7 +116,7 @@ def _runtime(args: argparse.Namespace) -> int:
     from pacer_plus_core.recording import BagRecorder
     from pacer_plus_core.runtime import Simulation
     from pacer_plus_core.terrain import make_terrain
-    from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory_on
+    from pacer_plus_core.trajectory import SamplerConfig, next_path, sample_trajectory_on
 
     counts = [int(c) for c in args.pedestrians.split(",") if c.strip()]
     kin_counts = [int(c) for c in args.kinematic.split(",") if c.strip()]
@@ -164,7 +150,7 @@ def _runtime(args: argparse.Namespace) -> int:
         start = time.perf_counter()
         for _ in range(round(args.seconds * cv.CONTROL_HZ)):
             for pid in [pid for pid, end in ends.items() if sim.time >= end]:  # a new path from where it is
-                traj = _path_from(rng, terrain, sim.pedestrians[pid].pos[0, :2], path_s)
+                traj = next_path(rng, terrain, sim.pedestrians[pid].pos[0, :2], SamplerConfig(duration=path_s))
                 sim.update(pid, trajectory=traj)
                 ends[pid] = sim.time + float(traj.times[-1])
             sim.step()

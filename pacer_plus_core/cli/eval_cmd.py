@@ -33,6 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="run the policy with this assist scale (0-1; 0 = unassisted physics) instead of the one "
                    "its file records; every row and the aggregate report the assist's pelvis force (mean, p95, "
                    "peak, share of body weight, duty) and the report its scale (assist)")
+    p.add_argument("--assist-boost", type=ASSIST, metavar="SCALE",
+                   help="the assist's scale for a body about to fall (0: no boost) instead of the one its file "
+                   "records (env.assist_boost; control.boosted_scale)")
     p.add_argument("--out", type=Path, help="write report.json and table.md here")
     p.add_argument("--json", action="store_true", help="print the JSON report")
     p.set_defaults(run=run)
@@ -60,6 +63,10 @@ def run(args: argparse.Namespace) -> int:
         if policy is None:
             raise ValueError("--assist needs a policy (not --kinematic)")
         policy.assist = check_assist(args.assist, "--assist")
+    if args.assist_boost is not None:
+        if policy is None:
+            raise ValueError("--assist-boost needs a policy (not --kinematic)")
+        policy.assist_gains["assist_boost"] = args.assist_boost
     full = run_suite(cases, policy, args.stops, args.repeats)
     report = strip_series(full)
     table = markdown_table(report)

@@ -107,9 +107,11 @@ def assist_wrench(scale, cfg, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray
     """The virtual assistant's pelvis force and torque ``(N, 3)`` each (world frame).
 
     A PD toward the reference root (Yu, Turk & Liu 2018), gains and caps from ``cfg`` (an
-    ``EnvConfig``) scaled by ``scale`` (a number, or ``(N, 1)`` per environment). ``angvel`` is the
-    pelvis's world angular velocity.
+    ``EnvConfig``) scaled by ``scale`` (a number, or ``(N, 1)`` per environment), raised by
+    ``boosted_scale`` for a body about to fall. ``angvel`` is the pelvis's world angular velocity.
     """
+    if cfg.assist_boost > 0.0:
+        scale = boosted_scale(scale, cfg, pos, ref_pos, quat)
     force = scale * (cfg.assist_kp * (ref_pos - pos) + cfg.assist_kd * (ref_vel - vel))
     err = rot.quat_to_axis_angle(rot.quat_mul(ref_rot, rot.quat_conjugate(quat)))
     torque = scale * (cfg.assist_kp_rot * err + cfg.assist_kd_rot * (ref_angvel - angvel))
@@ -120,6 +122,29 @@ def assist_wrench(scale, cfg, pos: np.ndarray, vel: np.ndarray, quat: np.ndarray
     if cfg.assist_kp_up or cfg.assist_kd_up:
         torque += upright_torque(scale, cfg, quat, angvel)
     return force, torque
+
+
+BOOST_RAMP_UP = 0.15
+"""The boost grows from none to full as the pelvis's up-axis z falls this far below ``assist_boost_tilt``."""
+BOOST_RAMP_SINK = 0.10
+"""... or as the pelvis sinks this much further (m) below the reference's than ``assist_boost_sink``."""
+
+
+def boosted_scale(scale, cfg, pos: np.ndarray, ref_pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
+    """The assist's scale per body ``(N, 1)``: ``scale``, raised toward ``cfg.assist_boost`` near a fall.
+
+    A body whose pelvis tips past ``assist_boost_tilt`` (its up axis's z; 0.95 is 18°) or sinks more
+    than ``assist_boost_sink`` (m) below the reference pelvis is about to fall; the scale (gains and
+    caps alike) rises with how far past either it is, reaching ``assist_boost`` ``BOOST_RAMP_UP`` /
+    ``BOOST_RAMP_SINK`` further on, the way a game's balance drive stiffens when its character
+    stumbles. Bodies at scale 0 (unassisted, released on impact) stay at 0.
+    """
+    scale = np.broadcast_to(np.asarray(scale, dtype=np.float64).reshape(-1, 1), (len(pos), 1))
+    up_z = 1.0 - 2.0 * (quat[:, 1] ** 2 + quat[:, 2] ** 2)
+    tilt = np.clip((cfg.assist_boost_tilt - up_z) / BOOST_RAMP_UP, 0.0, 1.0)
+    sink = np.clip((ref_pos[:, 2] - pos[:, 2] - cfg.assist_boost_sink) / BOOST_RAMP_SINK, 0.0, 1.0)
+    near = np.maximum(tilt, sink)[:, None]
+    return np.where(scale > 0.0, scale + np.maximum(cfg.assist_boost - scale, 0.0) * near, 0.0)
 
 
 def upright_torque(scale, cfg, quat: np.ndarray, angvel: np.ndarray) -> np.ndarray:

@@ -90,6 +90,9 @@ class EnvConfig:
             (N·m per unit of sin(tilt), N·m·s/rad, cap N·m): roll and pitch only, toward the world
             vertical whatever the reference does, the drive that keeps a body from tipping over in
             a turn on the spot (0: none; ``control.assist_wrench``).
+        assist_boost: the assist's scale for a body about to fall (0: no boost); see
+            ``control.boosted_scale``, with ``assist_boost_tilt`` (pelvis up-axis z) and
+            ``assist_boost_sink`` (m below the reference pelvis) where the boost starts.
         assist_share: share of episodes that get the assist (drawn at each reset); the rest run
             unassisted at the same time, so that a policy trained with help keeps meeting the
             unassisted plant (1: all). Training only: not part of a policy file.
@@ -134,6 +137,9 @@ class EnvConfig:
     assist_kp_up: float = 0.0
     assist_kd_up: float = 0.0
     assist_max_up_torque: float = 0.0
+    assist_boost: float = 0.0
+    assist_boost_tilt: float = 0.95
+    assist_boost_sink: float = 0.08
     assist_share: float = 1.0
     push_rate: float = 0.0
     push_force: tuple[float, float] = (50.0, 150.0)

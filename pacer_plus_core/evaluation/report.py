@@ -90,7 +90,9 @@ def markdown_table(report: dict) -> str:
             return "-" if a.get(key) is None else format(a[key], fmt)
 
         lines.append("")
-        lines.append(f"Assisted: assist scale {report['assist']:g}; pelvis force mean {g('assist_force_n', '.1f')} N "
+        boost = f", {report['assist_boost']:g} near a fall" if report.get("assist_boost") else ""
+        lines.append(f"Assisted: assist scale {report['assist']:g}{boost}; pelvis force mean "
+                     f"{g('assist_force_n', '.1f')} N "
                      f"({g('assist_force_bw', '.1%')} of body weight), p95 {g('assist_force_p95_n', '.1f')} N, "
                      f"peak {g('assist_force_peak_n', '.1f')} N, above 5 % of body weight in "
                      f"{g('assist_duty', '.1%')} of frames; pelvis torque mean {g('assist_torque_nm', '.1f')} N·m, "

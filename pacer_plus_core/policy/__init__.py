@@ -73,7 +73,8 @@ def check_assist(scale: float, name: str = "assist") -> float:
 
 
 ASSIST_GAINS = ("assist_kp", "assist_kd", "assist_kp_rot", "assist_kd_rot", "assist_max_force", "assist_max_torque",
-                "assist_kp_up", "assist_kd_up", "assist_max_up_torque")
+                "assist_kp_up", "assist_kd_up", "assist_max_up_torque", "assist_boost", "assist_boost_tilt",
+                "assist_boost_sink")
 """``EnvConfig`` fields that shape the virtual assistant; a policy is assisted (``--assist``) with its own."""
 
 

@@ -24,7 +24,7 @@ from pacer_plus_core.recording.bag import repair
 from pacer_plus_core.runtime import Simulation
 from pacer_plus_core.runtime.session import default_policy
 from pacer_plus_core.terrain import make_terrain
-from pacer_plus_core.trajectory import SamplerConfig, Trajectory, sample_trajectory_on
+from pacer_plus_core.trajectory import SamplerConfig, Trajectory, next_path, sample_trajectory_on
 
 
 def _rss_mb() -> float:
@@ -231,7 +231,7 @@ def soak(minutes: float, pedestrians: int = 50, physics: bool = True) -> dict:
                     for p in list(sim.pedestrians.values()):  # a walk that ended gets a new one from where it is
                         if sim.time - last_path.get(p.pid, 0.0) > 41.0:
                             last_path[p.pid] = sim.time
-                            sim.request_path(p.pid, sample_trajectory_on(rng, terrain, cfg, start=p.pos[0, :2]))
+                            sim.request_path(p.pid, next_path(rng, terrain, p.pos[0, :2], cfg))
                 rates.append(60.0 / (time.perf_counter() - t0))
                 samples.append(_rss_mb())
         finally:

@@ -8,7 +8,7 @@ from pacer_plus_core.trajectory.path import (
            TrajectoryError,
            turn_first,
 )
-from pacer_plus_core.trajectory.sampler import SamplerConfig, sample_trajectory, sample_trajectory_on
+from pacer_plus_core.trajectory.sampler import SamplerConfig, next_path, sample_trajectory, sample_trajectory_on
 
 __all__ = ["MAX_COORD", "SPEED_RANGE", "TURN_IN_PLACE_S", "SamplerConfig", "Trajectory", "TrajectoryError",
-           "sample_trajectory", "sample_trajectory_on", "turn_first"]
+           "next_path", "sample_trajectory", "sample_trajectory_on", "turn_first"]

@@ -98,3 +98,16 @@ def sample_trajectory_on(rng: np.random.Generator, terrain, config: SamplerConfi
     size = " x ".join(f"{v:g}" for v in terrain.size)
     raise ValueError(f"no sampled path of {config.duration:g} s at up to {config.speed_range[1]:g} m/s stays on the "
                      f"{size} m terrain in {PATH_TRIES} draws; use a larger terrain or shorter paths")
+
+
+def next_path(rng: np.random.Generator, terrain, start, config: SamplerConfig = SamplerConfig()) -> Trajectory:
+    """A random path from ``start`` that stays on ``terrain``, else a straight walk back to its middle.
+
+    For long runs that give each pedestrian a new path from wherever its last one ended: near a
+    corner of a small terrain no random path of ``config.duration`` may fit.
+    """
+    try:
+        return sample_trajectory_on(rng, terrain, config, start=(float(start[0]), float(start[1])))
+    except ValueError:  # no random path from here stays on the terrain
+        middle = np.asarray(terrain.origin, dtype=np.float64) + np.asarray(terrain.size, dtype=np.float64) / 2
+        return Trajectory.from_waypoints(np.array([np.asarray(start, dtype=np.float64)[:2], middle]), speed=1.0)

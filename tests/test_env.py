@@ -421,3 +421,31 @@ def test_the_pd_alone_holds_a_planned_stop_from_rest(speed):
     for _ in range(steps):
         r = env.step(np.zeros((1, 69)))
         assert r.reason[0] == 0, Termination(int(r.reason[0])).name
+
+
+def test_the_assist_boost_rises_only_for_a_body_about_to_fall():
+    """``control.boosted_scale``: upright and at the reference height, the scale holds; tipped past
+    ``assist_boost_tilt`` or sunk past ``assist_boost_sink`` it rises to ``assist_boost`` over the ramps;
+    a body at scale 0 (released, unassisted) gets nothing; with ``assist_boost`` 0 the wrench is the plain one."""
+    from pacer_plus_core.env import control
+
+    cfg = EnvConfig(assist=0.4, assist_boost=1.0)
+    tilt = lambda deg: rot.quat_from_axis_angle(np.array([[1.0, 0.0, 0.0]]) * np.radians(deg))[0]  # noqa: E731
+    quat = np.stack([tilt(0), tilt(10), tilt(60), tilt(0), tilt(0), tilt(60)])
+    pos = np.array([[0, 0, 0.9]] * 6, dtype=float)
+    pos[3, 2], pos[4, 2] = 0.85, 0.6  # 5 cm (within assist_boost_sink) and 30 cm below the reference
+    ref = np.array([[0, 0, 0.9]] * 6, dtype=float)
+    scale = np.array([0.4, 0.4, 0.4, 0.4, 0.4, 0.0])[:, None]
+    s = control.boosted_scale(scale, cfg, pos, ref, quat)[:, 0]
+    np.testing.assert_allclose(s, [0.4, 0.4, 1.0, 0.4, 1.0, 0.0])
+    half = 1.0 - (cfg.assist_boost_tilt - control.BOOST_RAMP_UP / 2)  # up-axis z halfway up the ramp
+    q = rot.quat_from_axis_angle(np.array([[np.arccos(1.0 - half), 0.0, 0.0]]))
+    np.testing.assert_allclose(control.boosted_scale(0.4, cfg, pos[:1], ref[:1], q), [[0.7]], atol=1e-9)
+    ahead = ref + np.array([0.3, 0.0, 0.0])
+    args = (pos, np.zeros((6, 3)), quat, np.zeros((6, 3)), ahead, np.zeros((6, 3)), np.tile(tilt(0), (6, 1)),
+            np.zeros((6, 3)))  # fmt: skip
+    f_plain, _ = control.assist_wrench(scale, EnvConfig(assist=0.4), *args)
+    f_boost, _ = control.assist_wrench(scale, cfg, *args)
+    n_plain, n_boost = np.linalg.norm(f_plain, axis=1), np.linalg.norm(f_boost, axis=1)
+    np.testing.assert_allclose(n_boost[[0, 1, 3, 5]], n_plain[[0, 1, 3, 5]])
+    assert n_boost[2] > 2 * n_plain[2] and n_boost[4] > 2 * n_plain[4] and n_plain[5] == 0.0

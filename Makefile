@@ -16,8 +16,8 @@ $(VENV)/.installed-dev: $(VENV)/.installed
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $@
 
-# The main job: a street of pedestrians recorded to an MCAP bag plus a GIF. Kinematic until a trained
-# policy ships (the command says so loudly).
+# The main job: a street of physics pedestrians (the shipped policy under its disclosed assist) recorded
+# to an MCAP bag plus a GIF.
 demo: $(VENV)/.installed
 	$(VENV)/bin/pacer-plus demo --out $(DEMO_OUT)
 

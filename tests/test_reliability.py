@@ -1,6 +1,7 @@
 """``pacer-plus bench reliability``: a small version of every part here, the full one behind ``slow``."""
 
 import json
+import os
 
 import pytest
 
@@ -25,7 +26,9 @@ def _clean(channels: dict, inputs: int) -> None:
 
 def test_fuzzed_channels_accept_or_reject_cleanly():
     assert set(CHANNEL_NAMES) == CHANNELS | set(END_TO_END)
+    before = set(os.listdir())
     _clean(rel.fuzz_channels(60, seed=1), 60)
+    assert set(os.listdir()) == before  # the commands it runs write into its own work folder only
     with pytest.raises(ValueError, match="unknown channels: nope"):
         rel.fuzz_channels(1, only=("nope",))
 

@@ -66,6 +66,9 @@ def integer(lo: int | None = None, hi: int | None = None) -> Number:
 
 ASSIST = number(0.0, 1.0)
 """``--assist``: the virtual assistant's scale, 0 (unassisted physics) to 1."""
+BOOST_HELP = ("the assist's scale for a body about to fall (pelvis tipped or sunk: env.assist_boost, "
+              "control.boosted_scale; 0: no boost; default: the policy file's)")
+"""``--assist-boost``'s help, the same wherever the flag is."""
 SEED = integer(0, 2**32 - 1)
 """``--seed``: numpy's and SUMO's seeds are unsigned 32-bit."""
 

@@ -8,7 +8,7 @@ import logging
 import sys
 from pathlib import Path
 
-from pacer_plus_core.cli.args import ASSIST, SEED, integer, number
+from pacer_plus_core.cli.args import ASSIST, BOOST_HELP, SEED, integer, number
 
 
 def _common(p: argparse.ArgumentParser, out_default: str) -> None:
@@ -19,6 +19,7 @@ def _common(p: argparse.ArgumentParser, out_default: str) -> None:
     p.add_argument("--assist", type=ASSIST, metavar="SCALE",
                    help="run the policy with this virtual-assistant scale (0-1: a capped pelvis wrench toward the "
                    "reference, reported as assist_force; 0 = unassisted physics; default: the policy file's)")
+    p.add_argument("--assist-boost", type=ASSIST, metavar="SCALE", help=BOOST_HELP)
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.add_argument("--json", action="store_true", help="print the JSON summary")
 
@@ -56,7 +57,7 @@ def _session(scenario, args, seconds=None) -> dict:
     from pacer_plus_core.runtime.session import resolve_policy, run_session
 
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(levelname)s: %(message)s")
-    policy = resolve_policy(args.policy, args.assist)
+    policy = resolve_policy(args.policy, args.assist, args.assist_boost)
     if policy is None:
         print("pacer-plus: no policy loaded: every pedestrian is KINEMATIC (planner playback, no physics)",
               file=sys.stderr)  # fmt: skip

@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from pacer_plus_core.cli.args import ASSIST, integer
+from pacer_plus_core.cli.args import ASSIST, BOOST_HELP, integer
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -33,9 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="run the policy with this assist scale (0-1; 0 = unassisted physics) instead of the one "
                    "its file records; every row and the aggregate report the assist's pelvis force (mean, p95, "
                    "peak, share of body weight, duty) and the report its scale (assist)")
-    p.add_argument("--assist-boost", type=ASSIST, metavar="SCALE",
-                   help="the assist's scale for a body about to fall (0: no boost) instead of the one its file "
-                   "records (env.assist_boost; control.boosted_scale)")
+    p.add_argument("--assist-boost", type=ASSIST, metavar="SCALE", help=BOOST_HELP)
     p.add_argument("--out", type=Path, help="write report.json and table.md here")
     p.add_argument("--json", action="store_true", help="print the JSON report")
     p.set_defaults(run=run)

@@ -8,7 +8,7 @@ import logging
 import sys
 from pathlib import Path
 
-from pacer_plus_core.cli.args import ASSIST, integer, number
+from pacer_plus_core.cli.args import ASSIST, BOOST_HELP, integer, number
 
 
 def _floats(text: str, n: int, name: str) -> tuple[float, ...]:
@@ -45,6 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--policy", default=None, help="policy file for physics mode (default: the shipped one)")
     p.add_argument("--assist", type=ASSIST, metavar="SCALE",
                    help="run the policy with this assist scale (0-1; default: the policy file's)")
+    p.add_argument("--assist-boost", type=ASSIST, metavar="SCALE", help=BOOST_HELP)
     p.add_argument("--scenario-out", type=Path, help="also write the equivalent scenario YAML here")
     p.add_argument("--video", type=Path, help="render a video (.mp4 or .gif)")
     p.add_argument("--out", type=Path, default=Path("out/replay"), help="output directory (default out/replay)")
@@ -67,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
                       max_tracks=args.max_tracks)  # fmt: skip
     tracks = read_tracks(args.tracks, args.fmt, args.fps)
     paths, warnings = to_trajectories(tracks, cfg)
-    policy = resolve_policy(args.policy, args.assist) if args.mode == "physics" else None
+    policy = resolve_policy(args.policy, args.assist, args.assist_boost) if args.mode == "physics" else None
     if args.mode == "physics" and policy is None:
         warnings.append("no policy: physics pedestrians ran KINEMATIC (planner playback, no physics)")
     n_tracks = len({p.tid for p in paths})

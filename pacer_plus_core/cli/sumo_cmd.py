@@ -8,7 +8,7 @@ import logging
 import sys
 from pathlib import Path
 
-from pacer_plus_core.cli.args import ASSIST, SEED, integer, number
+from pacer_plus_core.cli.args import ASSIST, BOOST_HELP, SEED, integer, number
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -41,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--assist", type=ASSIST, metavar="SCALE",
                    help="run the policy with this virtual-assistant scale (0-1: a capped pelvis wrench toward the "
                    "reference, reported as assist_force; 0 = unassisted physics; default: the policy file's)")
+    p.add_argument("--assist-boost", type=ASSIST, metavar="SCALE", help=BOOST_HELP)
     p.add_argument("--seed", type=SEED, default=42, help="trip and SUMO seed (default 42)")
     p.add_argument("--out", type=Path, default=Path("out/sumo"), help="output directory (default out/sumo)")
     p.add_argument("--video", type=Path, help="render the pacer_plus pedestrians to a video (.mp4 or .gif)")
@@ -68,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             cfg = make_town(scenario, cars=args.cars, pedestrians=args.pedestrians, seed=args.seed,
                             zebra=args.town == "zebra")  # fmt: skip
-        policy = resolve_policy(args.policy, args.assist)
+        policy = resolve_policy(args.policy, args.assist, args.assist_boost)
         if policy is None:
             print("pacer-plus sumo: no policy loaded: pacer_plus pedestrians are KINEMATIC", file=sys.stderr)
         bcfg = BridgeConfig(cfg, args.physics_radius, args.max_physics, kinematic_radius=args.kinematic_radius,

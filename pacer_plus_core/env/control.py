@@ -133,7 +133,7 @@ BOOST_RAMP_SINK = 0.10
 def boosted_scale(scale, cfg, pos: np.ndarray, ref_pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
     """The assist's scale per body ``(N, 1)``: ``scale``, raised toward ``cfg.assist_boost`` near a fall.
 
-    A body whose pelvis tips past ``assist_boost_tilt`` (its up axis's z; 0.95 is 18°) or sinks more
+    A body whose pelvis tips past ``assist_boost_tilt`` (its up axis's z; 0.9 is 26°) or sinks more
     than ``assist_boost_sink`` (m) below the reference pelvis is about to fall; the scale (gains and
     caps alike) rises with how far past either it is, reaching ``assist_boost`` ``BOOST_RAMP_UP`` /
     ``BOOST_RAMP_SINK`` further on, the way a game's balance drive stiffens when its character

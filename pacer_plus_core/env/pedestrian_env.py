@@ -138,8 +138,8 @@ class EnvConfig:
     assist_kd_up: float = 0.0
     assist_max_up_torque: float = 0.0
     assist_boost: float = 0.0
-    assist_boost_tilt: float = 0.95
-    assist_boost_sink: float = 0.08
+    assist_boost_tilt: float = 0.9
+    assist_boost_sink: float = 0.1
     assist_share: float = 1.0
     push_rate: float = 0.0
     push_force: tuple[float, float] = (50.0, 150.0)

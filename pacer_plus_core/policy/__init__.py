@@ -61,6 +61,31 @@ def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int
     return path
 
 
+def restamp_policy(path: str | Path, out: str | Path, **assist) -> Path:
+    """Copy a policy file with other assist settings recorded (``ASSIST_GAINS`` fields and ``assist``).
+
+    The network is untouched; what changes is the assist it runs with by default. The changes are
+    recorded in the metadata (``restamped``: field -> [old, new]) so a file says what it was trained
+    with and what it runs with.
+    """
+    from safetensors.torch import save_file
+
+    unknown = set(assist) - {"assist", *ASSIST_GAINS}
+    if unknown:
+        raise ValueError(f"not assist settings: {', '.join(sorted(unknown))}")
+    with safe_open(str(path), framework="pt") as f:
+        meta = dict(f.metadata() or {})
+        tensors = {k: f.get_tensor(k) for k in f.keys()}  # noqa: SIM118
+    config = json.loads(meta["config"])
+    stamped = json.loads(meta.get("restamped", "{}"))
+    for k, v in assist.items():
+        stamped[k] = [stamped.get(k, [config["env"].get(k)])[0], float(v)]
+        config["env"][k] = float(v)
+    meta["config"], meta["restamped"] = json.dumps(config), json.dumps(stamped)
+    save_file(tensors, str(out), metadata=meta)
+    return Path(out)
+
+
 def check_assist(scale: float, name: str = "assist") -> float:
     """A virtual-assistant scale to run a policy with, as a float; ``name`` is what the error calls it.
 

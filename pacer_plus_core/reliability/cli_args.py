@@ -5,7 +5,7 @@ lists must give finite, in-range numbers and valid choices; rejected ones must e
 one error line, which names the flag. ``cli_run`` runs the cheap subcommands end to end
 (``humanoid``, ``plan``, ``motion``, ``bag repair``) through ``pacer_plus_core.cli.main``, as a user's
 shell would: exit 0, or exit 2 with one ``pacer-plus CMD: error: ...`` line per problem; a traceback is
-a crash. Outputs go to the channel's work folder.
+a crash. Commands run in the channel's work folder, so every output lands there.
 """
 
 from __future__ import annotations
@@ -148,8 +148,8 @@ def cli_channels(work: Path) -> list[tuple]:
     def run(x):
         leaf, argv = x
         err = io.StringIO()
-        try:
-            with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        try:  # in the work folder: relative output paths ('0', 'nan.npz') land there
+            with contextlib.chdir(work), contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
                 rc = main(argv)
         except SystemExit as exc:
             rc = exc.code

@@ -36,13 +36,15 @@ def default_policy():
     return None
 
 
-def resolve_policy(spec: str | None, assist: float | None = None):
+def resolve_policy(spec: str | None, assist: float | None = None, boost: float | None = None):
     """``None``/``"default"``: the shipped policy; ``"none"``: kinematic only; else a policy file path.
 
     Args:
         assist: run the policy with this virtual-assistant scale (0-1: a capped pelvis wrench toward
             the reference, reported per pedestrian as ``assist_force``; 0 = unassisted physics)
             instead of the one in its file; None keeps the file's.
+        boost: the assist's scale for a body about to fall (``EnvConfig.assist_boost``; 0: none)
+            instead of the file's; None keeps the file's.
 
     Raises:
         ValueError: an assist outside 0-1 (``PolicyError``, a ValueError, for an unreadable file).
@@ -57,6 +59,8 @@ def resolve_policy(spec: str | None, assist: float | None = None):
         policy = Policy(spec)
     if policy is not None and assist is not None:
         policy.assist = assist
+    if policy is not None and boost is not None:
+        policy.assist_gains["assist_boost"] = check_assist(boost, "assist boost")
     return policy
 
 

@@ -53,6 +53,8 @@ PARAMETERS = {
     "policy": ("default", "policy file; 'default' = the shipped one, 'none' = kinematic only"),
     "assist": (-1.0, "virtual-assistant scale of the policy (0-1, a capped pelvis wrench toward the reference, "
                "in each state's assist_force; 0 = unassisted physics); negative = the policy file's"),
+    "assist_boost": (-1.0, "the assist's scale for a body about to fall (0-1; 0 = no boost); negative = the policy "
+                     "file's"),
     "rate": (30.0, "control and publication rate (Hz); the simulation always advances 1/30 s per tick"),
     "frame_id": ("map", "world frame of paths in and of TF / markers out"),
     "terrain": ("flat", "terrain family (flat, curb, ramp, ...)"),
@@ -85,7 +87,8 @@ PARAMETERS = {
     "sumo_seed": (42, "SUMO's seed (and the generated town's)"),
     "sumo_wave_at_stopped_cars": (False, "pacer_plus pedestrians wave at a car that stopped within 12 m"),
 }
-FIXED = ("frame_id", "topic_prefix", "terrain", "terrain_seed", "record", "bag_path", "policy", "assist")
+FIXED = ("frame_id", "topic_prefix", "terrain", "terrain_seed", "record", "bag_path", "policy", "assist",
+         "assist_boost")
 """Parameters read once at start-up (with every ``sumo_*`` one but ``sumo_focus``)."""
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -103,7 +106,8 @@ class PedestrianNode(Node):
         self.prefix = "/" + p["topic_prefix"].strip("/")
         from pacer_plus_core.runtime.session import resolve_policy
 
-        policy = resolve_policy(p["policy"], None if p["assist"] < 0 else float(p["assist"]))
+        policy = resolve_policy(p["policy"], None if p["assist"] < 0 else float(p["assist"]),
+                                None if p["assist_boost"] < 0 else float(p["assist_boost"]))
         if policy is None:
             self.get_logger().warning("no policy loaded: every pedestrian is KINEMATIC (planner playback, no physics)")
         from pacer_plus_core.terrain import make_terrain

@@ -615,3 +615,22 @@ def test_a_run_saved_with_retired_settings_off_resumes_and_one_that_used_them_do
     assert without_retired(saved) == [("ppo.lr", 1e-4)]
     with pytest.raises(ValueError, match=r"retired settings .*w_feet=0.2"):
         without_retired([("env.reward.w_feet", 0.2)])
+
+
+@pytest.mark.parametrize("block", [None, slice(100, 500)])
+def test_the_numpy_actor_is_the_torch_actor(block):
+    """``policy.actor.Actor`` (what the runtime runs, without torch) gives the trainer's deterministic
+    actions, with and without the height-map embedding, on normalised inputs inside and past the clip."""
+    from pacer_plus_core.policy.actor import Actor, actor_shapes
+    from pacer_plus_core.policy.networks import ActorCritic
+
+    torch.manual_seed(0)
+    model = ActorCritic(600, 69, (64, 32), (16,), embed_block=block, embed_dim=8)
+    x = torch.randn(256, 600, dtype=torch.float64) * 3 + 1
+    model.norm.update(x)
+    state = {k: v.numpy() for k, v in model.state_dict().items() if not k.startswith("critic")}
+    assert {k: v.shape for k, v in state.items()} == actor_shapes(600, 69, (64, 32), block, 8)
+    obs = (torch.randn(40, 600) * 20).float()  # far past the normaliser's clip in places
+    want = model.act(obs, deterministic=True).numpy()
+    got = Actor(state, block)(obs.numpy())
+    np.testing.assert_allclose(got, want, atol=1e-5)

@@ -6,13 +6,12 @@ import json
 from pathlib import Path
 
 import numpy as np
-import torch
 from safetensors import SafetensorError, safe_open
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.layout import observation_layout, observation_size
 from pacer_plus_core.humanoid.mjcf import LEGACY_SOLVER, PhysicsConfig
-from pacer_plus_core.policy.networks import ActorCritic, fold_side
+from pacer_plus_core.policy.actor import Actor, actor_shapes
 
 SHIPPED_POLICY = Path(__file__).resolve().parent / "data" / "pedestrian.safetensors"
 """The shipped policy file (``demo``, ``run``, ``eval``, the ROS node and the SUMO bridge load it by default)."""
@@ -35,7 +34,7 @@ def _config_physics(env: dict) -> PhysicsConfig | None:
                          refsafe=bool(stored["refsafe"]), solver=str(stored.get("solver", LEGACY_SOLVER)))  # fmt: skip
 
 
-def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int, path: str | Path,
+def save_policy(model_state: dict, config: dict, samples: int, path: str | Path,
                 git_revision: str | None = None) -> Path:  # fmt: skip
     """Write the shippable policy file: the actor, its log std and normaliser in fp16 (no critic).
 
@@ -46,7 +45,10 @@ def save_policy(model_state: dict[str, torch.Tensor], config: dict, samples: int
         path: the ``.safetensors`` file to write.
         git_revision: the code revision, recorded when known.
     """
+    import torch
     from safetensors.torch import save_file
+
+    from pacer_plus_core.policy.networks import fold_side
 
     embed = int(config.get("ppo", {}).get("height_map_embed") or 0)
     keep = {k: v for k, v in fold_side(model_state, embed).items() if not k.startswith("critic")}
@@ -68,12 +70,12 @@ def restamp_policy(path: str | Path, out: str | Path, **assist) -> Path:
     recorded in the metadata (``restamped``: field -> [old, new]) so a file says what it was trained
     with and what it runs with.
     """
-    from safetensors.torch import save_file
+    from safetensors.numpy import save_file
 
     unknown = set(assist) - {"assist", *ASSIST_GAINS}
     if unknown:
         raise ValueError(f"not assist settings: {', '.join(sorted(unknown))}")
-    with safe_open(str(path), framework="pt") as f:
+    with safe_open(str(path), framework="np") as f:
         meta = dict(f.metadata() or {})
         tensors = {k: f.get_tensor(k) for k in f.keys()}  # noqa: SIM118
     config = json.loads(meta["config"])
@@ -131,30 +133,29 @@ class Policy:
         if not path.is_file():
             raise PolicyError(f"{path}: no such policy file")
         try:
-            with safe_open(str(path), framework="pt") as f:
+            with safe_open(str(path), framework="np") as f:
                 meta = f.metadata() or {}
-                tensors = {k: f.get_tensor(k).float() for k in f.keys()}  # noqa: SIM118
+                tensors = {k: f.get_tensor(k) for k in f.keys()}  # noqa: SIM118
             self.config = json.loads(meta["config"])
-        except (SafetensorError, OSError, KeyError, ValueError) as exc:
+        except (SafetensorError, OSError, KeyError, ValueError, TypeError) as exc:
             raise PolicyError(f"{path}: unreadable policy file ({exc})") from None
         ppo, env = self.config["ppo"], self.config["env"]
         with_prior = bool(env["with_prior"])
         preview = tuple(int(k) for k in env.get("ref_preview", ()))  # files before 2026-12-18: none
         k = len(preview)
         block = observation_layout(with_prior, k)["height_map"].slice if ppo.get("height_map_embed") else None
-        model = ActorCritic(observation_size(with_prior, k), 69, tuple(ppo["actor_hidden"]),
-                            tuple(ppo["critic_hidden"]),
-                            embed_block=block, embed_dim=ppo.get("height_map_embed") or 32,
-                            init=False)  # fmt: skip
-        own = {k: v for k, v in model.state_dict().items() if not k.startswith("critic")}
-        bad = [k for k in own if k not in tensors or tensors[k].shape != own[k].shape]
+        shapes = actor_shapes(observation_size(with_prior, k), 69, tuple(int(h) for h in ppo["actor_hidden"]), block,
+                              int(ppo.get("height_map_embed") or 32))  # fmt: skip
+        bad = [k for k, shape in shapes.items() if k not in tensors or tuple(tensors[k].shape) != shape]
         if bad:
             raise PolicyError(f"{path}: tensors missing or mis-shaped for this code: {bad[:4]}")
-        broken = [k for k in own if not torch.isfinite(tensors[k]).all()]
+        broken = [k for k in shapes if not np.isfinite(tensors[k].astype(np.float64)).all()]
         if broken:
             raise PolicyError(f"{path}: tensors hold NaN or infinite values: {broken[:4]}")
-        model.load_state_dict({**model.state_dict(), **{k: tensors[k].to(own[k].dtype) for k in own}})
-        self.model = model.eval()
+        self.actor = Actor({k: tensors[k] for k in shapes}, block)
+        """The deterministic actor (numpy; ``policy.actor``)."""
+        self.obs_dim = self.actor.obs_dim
+        """Observation width the policy takes."""
         self.samples = int(meta.get("samples", 0))
         self.with_prior = with_prior
         self.ref_preview = preview
@@ -182,7 +183,6 @@ class Policy:
                 "physics": self.physics,
                 "assist": self.assist, **self.assist_gains}  # fmt: skip
 
-    @torch.no_grad()
     def __call__(self, obs: np.ndarray) -> np.ndarray:
         """Mean actions for raw observations."""
-        return self.model.act(torch.from_numpy(np.asarray(obs, dtype=np.float32)), deterministic=True).numpy()
+        return self.actor(obs)

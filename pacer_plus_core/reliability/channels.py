@@ -264,7 +264,7 @@ def _channels(work: Path) -> list[_Channel]:
         return Policy(f)
 
     def good_policy(v):
-        obs = np.zeros((1, v.model.norm.mean.shape[0]), dtype=np.float32)
+        obs = np.zeros((1, v.obs_dim), dtype=np.float32)
         return bool(np.all(np.isfinite(v(obs))))
 
     if policy_bytes:

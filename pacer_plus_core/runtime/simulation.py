@@ -36,7 +36,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import mujoco
 import numpy as np
-import torch
+from threadpoolctl import threadpool_limits
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
@@ -128,9 +128,9 @@ class Simulation:
         self._planner_pool: ThreadPoolExecutor | None = None  # background re-plans (request_path)
         self._pending: dict[str, tuple] = {}  # pid -> (tick requested, trajectory, future): the newest request
         self._plan_lock = threading.Lock()
-        # inference batches are small (one row per physics pedestrian): one torch thread is 2-3x faster
-        # than two competing with the physics threads for the same cores (docs/performance.md)
-        torch.set_num_threads(1)
+        # inference batches are small (one row per physics pedestrian): one BLAS thread is faster than
+        # two competing with the physics threads for the same cores (docs/performance.md)
+        threadpool_limits(1, user_api="blas")
         self.timing = {"planner": 0.0, "observations": 0.0, "inference": 0.0, "physics": 0.0, "kinematic": 0.0}
         if self.policy is None:
             log.warning(NO_POLICY)

@@ -27,6 +27,8 @@ default test suite runs a small version and the ``slow`` tests and the README th
 
 from __future__ import annotations
 
+import sys
+
 from pacer_plus_core.reliability.channels import HANG_S, fuzz_channels
 from pacer_plus_core.reliability.faults import bag_kill, churn, disk_full, flood, soak
 
@@ -38,5 +40,8 @@ def run_all(inputs: int, trials: int, churn_cycles: int, flood_seconds: float, s
     """Every part at the given size (``soak_minutes`` 0: no soak; ``channels``: only these input channels)."""
     out = {"channels": fuzz_channels(inputs, only=channels), "bag_kill": bag_kill(trials), "disk_full": disk_full(),
            "flood": flood(seconds=flood_seconds), "churn": churn(churn_cycles)}  # fmt: skip
-    out["soak"] = soak(soak_minutes, soak_pedestrians, physics) if soak_minutes > 0 else None
+    def minute(m: int, rss: float, rate: float, falls: int) -> None:
+        print(f"soak minute {m}: {rss:.1f} MB resident, x{rate:.2f} realtime, {falls} falls", file=sys.stderr)
+
+    out["soak"] = soak(soak_minutes, soak_pedestrians, physics, minute) if soak_minutes > 0 else None
     return out

@@ -207,8 +207,11 @@ def churn(cycles: int) -> dict:
             "leaked_fds": fds() - fds0}  # fmt: skip
 
 
-def soak(minutes: float, pedestrians: int = 50, physics: bool = True) -> dict:
-    """``pedestrians`` walking with recording for ``minutes`` simulated minutes; memory every minute."""
+def soak(minutes: float, pedestrians: int = 50, physics: bool = True, progress=None) -> dict:
+    """``pedestrians`` walking with recording for ``minutes`` simulated minutes; memory every minute.
+
+    ``progress(minute, rss_mb, realtime_factor, falls)`` is called after each simulated minute.
+    """
     policy = default_policy() if physics else None
     terrain = make_terrain("curb", seed=0, size=40.0)
     sim = Simulation(terrain, policy=policy, threads=2)
@@ -234,6 +237,8 @@ def soak(minutes: float, pedestrians: int = 50, physics: bool = True) -> dict:
                             sim.request_path(p.pid, next_path(rng, terrain, p.pos[0, :2], cfg))
                 rates.append(60.0 / (time.perf_counter() - t0))
                 samples.append(_rss_mb())
+                if progress is not None:  # a long soak says how it goes, minute by minute
+                    progress(len(samples), samples[-1], rates[-1], sim.falls)
         finally:
             rec.close()
             sim.close()

@@ -179,5 +179,7 @@ def test_eval_assist_flag_runs_the_policy_assisted_and_says_so(random_policy, tm
     assert main([*base, "--assist", "0.5"]) == 0
     table = capsys.readouterr().out
     assert "Assisted: assist scale 0.5" in table and "of body weight" in table and "p95" in table
-    assert main([*base, "--assist", "2"]) == 2 and "--assist" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:  # out of range: rejected where the flag is parsed
+        main([*base, "--assist", "2"])
+    assert exc.value.code == 2 and "argument --assist" in capsys.readouterr().err
     assert main(["eval", "--kinematic", "--suite", str(suite), "--assist", "0.5"]) == 2

@@ -165,10 +165,12 @@ def _runtime(args: argparse.Namespace) -> int:
         shutil.rmtree(tmp, ignore_errors=True)
         falls = sum(s.falls for s in sim.states())
         stages = {k: round(v, 3) for k, v in sim.timing.items() if k != "planner"}
+        assist = sim.assist_figures() if mode == "physics" and policy is not None else {}
         sim.close()
         results.append({
             "mode": mode, "pedestrians": n, "realtime_factor": round(args.seconds / wall, 3),
             "realtime_factor_with_planning": round(args.seconds / (wall + t_plan), 3), "falls": int(falls),
+            **assist,
             "seconds": {"planner": round(t_plan, 3), **stages, "recording": round(t_io, 3), "io": round(t_io, 3),
                         "wall": round(wall, 3)},
         })  # fmt: skip

@@ -11,19 +11,18 @@
   and the fallback when no policy is given — said loudly through ``logging`` and in every state.
 
 **Gated assist.** A physics pedestrian runs with the capped pelvis wrench its policy file records
-(``Policy.assist``; ``env.control.assist_wrench``), the way games keep physical characters up with
-capped drives. The assist lets go at once — within the control frame — when the body touches a
-vehicle or takes an external impulse above ``assist_release_impulse`` (``push``), and stays off
-until the body has been undisturbed and upright for ``assist_rearm_s``: meanwhile it moves under pure
-physics, and a fall is a real fall. Every state reports the wrench (force, torque, share of body
-weight, the pedestrian's peak and duty so far) and whether it was released.
+(``Policy.assist``; ``env.control.assist_wrench``; stronger near a fall, ``boosted_scale``), the way
+games keep physical characters up with capped drives. It lets go at once — within the control
+frame — when the body touches a vehicle or takes an external impulse above ``assist_release_impulse``
+(``push``), and stays off until the body has been undisturbed and upright for ``assist_rearm_s``:
+meanwhile it moves under pure physics, and a fall is a real fall. Every state reports the wrench
+(force, torque, share of body weight, the pedestrian's peak and duty so far) and whether it was released.
 
 A fallen physics pedestrian (the training termination's test) is flagged, left to fall for
 ``recover_after`` seconds, then re-initialised on its path and flagged ``recovering`` for a second.
 Kinematic → physics starts from the shown reference pose and velocities; physics → kinematic (and
-any re-plan of a kinematic pedestrian) blends from the last shown pose over ``BLEND_S``; a physics
-pedestrian's new path blends its reference in from the old one over the same time. Everything
-is deterministic for a given seed and input sequence.
+any re-plan of a kinematic pedestrian) blends from the last shown pose over ``BLEND_S``; so does a
+physics pedestrian's reference into a new path's. Deterministic for a seed and an input sequence.
 """
 
 from __future__ import annotations
@@ -98,8 +97,7 @@ class Simulation:
 
     def __init__(self, terrain: Terrain | str = "flat", policy=None, threads: int = 2, recover_after: float = 1.0,
                  seed: int = 0, vehicle_slots: int = 0, assist_release_impulse: float = ASSIST_RELEASE_IMPULSE,
-                 assist_rearm_s: float = ASSIST_REARM_S,
-                 turn_in_place_s: float = TURN_IN_PLACE_S) -> None:  # fmt: skip
+                 assist_rearm_s: float = ASSIST_REARM_S, turn_in_place_s: float = TURN_IN_PLACE_S) -> None:  # fmt: skip
         self.terrain = make_terrain(terrain, seed=seed) if isinstance(terrain, str) else terrain
         self.policy = Policy(policy) if isinstance(policy, str) or hasattr(policy, "__fspath__") else policy
         self.env_cfg = EnvConfig(**self.policy.env_overrides()) if self.policy is not None else EnvConfig()
@@ -470,11 +468,13 @@ class Simulation:
     def assist_figures(self) -> dict:
         """The assist over every physics pedestrian-frame so far, its releases and its scale.
 
-        Keys: ``env.control.AssistTally.figures``'s (None without physics frames),
-        ``assist_releases`` and ``assist`` (the policy's scale; None without a policy).
+        Keys: ``env.control.AssistTally.figures``'s (None without physics frames), ``assist_releases``,
+        ``assist`` and ``assist_boost`` (the policy's scale and its scale near a fall; None without a policy).
         """
-        scale = None if self.policy is None else float(self.policy.assist)
-        return {**self.assist_tally.figures(), "assist_releases": self.assist_releases, "assist": scale}
+        scale, boost = (None, None) if self.policy is None else (float(self.policy.assist), float(
+            self.policy.assist_gains.get("assist_boost", 0.0)))  # fmt: skip
+        return {**self.assist_tally.figures(), "assist_releases": self.assist_releases, "assist": scale,
+                "assist_boost": boost}
 
     def states(self) -> list[PedestrianState]:
         """Every active pedestrian's state now (computed in one batch)."""

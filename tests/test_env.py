@@ -208,54 +208,6 @@ def test_pushes_move_the_pelvis_for_their_duration_and_end(small_pool):
     assert not pushed.push.any() and not pushed._xfrc.any()
 
 
-def test_assist_share_leaves_some_episodes_unassisted(small_pool):
-    """``assist_share``: drawn per episode; unassisted environments get no pelvis wrench at all."""
-    terrain, pool = small_pool
-    env = PedestrianEnv(EnvConfig(num_envs=16, seed=5, assist=0.5, assist_share=0.5), pool=pool, terrain=terrain)
-    env.reset(frames=np.full(16, int(pool.starts[0]) + 30))
-    assert 0 < env.assisted.sum() < 16
-    for _ in range(3):
-        env.step(np.zeros((16, 69)))
-    assert np.all(env.assist_force[env.assisted] > 0)
-    assert not env._xfrc[~env.assisted].any() and not env.assist_force[~env.assisted].any()
-    np.testing.assert_array_equal(env.get_state()["envassisted"], env.assisted)
-    full = PedestrianEnv(EnvConfig(num_envs=4, seed=5, assist=0.5), pool=pool, terrain=terrain)
-    full.reset()
-    assert full.assisted.all()  # the default: every episode assisted, the RNG untouched
-
-
-def test_hard_starts_come_before_recent_failures(small_pool):
-    """``hard_start_share``: resets start where the next window's frames have failed most."""
-    terrain, pool = small_pool
-    cfg = EnvConfig(num_envs=4, seed=2, hard_start_share=1.0, hard_start_window=30)
-    env = PedestrianEnv(cfg, pool=pool, terrain=terrain)
-    env.reset()
-    for _ in range(40):  # zero actions fall within a second or two: failures get counted
-        env.step(np.zeros((4, 69)))
-    assert env.visit_count.sum() == pytest.approx(160, rel=0.01)  # 40 steps x 4, barely decayed
-    assert 0 < env.fail_count.sum() <= env.visit_count.sum()
-    np.testing.assert_array_equal(env.get_state()["envfail_count"], env.fail_count)
-    # one frame of plan 1 that failed every time it was reached: starts come from the 30 frames before it
-    spike = int(pool.starts[1]) + 100
-    env.fail_count[:] = 0.0
-    env.visit_count[:] = 1.0
-    env.fail_count[spike] = 1.0
-    w = env.hard_start_weights()
-    assert set(np.flatnonzero(w)) == set(range(spike - 29, spike + 1))
-    for _ in range(5):
-        env._reset_ids(np.arange(4))
-        assert ((env.frame > spike - 30) & (env.frame <= spike)).all()
-    # a frame without a whole episode left in its plan is never a start
-    end = int(pool.starts[1]) - 1
-    env.fail_count[:] = 0.0
-    env.fail_count[end] = 1.0
-    assert not env.hard_start_weights()[end - cfg.termination.episode_steps:end + 1].any()
-    # with nothing counted, resets stay uniform
-    env.fail_count[:] = 0.0
-    env._reset_ids(np.arange(4))
-    assert len(set(env.frame.tolist())) > 1
-
-
 def test_non_finite_actions_are_rejected(small_pool):
     terrain, pool = small_pool
     env = PedestrianEnv(EnvConfig(num_envs=2), pool=pool, terrain=terrain)

@@ -537,35 +537,6 @@ def test_learning_check_keeps_its_checkpoint_for_a_warm_start(tmp_path):
     assert t.init_from(tmp_path / "lc")["progress"]["samples"] == 32
 
 
-def test_correlated_exploration_noise_is_ar1_with_unit_variance_and_resumes(tiny, tmp_path):
-    cfg, pool, terrain = tiny
-    cfg = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, noise_corr=0.9, horizon=16))
-
-    def trainer(out):
-        return Trainer(cfg, out, env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
-
-    a = trainer(tmp_path / "a")
-    batch = a._rollout()
-    with torch.no_grad():
-        dist = a.model.distribution(batch["obs"].reshape(-1, batch["obs"].shape[-1]))
-    eps = ((batch["act"].reshape(-1, 69) - dist.mean) / dist.stddev).reshape(16, 4, 69).numpy()
-    assert abs(eps.std() - 1.0) < 0.1  # each step's noise is still N(0, std): the PPO ratio holds
-    lag1 = np.corrcoef(eps[:-1].ravel(), eps[1:].ravel())[0, 1]
-    assert 0.8 < lag1 < 0.97, lag1  # white noise would give ~0
-    a.iterate()
-    a.save()
-    a.iterate()
-    b = trainer(tmp_path / "a")
-    b.resume()
-    b.iterate()
-    torch.testing.assert_close(a.noise, b.noise, rtol=0, atol=0)
-    for (name, pa), (_, pb) in zip(a.model.state_dict().items(), b.model.state_dict().items(), strict=True):
-        torch.testing.assert_close(pa, pb, rtol=0, atol=0, msg=name)
-    with pytest.raises(ValueError, match="noise_corr"):
-        Trainer(dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, noise_corr=1.0)), tmp_path / "c",
-                env=PedestrianEnv(cfg.env, pool=pool, terrain=terrain))
-
-
 def test_symmetry_loss_makes_the_actor_mirror_symmetric(tiny, tmp_path):
     """With ``ppo.sym_coef`` the updates keep an action close to the mirror of the mirrored state's action.
 

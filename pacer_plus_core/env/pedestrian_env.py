@@ -93,19 +93,10 @@ class EnvConfig:
         assist_boost: the assist's scale for a body about to fall (0: no boost); see
             ``control.boosted_scale``, with ``assist_boost_tilt`` (pelvis up-axis z) and
             ``assist_boost_sink`` (m below the reference pelvis) where the boost starts.
-        assist_share: share of episodes that get the assist (drawn at each reset); the rest run
-            unassisted at the same time, so that a policy trained with help keeps meeting the
-            unassisted plant (1: all). Training only: not part of a policy file.
         push_rate: random horizontal pushes on the pelvis per second per pedestrian (training-time
             perturbation to learn recovery steps; 0: none). Not part of a policy file, so the
             evaluation and the runtime never push.
         push_force: range of a push's force (N), drawn uniformly; ``push_seconds`` its duration.
-        hard_start_share: share of the automatic resets that start where episodes have recently
-            failed (hard-negative starts, as PHC samples the sequences it fails on more often): a
-            start frame is drawn with weight = failures per visit over the ``hard_start_window``
-            frames after it, counted from this environment's own steps and forgotten with a half
-            life of ``HARD_START_HALF_LIFE`` samples. The rest start uniformly (0: all uniform).
-            Training only, like the pushes.
     """
 
     num_envs: int = 64
@@ -140,20 +131,13 @@ class EnvConfig:
     assist_boost: float = 0.0
     assist_boost_tilt: float = 0.9
     assist_boost_sink: float = 0.1
-    assist_share: float = 1.0
     push_rate: float = 0.0
     push_force: tuple[float, float] = (50.0, 150.0)
     push_seconds: float = 0.2
-    hard_start_share: float = 0.0
-    hard_start_window: int = 60
     reward: RewardConfig = field(default_factory=RewardConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)
     masks: MaskSampler = field(default_factory=MaskSampler)
     body: BodyParams = field(default_factory=BodyParams)
-
-
-HARD_START_HALF_LIFE = 200_000
-"""Samples after which the failure and visit counts behind hard-negative starts weigh half."""
 
 
 @dataclass(frozen=True)
@@ -196,8 +180,6 @@ class PedestrianEnv:
         """Norm of the assist torque applied in the last step per environment (N·m)."""
         self.weight = self.spec.total_mass * -cv.GRAVITY[2]
         """Body weight (N): the unit of the assist's disclosed share."""
-        self.assisted = np.ones(n, dtype=bool)
-        """Whether each environment's episode gets the assist (``assist_share``)."""
         self.push = np.zeros((n, 3))
         """The random push on each pelvis this step (N, world frame; ``push_rate``)."""
         self.push_left = np.zeros(n, dtype=np.int64)
@@ -210,10 +192,6 @@ class PedestrianEnv:
         self.prev_actions = np.zeros((n, cv.NUM_DOF))
         self._prev_pos = np.zeros((n, cv.NUM_BODIES, 3))
         self._prev_rot = np.zeros((n, cv.NUM_BODIES, 4))
-        self.fail_count = np.zeros(int(self.pool.starts[-1]))
-        """Failures (terminations other than time-outs) at each pool frame, decayed (hard starts)."""
-        self.visit_count = np.zeros(int(self.pool.starts[-1]))
-        """Steps that reached each pool frame, decayed the same way."""
         self.timing = {"physics": 0.0, "observations": 0.0, "rewards": 0.0, "resets": 0.0}
         self.amp_reward_fn: Callable[[BodyState, BodyState], np.ndarray] | None = None
         """AMP style-reward hook: ``(previous, current) body states -> (N,)`` reward, set by the
@@ -256,12 +234,6 @@ class PedestrianEnv:
         if frames is None:  # reference-state initialisation anywhere in a random plan
             plans = self.rng.integers(pool.num_plans, size=len(ids))
             frames = pool.starts[plans] + (self.rng.random(len(ids)) * self._start_span(plans)).astype(np.int64)
-            if cfg.hard_start_share > 0:
-                hard = self.rng.random(len(ids)) < cfg.hard_start_share
-                if hard.any():
-                    weights = self.hard_start_weights()
-                    if weights.sum() > 0:
-                        frames[hard] = self.rng.choice(len(weights), size=int(hard.sum()), p=weights / weights.sum())
         self.frame[ids] = frames
         f = self.frame[ids]
         qpos, qvel = control.reference_qpos_qvel(pool, f, self._lo, self._hi)
@@ -279,31 +251,12 @@ class PedestrianEnv:
         self.prev_actions[ids] = 0.0
         self.push[ids] = 0.0
         self.push_left[ids] = 0
-        # drawn only for a share below 1, so that runs without one keep their random stream
-        self.assisted[ids] = self.rng.random(len(ids)) < cfg.assist_share if cfg.assist_share < 1.0 else True
         self.timing["resets"] += time.perf_counter() - t0
 
     def _start_span(self, plans: np.ndarray) -> np.ndarray:
         """How many first frames of each plan a random start may take (a whole episode left after it)."""
         pool = self.pool
         return np.maximum(pool.starts[plans + 1] - pool.starts[plans] - self.config.termination.episode_steps - 2, 1)
-
-    def hard_start_weights(self) -> np.ndarray:
-        """Per pool frame, the weight of starting there for a hard-negative start.
-
-        Failures per visit over the ``hard_start_window`` frames that follow (0 where nothing was
-        visited yet), and 0 for frames without a whole episode left in their plan.
-        """
-        cfg, pool = self.config, self.pool
-        w, n = cfg.hard_start_window, int(pool.starts[-1])
-        fails = np.concatenate([[0.0], np.cumsum(self.fail_count)])
-        visits = np.concatenate([[0.0], np.cumsum(self.visit_count)])
-        lo = np.arange(n)
-        hi = np.minimum(lo + w, n)
-        rate = (fails[hi] - fails[lo]) / np.maximum(visits[hi] - visits[lo], 1.0)
-        plan = np.searchsorted(pool.starts, lo, side="right") - 1
-        rate[lo - pool.starts[plan] >= self._start_span(plan)] = 0.0
-        return rate
 
     def reset(self, frames: np.ndarray | None = None) -> np.ndarray:
         """Reset every environment (reference-state initialisation); returns observations.
@@ -365,13 +318,6 @@ class PedestrianEnv:
                              assist_bw)  # fmt: skip
         ground = self.terrain.height_at(sim.pos[..., :2])
         reason = terminations(sim, ref, mask, traj_now, ground, self.steps, cfg.termination)
-        if cfg.hard_start_share > 0:  # the counts behind hard-negative starts
-            keep = 0.5 ** (self.num_envs / HARD_START_HALF_LIFE)
-            self.fail_count *= keep
-            self.visit_count *= keep
-            np.add.at(self.visit_count, self.frame, 1.0)
-            failed = (reason != Termination.NONE) & (reason != Termination.TIMEOUT)
-            np.add.at(self.fail_count, self.frame[failed], 1.0)
         self.prev_actions = actions
         t2 = time.perf_counter()
         self.timing["rewards"] += t2 - t1
@@ -421,8 +367,7 @@ class PedestrianEnv:
         ref_pos, ref_rot = self.pool.body.pos[f1, 0], self.pool.body.rot[f1, 0]
         ref_vel, ref_w = self.pool.body.vel[f1, 0], self.pool.body.angvel[f1, 0]
         quat = self._xquat[:, 1]
-        scale = s * self.assisted[:, None]  # 0 for the episodes drawn without the assist (assist_share)
-        force, torque = control.assist_wrench(scale, cfg, self._xpos[:, 1], self._qvel[:, :3], quat,
+        force, torque = control.assist_wrench(s, cfg, self._xpos[:, 1], self._qvel[:, :3], quat,
                                               rot.quat_apply(quat, self._qvel[:, 3:6]), ref_pos, ref_vel, ref_rot,
                                               ref_w)  # fmt: skip
         self._xfrc[:, 1, :3] = force + self.push
@@ -432,13 +377,14 @@ class PedestrianEnv:
 
     # -- saving and restoring --------------------------------------------------------------------
     _STATE_FIELDS = ("frame", "steps", "mask", "mask_switch", "prev_actions", "_prev_pos", "_prev_rot", "push",
-                     "push_left", "fail_count", "visit_count", "assisted")
+                     "push_left")
     _SIM_FIELDS = ("qpos", "qvel", "ctrl", "qacc_warmstart", "time")
 
     def get_state(self) -> dict[str, np.ndarray]:
         """Everything needed to continue exactly from here (simulation state and bookkeeping)."""
         out = {f"sim_{k}": self.batch.bind(k).copy() for k in self._SIM_FIELDS}
         out |= {f"env{k}": getattr(self, k).copy() for k in self._STATE_FIELDS}
+        out["envpool_frames"] = np.array(int(self.pool.starts[-1]))  # resuming onto another pool restarts
         return out
 
     def set_state(self, state: dict[str, np.ndarray]) -> None:
@@ -446,8 +392,8 @@ class PedestrianEnv:
         for k in self._SIM_FIELDS:
             self.batch.bind(k)[:] = state[f"sim_{k}"]
         for k in self._STATE_FIELDS:
-            if k in ("push", "push_left", "fail_count", "visit_count", "assisted") and f"env{k}" not in state:
-                continue  # saved before pushes / hard starts / assist shares existed: their defaults hold
+            if k in ("push", "push_left") and f"env{k}" not in state:
+                continue  # saved before pushes existed: their defaults hold
             getattr(self, k)[...] = state[f"env{k}"]
         self.batch.forward(stage=mujoco.mjtStage.mjSTAGE_VEL)
 

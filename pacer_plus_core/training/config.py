@@ -47,11 +47,6 @@ class PPOConfig:
         max_grad_norm: gradient clipping.
         actor_hidden, critic_hidden, disc_hidden: layer sizes.
         init_log_std: initial action log std.
-        noise_corr: correlation of the exploration noise from one control step to the next (AR(1):
-            ``eps_t = rho * eps_(t-1) + sqrt(1 - rho^2) * xi_t``, drawn afresh when an episode ends;
-            each step's noise is still N(0, std), so the PPO ratio is unchanged). 0: white noise, as
-            before. A balance correction lasts 0.1-0.3 s; white noise at 30 Hz averages out over that
-            time (``training/lab/LOG.md``, 2026-12-18).
         sym_coef: weight of the symmetry loss, the mean squared difference between the actor's mean
             action and the mirror of its mean action on the mirrored observation (``env/mirror.py``;
             PACER+ trains with one, ``motion_sym_loss``). 0: off, as before.
@@ -99,7 +94,6 @@ class PPOConfig:
     critic_hidden: tuple[int, ...] = (256, 256)
     disc_hidden: tuple[int, ...] = (256, 128)
     init_log_std: float = -1.2
-    noise_corr: float = 0.0
     sym_coef: float = 0.0
     critic_warmup: int = 100
     critic_warmup_lr: float = 3e-4
@@ -166,7 +160,8 @@ def preset(name: str) -> TrainConfig:
 
 
 RETIRED = {"env.reward.alive_bonus": 0.0, "env.reward.local_pos": False, "env.reward.k_feet": 40.0,
-           "env.reward.w_feet": 0.0, "ppo.warm_log_std": None}  # fmt: skip
+           "env.reward.w_feet": 0.0, "ppo.warm_log_std": None, "env.assist_share": 1.0, "env.hard_start_share": 0.0,
+           "env.hard_start_window": 60, "ppo.noise_corr": 0.0}  # fmt: skip
 """Settings that were tried, closed (``training/lab/LOG.md``) and deleted, with the value that meant
 "off": a saved run config that has them at that value still resumes (``without_retired``)."""
 

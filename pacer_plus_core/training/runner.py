@@ -102,10 +102,6 @@ class Trainer:
         self.rng = np.random.default_rng(cfg.seed + 1)
         self.obs = self.env.reset()
         self.env_steps_before_reset = np.zeros(self.env.num_envs, dtype=np.int64)
-        if not 0.0 <= p.noise_corr < 1.0:
-            raise ValueError(f"ppo.noise_corr must be in [0, 1), got {p.noise_corr}")
-        self.noise = torch.randn(self.env.num_envs, 69) if p.noise_corr > 0 else None
-        """The correlated exploration noise of each environment (``ppo.noise_corr``), in std units."""
         self._stop = False
         self.timing = {"simulation": 0.0, "inference": 0.0, "update": 0.0}
 
@@ -124,12 +120,7 @@ class Trainer:
             obs = torch.from_numpy(self.obs)
             with torch.no_grad():
                 dist = self.model.distribution(obs)
-                if self.noise is None:
-                    action = dist.sample()
-                else:
-                    rho = p.noise_corr
-                    self.noise = rho * self.noise + (1.0 - rho**2) ** 0.5 * torch.randn_like(self.noise)
-                    action = dist.mean + dist.stddev * self.noise
+                action = dist.sample()
                 logp = dist.log_prob(action).sum(-1)
             t1 = time.perf_counter()
             res = self.env.step(action.numpy())
@@ -139,9 +130,6 @@ class Trainer:
                 idx = np.flatnonzero(res.truncated)
                 timeouts.append((t, idx, torch.from_numpy(res.final_obs[idx])))
             done = res.terminated | res.truncated
-            if self.noise is not None and done.any():  # a new episode draws its own noise
-                ids = torch.from_numpy(np.flatnonzero(done))
-                self.noise[ids] = torch.randn(len(ids), 69)
             obs_b[t], act_b[t], logp_b[t], rew_b[t] = obs, action, logp, reward
             done_b[t] = torch.from_numpy(done.astype(np.float32))
             for k, v in res.rewards.items():
@@ -266,7 +254,7 @@ class Trainer:
         """
         # the check scores the policy, not the training perturbations (pushes, hard-negative resets,
         # episodes drawn without the assist)
-        cfg = replace(self.cfg.env, num_envs=len(starts), push_rate=0.0, hard_start_share=0.0, assist_share=1.0)
+        cfg = replace(self.cfg.env, num_envs=len(starts), push_rate=0.0)
         env = PedestrianEnv(cfg, pool=self.env.pool, terrain=self.env.terrain)
         env.assist_scale = self.progress.assist if assist is None else float(assist)
         obs = env.reset(frames=starts)
@@ -357,10 +345,9 @@ class Trainer:
         }  # fmt: skip
         state_dir = self.out / "state"
         state_dir.mkdir(parents=True, exist_ok=True)
-        noise = {"exploration_noise": self.noise.numpy()} if self.noise is not None else {}
         replay = {"replay": self.replay.data[: self.replay.size]} if self.replay else {}
         np.savez(state_dir / "env_state.npz", obs=self.obs, steps_before_reset=self.env_steps_before_reset,
-                 **noise, **env_state, **replay)
+                 **env_state, **replay)
         path = checkpoint.save(self.out, self._modules(), self._optimizers(), extra)
         record = {"config": to_dict(self.cfg), "git_revision": extra["git_revision"], **self.progress.__dict__}
         (self.out / "training_record.json").write_text(json.dumps(record, indent=1, default=str))
@@ -381,14 +368,15 @@ class Trainer:
         self.obs = state.pop("obs")
         self.env_steps_before_reset = state.pop("steps_before_reset")
         replay = state.pop("replay", None)
-        noise = state.pop("exploration_noise", None)
-        if self.noise is not None and noise is not None:
-            self.noise = torch.from_numpy(noise)
-        if state["envfail_count"].shape == self.env.fail_count.shape:
+        state.pop("exploration_noise", None)  # runs with the deleted ppo.noise_corr saved it
+        # the pool's frame count (older checkpoints: the length of their per-frame failure counts)
+        saved = int(state["envpool_frames"]) if "envpool_frames" in state else len(state.get("envfail_count", ()))
+        frames = int(self.env.pool.starts[-1])
+        if saved == frames:
             self.env.set_state(state)
         else:  # the pool is planned differently now (the planner or the pool's settings changed): start afresh
             log.warning("the reference pool differs from the checkpoint's (%d frames, was %d): every episode "
-                        "restarts", len(self.env.fail_count), len(state["envfail_count"]))  # fmt: skip
+                        "restarts", frames, saved)  # fmt: skip
             self.obs = self.env.reset()
             self.env_steps_before_reset = np.zeros_like(self.env_steps_before_reset)
         if self.replay is not None and replay is not None:

@@ -7,7 +7,11 @@ default test suite runs a small version and the ``slow`` tests and the README th
   bytes, NaN/inf, wrong shapes and types) through each parser: ROS messages through
   ``pacer_plus_ros.convert`` (``nav_msgs/Path``, ``trajectory_msgs/JointTrajectory``,
   ``PedestrianCommand``), scenario and suite YAML, motion files (BVH, DeepMimic text, SMPL
-  ``.npz``), track logs (CSV, ETH, TrajNet++) and policy files. An input is *accepted* (and its
+  ``.npz``), track logs (CSV, ETH, TrajNet++), policy files, the command line (``cli_args``: every
+  subcommand's parser; ``cli_run``: the cheap subcommands run end to end, a tenth of the inputs) and
+  SUMO's files (``sumo_network``, ``sumo_config``: mutated networks and configurations through what
+  the bridge reads before SUMO starts; ``sumo_run``: ``pacer-plus sumo --net`` on mutated networks in
+  a child process, a five-hundredth of the inputs). An input is *accepted* (and its
   value checked), *rejected* with the parser's error class and a message of one line per problem,
   each naming its field, a *crash* (any other exception, or a message that is not that), a *hang*
   (over ``HANG_S``) or a *silent accept* (accepted, but the value is invalid). The generator is

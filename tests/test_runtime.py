@@ -98,6 +98,29 @@ def test_same_seed_same_joint_trajectories(untrained):
     assert np.array_equal(a, b)
 
 
+def test_a_policy_file_replaced_while_running_changes_nothing(untrained, tmp_path):
+    """The runtime (and the node, which holds the same ``Policy``) keeps the weights it loaded: the
+    file overwritten with garbage, then deleted, mid-run gives the same joint trajectories."""
+    import shutil
+
+    path = tmp_path / "live.safetensors"
+    shutil.copy(untrained.path, path)
+    want = _joint_trajectory(untrained, 0)
+    sim = Simulation("curb", policy=Policy(path), seed=0)
+    for i in range(3):
+        sim.add(str(i), _walk(1.0 + i), content="wave_right" if i == 1 else None)
+    got = []
+    for k in range(40):
+        if k == 10:
+            path.write_bytes(b"\x00garbage" * 100)
+        if k == 25:
+            path.unlink()
+        sim.step()
+        got.append(np.stack([s.hinge for s in sim.states()]))
+    sim.close()
+    assert np.array_equal(np.stack(got), want)
+
+
 def _jumps(positions):
     """Per frame, the largest body displacement beyond what the neighbouring frames predict (m)."""
     p = np.stack(positions)

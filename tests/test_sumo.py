@@ -164,6 +164,32 @@ def test_hostile_network_values_are_rejected_naming_the_problem(town, tmp_path, 
     assert read_network(town).getNodes()  # the unchanged town reads
 
 
+def test_a_network_that_crashes_sumo_is_refused_without_crashing_us(tmp_path):
+    """SUMO 1.28 segfaults loading a grid without one of its connections (found by ``bench reliability``'s
+    ``sumo_run``); libsumo would take pacer-plus down with it, so SUMO loads it in a child first."""
+    import re
+
+    from pacer_plus_core.reliability.sumo_files import seed_network
+    from pacer_plus_core.sumo.network import SumoError, check_sumo_loads
+
+    net = seed_network(tmp_path / "grid.net.xml")
+    cfg_of = '<configuration><input><net-file value="{}"/></input></configuration>'.format
+    (tmp_path / "ok.sumocfg").write_text(cfg_of("grid.net.xml"))
+    check_sumo_loads(tmp_path / "ok.sumocfg")
+    text = re.sub(r'<connection from="B1B0" to="B0A0" fromLane="1" toLane="1" via=":B0_0_0"[^>]*/>', "",
+                  net.read_text(), count=1)  # fmt: skip
+    assert text != net.read_text()
+    (tmp_path / "bad.net.xml").write_text(text)
+    cfg = tmp_path / "bad.sumocfg"
+    cfg.write_text(cfg_of("bad.net.xml"))
+    with pytest.raises(SumoError, match="SUMO could not load it"):
+        check_sumo_loads(cfg)
+    rc, _, err = _run([sys.executable, "-m", "pacer_plus_core.cli", "sumo", "--net", str(tmp_path / "bad.net.xml"),
+                       "--cars", "0", "--pedestrians", "0", "--duration", "1", "--policy", "none", "--no-progress",
+                       "--out", str(tmp_path / "out")])  # fmt: skip
+    assert rc == 2 and "SUMO could not load it" in err and "Traceback" not in err, err[-800:]
+
+
 def test_sumo_exiting_mid_run_ends_cleanly(town, tmp_path):
     rc, out, err = _script(f"""
         import json

@@ -334,6 +334,7 @@ def fuzz_channels(inputs: int, seed: int = 0, only: tuple[str, ...] = ()) -> dic
                 rng = np.random.default_rng([seed, sum(map(ord, ch.name))])
                 counts = dict.fromkeys(("inputs", "accepted", "rejected", "crashes", "hangs", "silent_accepts"), 0)
                 examples: list[str] = []
+                hang_examples: list[str] = []
                 # warm-up, not counted: the first call loads what parsing needs (motion library, torch)
                 with contextlib.suppress(Exception):
                     ch.parse(ch.make(np.random.default_rng(seed)))
@@ -358,10 +359,14 @@ def fuzz_channels(inputs: int, seed: int = 0, only: tuple[str, ...] = ()) -> dic
                             examples.append(f"{type(exc).__name__}: {str(exc)[:160]}")
                     if time.perf_counter() - t0 > ch.hang_s:
                         kind = "hangs"
+                        if len(hang_examples) < 3:
+                            hang_examples.append(f"{time.perf_counter() - t0:.1f} s: {repr(x)[:160]}")
                     counts["inputs"] += 1
                     counts[kind] += 1
                 if examples:
                     counts["crash_examples"] = examples
+                if hang_examples:
+                    counts["hang_examples"] = hang_examples
                 report[ch.name] = counts
     finally:
         logging.disable(logging.NOTSET)

@@ -27,7 +27,11 @@ PLAUSIBLE_TEXT = ("0,0;8,0;8,6", "0,0;3,0", "0,0", "nan,0;1,1", "0,0;1e9,0", "wa
                   "upper", "right_arm", "R_Arm,Head", "male", "female", "curb", "flat", "default", "none", "1,2",
                   "0,0,0", "0,10", "walk", "x=1", "ppo.lr=1e-4", "cpu", "standard", "street")  # fmt: skip
 CHEAP = ("humanoid", "plan", "motion list", "motion from-text", "motion import", "bag repair")
-"""The subcommands that ``cli_run`` executes (each takes well under ``HANG_S`` once warm)."""
+"""The subcommands that ``cli_run`` executes (each well under ``CLI_RUN_HANG_S`` once warm)."""
+
+
+CLI_RUN_HANG_S = 30.0
+"""A command that takes longer counts as a hang (a plan with a rendered PNG takes seconds here)."""
 
 
 class CliRejectedError(ValueError):
@@ -113,7 +117,7 @@ def _valid_namespace(parser: argparse.ArgumentParser, ns: argparse.Namespace) ->
 
 
 def cli_channels(work: Path) -> list[tuple]:
-    """``(name, make, parse, errors, valid[, share])`` of the ``cli_args`` and ``cli_run`` channels."""
+    """``(name, make, parse, errors, valid[, share, hang_s])`` of the ``cli_args`` and ``cli_run`` channels."""
     parser = build_parser()
     leaves = _leaves(parser)
     names = sorted(leaves)
@@ -158,4 +162,5 @@ def cli_channels(work: Path) -> list[tuple]:
         return leaf, rc
 
     return [("cli_args", make_any, parse_args, (CliRejectedError,), valid_args),
-            ("cli_run", make_cheap, run, (CliRejectedError,), lambda v: v[1] in (0, None), 0.1)]  # fmt: skip
+            ("cli_run", make_cheap, run, (CliRejectedError,), lambda v: v[1] in (0, None), 0.1,
+             CLI_RUN_HANG_S)]  # fmt: skip

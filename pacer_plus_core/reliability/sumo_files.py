@@ -58,6 +58,16 @@ def _mutate_xml(text: str, rng: np.random.Generator) -> bytes:
     return bytes(rng.integers(0, 256, rng.integers(0, 2000), dtype=np.uint8))
 
 
+def seed_network(path: Path) -> Path:
+    """Write the seed network (a 2 × 2 grid of 30 m blocks, sidewalks and crossings) to ``path``."""
+    from pacer_plus_core.sumo.town import sumo_binary
+
+    subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", "2", "--grid.length", "30",
+                    "--default.lanenumber", "1", "--sidewalks.guess", "--crossings.guess", "--no-turnarounds", "true",
+                    "--output-file", str(path)], check=True, capture_output=True, timeout=60)  # fmt: skip
+    return path
+
+
 def _config(net: str) -> str:
     return f'<configuration>\n  <input>\n    <net-file value="{net}"/>\n  </input>\n</configuration>\n'
 
@@ -67,15 +77,10 @@ def sumo_channels(work: Path) -> list[tuple]:
     try:
         from pacer_plus_core.sumo.network import SumoError, flat_terrain_for, read_network, zebra_crossings
         from pacer_plus_core.sumo.scene import terrain_from_network
-        from pacer_plus_core.sumo.town import sumo_binary
     except ImportError:  # sumolib / eclipse-sumo not installed
         return []
     work.mkdir(parents=True, exist_ok=True)
-    seed = work / "seed.net.xml"
-    subprocess.run([sumo_binary("netgenerate"), "--grid", "--grid.number", "2", "--grid.length", "30",
-                    "--default.lanenumber", "1", "--sidewalks.guess", "--crossings.guess", "--no-turnarounds", "true",
-                    "--output-file", str(seed)], check=True, capture_output=True, timeout=60)  # fmt: skip
-    seed_text = seed.read_text()
+    seed_text = seed_network(work / "seed.net.xml").read_text()
 
     def through_bridge(cfg: Path):
         try:

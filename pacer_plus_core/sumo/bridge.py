@@ -30,6 +30,7 @@ from pacer_plus_core.sumo.config import BridgeConfig, ContentRule, parse_focus
 from pacer_plus_core.sumo.network import (
     SumoError,
     ahead_of,
+    check_sumo_loads,
     flat_terrain_for,
     keep_route,
     read_network,
@@ -112,6 +113,7 @@ class SumoBridge:
         self._held: set[str] = set()  # vehicles the driver layer is slowing
         self.stats = Stats()
         self.tick = 0
+        check_sumo_loads(cfg_path)  # a network that crashes SUMO crashes a child, not this process
         try:
             libsumo.start([sumo_binary(), "-c", str(cfg_path), "--step-length", str(STEP_LENGTH), "--seed",
                            str(cfg.seed), "--no-step-log", "true", "--no-warnings", "true"])  # fmt: skip

@@ -126,7 +126,38 @@ def read_network(cfg: str | Path):
         raise SumoError(f"{net_file}: a lane width that is not a number in (0, 100) m")
     if (box[1] - box[0]).max() > MAX_EXTENT_M or np.abs(box).max() > 1e7:
         raise SumoError(f"{net_file}: the network spans more than {MAX_EXTENT_M:g} m (its box: {box.tolist()})")
+    if any(len(sh) < 2 for sh in shapes[: len(lanes)]):
+        raise SumoError(f"{net_file}: a lane whose shape has fewer than 2 points")
     return net
+
+
+LOAD_CHECK_TIMEOUT_S = 120.0
+
+
+def check_sumo_loads(cfg: str | Path) -> None:
+    """Let SUMO load ``cfg`` in a child process first (``sumo -c cfg --end 0``).
+
+    libsumo runs SUMO inside our process, and SUMO can crash on a damaged network (a segmentation
+    fault on 1 of 20 mutated networks in ``bench reliability``'s ``sumo_run``): the child takes
+    that crash instead, and the bridge reports it.
+
+    Raises:
+        SumoError: SUMO exited with an error or a signal, or took over ``LOAD_CHECK_TIMEOUT_S``.
+    """
+    import subprocess
+
+    from pacer_plus_core.sumo.town import sumo_binary
+
+    cmd = [sumo_binary(), "-c", str(cfg), "--end", "0", "--no-step-log", "true", "--no-warnings", "true"]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=LOAD_CHECK_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        raise SumoError(f"{cfg}: SUMO took over {LOAD_CHECK_TIMEOUT_S:g} s to load it") from None
+    if proc.returncode != 0:
+        lines = [ln.strip() for ln in (proc.stderr + proc.stdout).splitlines() if ln.strip()]
+        why = next((ln for ln in lines if ln.startswith("Error")), lines[-1] if lines else "no message")
+        what = f"signal {-proc.returncode}" if proc.returncode < 0 else f"exit {proc.returncode}"
+        raise SumoError(f"{cfg}: SUMO could not load it ({what}: {why[:200]})")
 
 
 def net_file_of(cfg: Path) -> Path:

@@ -306,8 +306,8 @@ def test_the_runtime_observes_the_reference_preview_a_policy_was_trained_with(tm
     policy = Policy(save_policy(model.state_dict(), to_dict(cfg), 0, tmp_path / "pv.safetensors"))
     assert policy.ref_preview == offsets
     seen = []
-    act = policy.model.act
-    policy.model.act = lambda obs, deterministic: (seen.append(obs.numpy().copy()), act(obs, deterministic))[1]
+    act = policy.actor
+    policy.actor = lambda obs: (seen.append(np.array(obs, copy=True)), act(obs))[1]
     sim = Simulation("flat", policy=policy)
     sim.add("a", _walk(speed=1.2))
     for _ in range(2):

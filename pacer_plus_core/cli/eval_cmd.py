@@ -42,8 +42,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Evaluate and report."""
     from pacer_plus_core.evaluation import load_suite, markdown_table, plot_report, run_suite, strip_series
-    from pacer_plus_core.policy import Policy, check_assist
-    from pacer_plus_core.runtime.session import DEFAULT_POLICY
+    from pacer_plus_core.runtime.session import DEFAULT_POLICY, resolve_policy
 
     cases = load_suite(args.suite)
     if args.cases:
@@ -56,15 +55,12 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("give --policy FILE or --kinematic, not both")
     if not args.kinematic and args.policy is None and not DEFAULT_POLICY.is_file():
         raise ValueError(f"no shipped policy at {DEFAULT_POLICY}: give --policy FILE or --kinematic")
-    policy = None if args.kinematic else Policy(args.policy or DEFAULT_POLICY)
-    if args.assist is not None:
-        if policy is None:
-            raise ValueError("--assist needs a policy (not --kinematic)")
-        policy.assist = check_assist(args.assist, "--assist")
-    if args.assist_boost is not None:
-        if policy is None:
-            raise ValueError("--assist-boost needs a policy (not --kinematic)")
-        policy.assist_gains["assist_boost"] = args.assist_boost
+    for flag, value in (("--assist", args.assist), ("--assist-boost", args.assist_boost)):
+        if value is not None and args.kinematic:
+            raise ValueError(f"{flag} needs a policy (not --kinematic)")
+    # the file with the overrides applied, as run, demo, replay, sumo and the node apply them
+    policy = None if args.kinematic else resolve_policy(str(args.policy or DEFAULT_POLICY), args.assist,
+                                                        args.assist_boost)  # fmt: skip
     full = run_suite(cases, policy, args.stops, args.repeats)
     report = strip_series(full)
     table = markdown_table(report)

@@ -149,7 +149,7 @@ class Policy:
         bad = [k for k, shape in shapes.items() if k not in tensors or tuple(tensors[k].shape) != shape]
         if bad:
             raise PolicyError(f"{path}: tensors missing or mis-shaped for this code: {bad[:4]}")
-        broken = [k for k in shapes if not np.isfinite(tensors[k].astype(np.float64)).all()]
+        broken = [k for k in shapes if not np.isfinite(tensors[k]).all()]
         if broken:
             raise PolicyError(f"{path}: tensors hold NaN or infinite values: {broken[:4]}")
         self.actor = Actor({k: tensors[k] for k in shapes}, block)

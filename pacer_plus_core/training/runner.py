@@ -252,8 +252,7 @@ class Trainer:
             ``survival_steps`` (mean steps before the first termination or time-out), ``jpos`` (mean
             imitation reward while alive) and ``imitation_return`` (``jpos`` summed while alive).
         """
-        # the check scores the policy, not the training perturbations (pushes, hard-negative resets,
-        # episodes drawn without the assist)
+        # the check scores the policy, not the training perturbations (pushes)
         cfg = replace(self.cfg.env, num_envs=len(starts), push_rate=0.0)
         env = PedestrianEnv(cfg, pool=self.env.pool, terrain=self.env.terrain)
         env.assist_scale = self.progress.assist if assist is None else float(assist)

@@ -34,6 +34,7 @@ from nav_msgs.msg import Path
 from pacer_plus import msg as pmsg
 from pacer_plus import srv as psrv
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -91,6 +92,10 @@ FIXED = ("frame_id", "topic_prefix", "terrain", "terrain_seed", "record", "bag_p
          "assist_boost")
 """Parameters read once at start-up (with every ``sumo_*`` one but ``sumo_focus``)."""
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
+MAX_CATCH_UP = 8
+"""The most frames one late timer callback runs to catch up with the wall clock (267 ms at 30 Hz)."""
+QUIET_PUBLISHER = PublisherEventCallbacks(use_default_callbacks=False)
+"""A per-pedestrian publisher's QoS events: none (see ``PedestrianNode._input_events``)."""
 
 
 class PedestrianNode(Node):
@@ -118,6 +123,7 @@ class PedestrianNode(Node):
             self.sim = self.bridge.sim
         else:
             self.sim = Simulation(make_terrain(p["terrain"], seed=int(p["terrain_seed"])), policy=policy, seed=0)
+        self.sim.planner.warm()  # path topics re-plan in its worker process: started before the first one
         self.recorder = None
         if p["record"]:
             from pacer_plus_core.recording import BagRecorder
@@ -147,7 +153,9 @@ class PedestrianNode(Node):
         self.create_service(psrv.SpawnPedestrian, f"{self.prefix}/spawn", self._on_spawn)
         self.create_service(psrv.RemovePedestrian, f"{self.prefix}/remove", self._on_remove)
         self._publish_static()
-        self.tick_times: list[float] = []
+        self.tick_times: list[float] = []  # seconds per timer callback, the last 300
+        self._due: float | None = None  # wall time (monotonic) the next frame is due
+        self.frames_skipped = 0  # frames not run because the node fell more than MAX_CATCH_UP behind
         self.timer = self.create_timer(1.0 / float(p["rate"]), self._tick)
         self.discovery = self.create_timer(float(p["discovery_period"]), self._discover)
         self.add_on_set_parameters_callback(self._on_parameters)
@@ -184,6 +192,7 @@ class PedestrianNode(Node):
                     return SetParametersResult(successful=False, reason="rate must be within (0, 1000] Hz")
                 self.timer.cancel()
                 self.timer = self.create_timer(1.0 / float(prm.value), self._tick)
+                self._due = None  # the new rate's frames count from its first tick
             elif prm.name == "default_mode" and prm.value not in ("physics", "kinematic"):
                 return SetParametersResult(successful=False, reason="default_mode must be physics or kinematic")
             elif prm.name == "publish_body_tf":
@@ -214,11 +223,27 @@ class PedestrianNode(Node):
         if pid in self._subs:
             return
         self._subs[pid] = [
-            self.create_subscription(Path, f"{self.prefix}/{pid}/path",
-                                     lambda msg, pid=pid: self._on_path(pid, msg), 10),
+            self.create_subscription(Path, f"{self.prefix}/{pid}/path", lambda msg, pid=pid: self._on_path(pid, msg),
+                                     10, event_callbacks=self._input_events(f"{self.prefix}/{pid}/path")),
             self.create_subscription(JointTrajectory, f"{self.prefix}/{pid}/motion",
-                                     lambda msg, pid=pid: self._on_motion(pid, msg), 10),
+                                     lambda msg, pid=pid: self._on_motion(pid, msg), 10,
+                                     event_callbacks=self._input_events(f"{self.prefix}/{pid}/motion")),
         ]  # fmt: skip
+
+    def _input_events(self, topic: str) -> SubscriptionEventCallbacks:
+        """A per-pedestrian input's QoS events: only an incompatible publisher (warned about, it would deliver nothing).
+
+        rclpy's default adds two event handlers to every subscription and publisher, and the
+        single-threaded executor rebuilds its wait set from all of them before every callback:
+        with 20 pedestrians, 160 handlers cost more CPU than the 30 Hz loop (docs/performance.md).
+        The per-pedestrian publishers get none.
+        """
+
+        def incompatible(event) -> None:
+            self._warn(f"{topic}: a publisher offers incompatible QoS ({event.last_policy_kind.name}); "
+                       "its messages are not received")  # fmt: skip
+
+        return SubscriptionEventCallbacks(incompatible_qos=incompatible, use_default_callbacks=False)
 
     def _warn(self, text: str) -> None:
         self.get_logger().warning(text)
@@ -270,8 +295,9 @@ class PedestrianNode(Node):
         if pid not in self._ped_pubs:
             joints = f"{self.prefix}/{pid}/joint_states"
             self._ped_pubs[pid] = (
-                self.create_publisher(JointState, joints, 10),
-                self.create_publisher(String, f"{self.prefix}/{pid}/robot_description", LATCHED),
+                self.create_publisher(JointState, joints, 10, event_callbacks=QUIET_PUBLISHER),
+                self.create_publisher(String, f"{self.prefix}/{pid}/robot_description", LATCHED,
+                                      event_callbacks=QUIET_PUBLISHER),
             )
             self._out[joints] = self._ped_pubs[pid][0]
         if body not in self._urdf:
@@ -345,8 +371,30 @@ class PedestrianNode(Node):
         self.tf_static_pub.publish(TFMessage(transforms=[tr]))
 
     def _tick(self) -> None:
-        """Step the simulation and publish the frame (serialised once by ``FrameEncoder``)."""
+        """The timer's callback: the frames due since the last one, at ``rate`` Hz of wall time.
+
+        A callback that comes late (the executor busy with input, the process descheduled on a
+        loaded machine) steps and publishes the frames it missed, so that the simulation keeps
+        pace with the wall clock and a subscriber gets every frame; more than ``MAX_CATCH_UP``
+        frames behind, the rest are skipped (counted in ``frames_skipped``) rather than run back to back.
+        """
         t0 = time.perf_counter()
+        period = 1.0 / float(self._param("rate"))
+        now = time.monotonic()
+        if self._due is None or now - self._due > MAX_CATCH_UP * period:
+            if self._due is not None:
+                self.frames_skipped += int((now - self._due) / period)
+            self._due = now
+        frames = 0
+        while now >= self._due - 0.5 * period and frames < MAX_CATCH_UP:
+            self._frame()
+            self._due += period
+            frames += 1
+        self.tick_times.append(time.perf_counter() - t0)
+        del self.tick_times[:-300]
+
+    def _frame(self) -> None:
+        """Step the simulation and publish the frame (serialised once by ``FrameEncoder``)."""
         if self.bridge is not None and self.bridge.running:
             self.bridge.step()
             if not self.bridge.running:
@@ -376,8 +424,6 @@ class PedestrianNode(Node):
             self.clock_pub.publish(Clock(clock=self._stamp()))
         if self.recorder is not None and states:
             self.recorder.write_frame(self.sim.time, states)
-        self.tick_times.append(time.perf_counter() - t0)
-        del self.tick_times[:-300]
 
     def destroy_node(self) -> None:
         """Close the bag and the simulation, then the node."""

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
+import os
+import time
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 
@@ -91,3 +94,68 @@ def plan_with_content(traj: Trajectory, content: str | MotionClip | None, parts,
         warnings.append(f"content {content!r} dropped ({exc})")
         result = plan(traj, height_fn=terrain)
     return result, warnings
+
+
+_worker_terrain: Terrain | None = None  # a background planner process's terrain (set once when it starts)
+
+
+WORKER_NICE = 10
+"""How much lower the background planner's priority is than the loop's (``os.nice``): re-plans yield to stepping."""
+
+
+def _start_worker(terrain: Terrain) -> None:
+    global _worker_terrain
+    _worker_terrain = terrain
+    os.nice(WORKER_NICE)
+
+
+def _plan_in_worker(traj: Trajectory, content, parts, content_start) -> tuple[PlanResult, list[str], float]:
+    t0 = time.perf_counter()
+    result, warnings = plan_with_content(traj, content, parts, _worker_terrain, content_start)
+    return result, warnings, time.perf_counter() - t0
+
+
+class BackgroundPlanner:
+    """Re-plans in one worker process, so that planning (Python) never holds the stepping loop's GIL.
+
+    A planning thread shares the interpreter lock with the loop that steps and publishes: every
+    C call of the loop (MuJoCo, numpy, rclpy) then waits for the planner to let go of it, and a
+    30 Hz loop loses frames. The worker runs at a lower priority (``WORKER_NICE``) so that on a busy
+    machine the loop gets the cores first, and gets the terrain once when it starts; each job sends a
+    trajectory and the content and returns ``(plan, warnings, seconds)``. Workers come from a
+    forkserver that preloads this module: forking the caller (a ROS node with DDS threads) is
+    unsafe, and a fresh interpreter per worker would import the planner again. A worker that dies
+    is replaced on the next ``submit``.
+    """
+
+    def __init__(self, terrain: Terrain) -> None:
+        self.terrain = terrain
+        self._pool: ProcessPoolExecutor | None = None
+
+    def _start(self) -> ProcessPoolExecutor:
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload([__name__])
+        return ProcessPoolExecutor(1, mp_context=ctx, initializer=_start_worker, initargs=(self.terrain,))
+
+    def submit(self, traj: Trajectory, content, parts, content_start: float | None = None) -> Future:
+        """Plan ``traj`` as ``plan_with_content`` does, in the worker; the future gives (plan, warnings, seconds)."""
+        if self._pool is None:
+            self._pool = self._start()
+        try:
+            return self._pool.submit(_plan_in_worker, traj, content, parts, content_start)
+        except (BrokenProcessPool, RuntimeError):  # the worker died (killed, out of memory): a new one
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = self._start()
+            return self._pool.submit(_plan_in_worker, traj, content, parts, content_start)
+
+    def warm(self) -> None:
+        """Start the worker now (a first re-plan otherwise waits about a second for it)."""
+        if self._pool is None:
+            self._pool = self._start()
+            self._pool.submit(time.perf_counter)
+
+    def close(self) -> None:
+        """Stop the worker (a plan still running is waited for and dropped)."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None

@@ -31,7 +31,7 @@ import logging
 import os
 import threading
 import time as _time
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 
 import mujoco
 import numpy as np
@@ -123,7 +123,7 @@ class Simulation:
         self.tick = 0
         self.pedestrians: dict[str, Pedestrian] = {}
         self.worlds = Worlds(self.terrain, self.env_cfg.physics, vehicle_slots, threads)
-        self._planner_pool: ThreadPoolExecutor | None = None  # background re-plans (request_path)
+        self.planner = planning.BackgroundPlanner(self.terrain)  # re-plans off the loop (request_path)
         self._pending: dict[str, tuple] = {}  # pid -> (tick requested, trajectory, future): the newest request
         self._plan_lock = threading.Lock()
         # inference batches are small (one row per physics pedestrian): one BLAS thread is faster than
@@ -297,7 +297,7 @@ class Simulation:
 
     # -- re-planning off the loop -------------------------------------------------------------------
     def request_path(self, pid: str, trajectory: Trajectory) -> bool:
-        """Move a pedestrian onto a new path without stalling ``step``: planned in a background thread.
+        """Move a pedestrian onto a new path without stalling ``step``: planned in a worker process.
 
         The pedestrian keeps following its current plan until the new one is ready (applied at the
         start of the next ``step`` after it is done; a kinematic body blends in as ``update`` does,
@@ -313,12 +313,10 @@ class Simulation:
             old = self._pending.get(p.pid)
             if planning.same_path(p.trajectory if old is None else old[1], trajectory):
                 return False
-            if self._planner_pool is None:
-                self._planner_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pacer-plan")
             if old is not None:  # a stale request still queued never runs (one already running is dropped)
                 old[2].cancel()
             self._pending[p.pid] = (self.tick, trajectory,
-                                    self._planner_pool.submit(self._compute_plan, p, self._turned(p, trajectory)))
+                                    self.planner.submit(self._turned(p, trajectory), p.content, p.parts))
         return True
 
     def _collect_plans(self) -> None:
@@ -332,10 +330,14 @@ class Simulation:
             if p is None:  # removed meanwhile
                 continue
             try:
-                result, warnings = fut.result()
+                result, warnings, seconds = fut.result()
             except ValueError as exc:
                 self._warn(p, f"path dropped ({exc})")
                 continue
+            except BrokenProcessPool:
+                self._warn(p, "path dropped (the planner's worker process died; the next path starts a new one)")
+                continue
+            self.timing["planner"] += seconds
             for w in warnings:
                 self._warn(p, w)
             shown = (p.pos.copy(), p.rot.copy(), p.hinge.copy())
@@ -486,11 +488,9 @@ class Simulation:
         return read_states(peds, [self._frame(p) for p in peds], physics, weights, self.policy is None)
 
     def close(self) -> None:
-        """Stop the worker threads (a background plan still running is waited for and dropped)."""
+        """Stop the worker threads and the planner's process (a background plan still running is dropped)."""
         self.worlds.close()
-        if self._planner_pool is not None:
-            self._planner_pool.shutdown(wait=True)
-            self._planner_pool = None
+        self.planner.close()
         self._pending.clear()
 
     def __enter__(self) -> Simulation:

@@ -150,6 +150,35 @@ def test_rate_with_20_pedestrians(harness):
     assert rate >= 27.0, (rate, tick_ms)
 
 
+def test_a_late_tick_runs_the_frames_it_missed(harness):
+    """The executor held up for 0.2 s (as a burst of input or a descheduled process does): the next
+    callback steps and publishes the frames that fell due meanwhile, so the simulation clock keeps
+    pace with the wall clock and no frame is lost; held up past ``MAX_CATCH_UP`` frames, the rest
+    are skipped and counted rather than run back to back."""
+    from pacer_plus_ros.pedestrian_node import MAX_CATCH_UP
+
+    h = harness
+    js = h.listen(JointState, "/pedestrians/walker/joint_states", depth=100)
+    cmd = h.probe.create_publisher(pmsg.PedestrianCommand, "/pedestrians/command", 10)
+    assert h.spin_until(lambda: cmd.get_subscription_count() > 0, 5.0)
+    spawn = pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id="walker", path=path_msg([(0, 0), (8, 0)]))
+    cmd.publish(spawn)
+    assert h.spin_until(lambda: len(js) > 3, 10.0)
+    h.spin_until(lambda: False, 0.3)
+    t0, tick0, n0, skipped0 = time.monotonic(), h.node.sim.tick, len(js), h.node.frames_skipped
+    h.spin_until(lambda: False, 0.5)
+    time.sleep(0.2)  # 6 frames fall due while nothing spins
+    h.spin_until(lambda: False, 0.5)
+    wall = time.monotonic() - t0
+    frames = h.node.sim.tick - tick0
+    assert abs(frames - 30 * wall) <= 2, (frames, wall)  # the clock kept pace
+    assert h.spin_until(lambda: len(js) - n0 >= frames, 1.0), (len(js) - n0, frames)  # every frame published
+    assert h.node.frames_skipped == skipped0
+    time.sleep((MAX_CATCH_UP + 6) / 30)  # far behind: the frames past MAX_CATCH_UP are skipped
+    h.spin_until(lambda: False, 0.2)
+    assert h.node.frames_skipped - skipped0 >= 5, h.node.frames_skipped - skipped0
+
+
 @pytest.mark.slow  # a timing check on a loaded 2-core machine is flaky; measured alone: 30.5 Hz, 13.7 ms
 @pytest.mark.skipif(not POLICY.is_file(), reason="no policy file")
 @pytest.mark.parametrize("harness", [{"policy": str(POLICY), "default_mode": "physics"}], indirect=True)

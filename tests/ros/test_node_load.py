@@ -90,9 +90,10 @@ def _rate_under_client(h, mode: str, seconds: float = 8.0) -> dict:
     client = subprocess.Popen([sys.executable, str(CLIENT), mode, str(seconds)], stdout=subprocess.PIPE, text=True)
     try:
         assert json.loads(client.stdout.readline()).get("ready")  # subscribed: the client publishes from now on
+        end = time.monotonic() + seconds
+        h.spin_until(lambda: False, 1.0)  # frames queued while this process waited for the client are drained first
         arrivals: list[float] = []
         n = len(js)
-        end = time.monotonic() + seconds
         while time.monotonic() < end:
             h.ex.spin_once(timeout_sec=0.005)
             if len(js) > n:
@@ -102,10 +103,12 @@ def _rate_under_client(h, mode: str, seconds: float = 8.0) -> dict:
     finally:
         client.wait(timeout=30)
     a = np.array(arrivals) - arrivals[0]
-    per_second = np.bincount(a.astype(int))[1 : int(seconds) - 1]  # whole seconds, not the first or last
+    per_second = np.bincount(a.astype(int))[1 : int(a[-1])]  # whole seconds, not the first or the partial last
     h.spin_until(lambda: False, 1.0)
+    ticks = np.array(h.node.tick_times) * 1e3
     return {**out, "min_rate_hz": int(per_second.min()), "mean_rate_hz": round(len(a) / a[-1], 1),
-            "pending": len(h.node.sim._pending)}  # fmt: skip
+            "pending": len(h.node.sim._pending), "tick_ms_mean": round(float(ticks.mean()), 1),
+            "tick_ms_max": round(float(ticks.max()), 1)}  # fmt: skip
 
 
 @pytest.mark.parametrize("harness", [{"default_mode": "kinematic"}], indirect=True)
@@ -116,7 +119,8 @@ def test_joint_states_keep_their_rate_while_a_client_republishes_or_floods_paths
     runs off the publishing loop, the newest path wins, an unchanged one costs nothing)."""
     got = _rate_under_client(harness, mode)
     print(f"client {mode}: {got['sent']} paths at {got['rate_hz']} Hz; JointState {got['mean_rate_hz']} Hz mean, "
-          f"{got['min_rate_hz']} Hz in the slowest second")  # fmt: skip
+          f"{got['min_rate_hz']} Hz in the slowest second; tick {got['tick_ms_mean']} ms mean, "
+          f"{got['tick_ms_max']} ms max")  # fmt: skip
     assert got["sent"] > (5000 if mode == "flood" else 1000)
     assert got["min_rate_hz"] >= 26, got  # 30 Hz measured alone; a loaded 2-core CI machine leaves margin
 

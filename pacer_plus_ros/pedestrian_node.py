@@ -351,13 +351,26 @@ class PedestrianNode(Node):
             self.bridge.remove_pedestrian(pid)
         else:
             self.sim.remove(pid)
-        self._last_motion.pop(pid, None)
-        # the topics stay until shutdown; a DELETE marker clears the body in viewers
+        self._forget(pid)
         marker = Marker(header=Header(frame_id=self.frame_id), ns="pedestrians", id=self.encoder.marker_id(pid),
                         action=Marker.DELETE)  # fmt: skip
         self.marker_pub.publish(MarkerArray(markers=[marker]))
         self.get_logger().info(f"pedestrian {pid} removed")
         return f"removed {pid}"
+
+    def _forget(self, pid: str) -> None:
+        """Destroy a removed pedestrian's publishers and input subscriptions (a DELETE marker clears its body).
+
+        A node that runs for hours sees pedestrians come and go (SUMO's persons, spawn and remove
+        commands); their topics must go with them. A client that still advertises the path topic is
+        subscribed to again by discovery, and its next path spawns the pedestrian anew.
+        """
+        self._last_motion.pop(pid, None)
+        for pub in self._ped_pubs.pop(pid, ()):
+            self._out.pop(pub.topic_name, None)
+            self.destroy_publisher(pub)
+        for sub in self._subs.pop(pid, ()):
+            self.destroy_subscription(sub)
 
     # -- outputs --------------------------------------------------------------------------------
     def _stamp(self) -> Time:
@@ -403,6 +416,9 @@ class PedestrianNode(Node):
         else:
             self.sim.step()
         states = self.sim.states()
+        if len(self._ped_pubs) > len(states):  # pedestrians the SUMO bridge let go of: their topics go too
+            for pid in set(self._ped_pubs) - {s.pid for s in states} - set(self.sim.pedestrians):
+                self._forget(pid)
         for s in states:  # pedestrians the SUMO bridge took over appear here first
             if s.pid not in self._ped_pubs:
                 p = self.sim.pedestrians[s.pid]

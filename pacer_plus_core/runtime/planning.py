@@ -122,10 +122,11 @@ class BackgroundPlanner:
     C call of the loop (MuJoCo, numpy, rclpy) then waits for the planner to let go of it, and a
     30 Hz loop loses frames. The worker runs at a lower priority (``WORKER_NICE``) so that on a busy
     machine the loop gets the cores first, and gets the terrain once when it starts; each job sends a
-    trajectory and the content and returns ``(plan, warnings, seconds)``. Workers come from a
-    forkserver that preloads this module: forking the caller (a ROS node with DDS threads) is
-    unsafe, and a fresh interpreter per worker would import the planner again. A worker that dies
-    is replaced on the next ``submit``.
+    trajectory and the content and returns ``(plan, warnings, seconds)``. The worker is forked: a
+    spawned or forkserver worker imports the caller's main module again, which breaks any script
+    without a ``__main__`` guard; the forked child runs only the planner (Python and numpy), never
+    the caller's other threads' code (a ROS node's DDS, the physics pool). A worker that dies is
+    replaced on the next ``submit``.
     """
 
     def __init__(self, terrain: Terrain) -> None:
@@ -133,8 +134,7 @@ class BackgroundPlanner:
         self._pool: ProcessPoolExecutor | None = None
 
     def _start(self) -> ProcessPoolExecutor:
-        ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload([__name__])
+        ctx = multiprocessing.get_context("fork")
         return ProcessPoolExecutor(1, mp_context=ctx, initializer=_start_worker, initargs=(self.terrain,))
 
     def submit(self, traj: Trajectory, content, parts, content_start: float | None = None) -> Future:

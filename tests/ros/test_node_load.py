@@ -162,3 +162,42 @@ def test_a_new_pedestrians_first_joint_state_comes_within_3_s():
         ex.shutdown()
         client.destroy_node()
         rclpy.shutdown(context=ctx)
+
+
+@pytest.mark.parametrize("cycles", [60, pytest.param(1000, marks=pytest.mark.slow)])
+def test_spawns_and_removes_through_the_node_leave_nothing_behind(harness, cycles):
+    """``cycles`` pedestrians spawned and removed in a row through the command topic (each a new id,
+    every third re-pathed through its path topic while it lives): afterwards the node holds no
+    pedestrian, no per-pedestrian publisher or subscription, and no more threads or file handles
+    than after the first cycle."""
+    import os
+    import threading
+
+    h = harness
+    cmd = h.probe.create_publisher(pmsg.PedestrianCommand, "/pedestrians/command", 100)
+    assert h.spin_until(lambda: cmd.get_subscription_count() > 0, 5.0)
+
+    def cycle(k: int) -> None:
+        pid = f"c{k}"
+        cmd.publish(pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.SPAWN, id=pid, mode="kinematic",
+                                           path=path_msg([(0, k % 5), (3, k % 5)])))  # fmt: skip
+        assert h.spin_until(lambda: pid in h.node.sim.pedestrians, 5.0), pid
+        if k % 3 == 0:
+            h.node._on_path(pid, path_msg([(0, 1 + k % 5), (3, 1 + k % 5)]))  # what its path topic calls
+        h.spin_until(lambda: False, 0.02)
+        cmd.publish(pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.REMOVE, id=pid))
+        assert h.spin_until(lambda: pid not in h.node.sim.pedestrians, 5.0), pid
+
+    cycle(0)
+    entities = (len(list(h.node.publishers)), len(list(h.node.subscriptions)))
+    threads, fds = threading.active_count(), len(os.listdir("/proc/self/fd"))
+    t0 = time.monotonic()
+    for k in range(1, cycles):
+        cycle(k)
+    h.spin_until(lambda: False, 0.5)
+    got = {"pedestrians": len(h.node.sim.pedestrians), "publishers": len(list(h.node.publishers)) - entities[0],
+           "subscriptions": len(list(h.node.subscriptions)) - entities[1], "pending": len(h.node.sim._pending),
+           "threads": threading.active_count() - threads, "fds": len(os.listdir("/proc/self/fd")) - fds}  # fmt: skip
+    print(f"{cycles} spawn/remove cycles through the node in {time.monotonic() - t0:.1f} s; left over: {got}")
+    assert got == {"pedestrians": 0, "publishers": 0, "subscriptions": 0, "pending": 0, "threads": 0, "fds": 0}, got
+    assert not h.node._ped_pubs and not h.node._subs and not h.node._last_motion

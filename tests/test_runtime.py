@@ -419,6 +419,35 @@ def test_a_new_path_is_planned_off_the_loop_and_the_newest_wins():
     sim.close()
 
 
+def test_a_late_background_plan_starts_its_path_afresh():
+    """A re-plan that takes over 2 s after its request (a planner busy with a burst of them) counts
+    its path's time from ``MAX_PLAN_LAG_S`` before it takes over, not from the request: the body is
+    not sent 2 s along its new path at once. The lag is reported."""
+    import time
+
+    from pacer_plus_core.runtime.planning import MAX_PLAN_LAG_S
+
+    sim = Simulation("flat")
+    sim.add("a", _walk(), mode="kinematic")
+    for _ in range(5):
+        sim.step()
+    collect, sim._collect_plans = sim._collect_plans, lambda: None  # the plan is held back for 2 s
+    assert sim.request_path("a", _walk(1.0))
+    requested = sim.tick
+    for _ in range(60):
+        sim.step()
+    while not sim._pending["a"][2].done():
+        time.sleep(0.02)
+    sim._collect_plans = collect
+    sim.step()
+    p = sim.pedestrians["a"]
+    assert p.trajectory.points[0, 1] == 1.0  # the new path took over
+    assert p.offset_tick == sim.tick - 1 - round(MAX_PLAN_LAG_S * 30) > requested
+    figures = sim.planner.lag_figures()
+    assert figures["replans"] == 1 and figures["replans_late"] == 1 and figures["replan_lag_max_s"] >= 2.0, figures
+    sim.close()
+
+
 def test_add_many_plans_in_worker_processes_the_same_plans_as_add():
     from pacer_plus_core.runtime.planning import PARALLEL_PLANS_MIN
 

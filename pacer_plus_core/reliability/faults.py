@@ -248,6 +248,6 @@ def soak(minutes: float, pedestrians: int = 50, physics: bool = True, progress=N
             "rss_growth_pct": round(100.0 * (samples[-1] - samples[k5]) / samples[k5], 2),
             "realtime_factor": [round(r, 3) for r in rates],
             "rate_drop_pct": round(100.0 * (rates[k5] - rates[-1]) / rates[k5], 2),
-            "falls": sim.falls}  # fmt: skip
+            "falls": sim.falls, **sim.planner.lag_figures()}  # fmt: skip
 
 

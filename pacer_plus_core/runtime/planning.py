@@ -99,6 +99,12 @@ def plan_with_content(traj: Trajectory, content: str | MotionClip | None, parts,
 _worker_terrain: Terrain | None = None  # a background planner process's terrain (set once when it starts)
 
 
+MAX_PLAN_LAG_S = 0.5
+"""A background plan that takes over later than this after its request counts its path's time from
+this long before it takes over, not from the request: its pedestrian kept walking its old path (or
+stood at its end) meanwhile, and a plan seconds late would otherwise put the reference seconds
+along the new path — a yank that fells a physics body (``Simulation.request_path``)."""
+
 WORKER_NICE = 10
 """How much lower the background planner's priority is than the loop's (``os.nice``): re-plans yield to stepping."""
 
@@ -132,6 +138,20 @@ class BackgroundPlanner:
     def __init__(self, terrain: Terrain) -> None:
         self.terrain = terrain
         self._pool: ProcessPoolExecutor | None = None
+        self._lags: list[float] = []  # seconds from each request to its plan taking over (simulated time)
+
+    def took_over(self, lag_s: float) -> None:
+        """Note that a plan took over ``lag_s`` simulated seconds after its request."""
+        self._lags.append(lag_s)
+        del self._lags[:-10_000]
+
+    def lag_figures(self) -> dict:
+        """The last 10,000 background plans' request-to-takeover lags: count, mean, p95, max (s), how many late."""
+        lags = np.asarray(self._lags or [0.0])
+        return {"replans": len(self._lags), "replan_lag_mean_s": round(float(lags.mean()), 3),
+                "replan_lag_p95_s": round(float(np.percentile(lags, 95)), 3),
+                "replan_lag_max_s": round(float(lags.max()), 3),
+                "replans_late": int((lags > MAX_PLAN_LAG_S).sum())}  # fmt: skip
 
     def _start(self) -> ProcessPoolExecutor:
         ctx = multiprocessing.get_context("fork")

@@ -301,7 +301,8 @@ class Simulation:
 
         The pedestrian keeps following its current plan until the new one is ready (applied at the
         start of the next ``step`` after it is done; a kinematic body blends in as ``update`` does,
-        trajectory times counting from this call). The newest request wins: one still planning
+        trajectory times counting from this call, or from ``planning.MAX_PLAN_LAG_S`` before the
+        plan takes over if it comes later; ``planner.lag_figures()``). The newest request wins: one still planning
         when a newer one arrives is dropped when it finishes. A path identical to the one
         followed or last requested (same times and points) costs nothing.
 
@@ -331,13 +332,12 @@ class Simulation:
                 continue
             try:
                 result, warnings, seconds = fut.result()
-            except ValueError as exc:
-                self._warn(p, f"path dropped ({exc})")
-                continue
-            except BrokenProcessPool:
-                self._warn(p, "path dropped (the planner's worker process died; the next path starts a new one)")
+            except (ValueError, BrokenProcessPool) as exc:  # a bad path, or the worker died (the next starts anew)
+                self._warn(p, f"path dropped ({exc or 'the planner process died'})")
                 continue
             self.timing["planner"] += seconds
+            self.planner.took_over((self.tick - tick) / cv.CONTROL_HZ)
+            tick = max(tick, self.tick - round(planning.MAX_PLAN_LAG_S * cv.CONTROL_HZ))  # a late plan starts afresh
             for w in warnings:
                 self._warn(p, w)
             shown = (p.pos.copy(), p.rot.copy(), p.hinge.copy())

@@ -448,6 +448,19 @@ def test_a_late_background_plan_starts_its_path_afresh():
     sim.close()
 
 
+def test_arrived_says_when_a_walk_has_ended():
+    sim = Simulation("flat")
+    sim.add("a", Trajectory.from_waypoints(np.array([[0.0, 0.0], [1.2, 0.0]]), speed=1.2), mode="kinematic")
+    steps = 0
+    while not sim.arrived("a"):
+        sim.step()
+        steps += 1
+    assert 30 <= steps <= 3 * 30  # a 1 s walk and the plan's tail
+    assert sim.request_path("a", Trajectory.from_waypoints(np.array([[1.2, 0.0], [1.2, 2.0]]), speed=1.2))
+    assert not sim.arrived("a")  # a new path is pending
+    sim.close()
+
+
 def test_add_many_plans_in_worker_processes_the_same_plans_as_add():
     from pacer_plus_core.runtime.planning import PARALLEL_PLANS_MIN
 

@@ -220,7 +220,6 @@ def soak(minutes: float, pedestrians: int = 50, physics: bool = True, progress=N
     for i in range(pedestrians):
         sim.add(f"s{i}", sample_trajectory_on(rng, terrain, cfg), mode="physics" if policy else "kinematic")
     samples, rates = [], []
-    last_path: dict[str, float] = {}  # when each pedestrian was last given a new path
     frames_per_min = round(60 * cv.CONTROL_HZ)
     with tempfile.TemporaryDirectory() as tmp:
         rec = BagRecorder(Path(tmp) / "bag")
@@ -232,8 +231,7 @@ def soak(minutes: float, pedestrians: int = 50, physics: bool = True, progress=N
                     sim.step()
                     rec.write_frame(sim.time, sim.states())
                     for p in list(sim.pedestrians.values()):  # a walk that ended gets a new one from where it is
-                        if sim.time - last_path.get(p.pid, 0.0) > 41.0:
-                            last_path[p.pid] = sim.time
+                        if sim.arrived(p.pid):
                             sim.request_path(p.pid, next_path(rng, terrain, p.pos[0, :2], cfg))
                 rates.append(60.0 / (time.perf_counter() - t0))
                 samples.append(_rss_mb())

@@ -1,7 +1,6 @@
 """The runtime: a street of pedestrians, each in ``physics`` or ``kinematic`` mode, stepped at 30 Hz.
 
-``Simulation`` holds any number of pedestrians; ``add`` / ``update`` / ``remove`` work at any time,
-``step()`` advances one control frame and ``states()`` reads every pedestrian out.
+``Simulation`` holds any number of pedestrians; ``add`` / ``update`` / ``remove`` work at any time.
 
 * **physics**: the trained policy drives the pedestrian's own MuJoCo humanoid (one ``MjData`` per
   pedestrian, models shared per body shape; pedestrians do not collide with each other). Policy
@@ -20,9 +19,8 @@ meanwhile it moves under pure physics, and a fall is a real fall. Every state re
 
 A fallen physics pedestrian (the training termination's test) is flagged, left to fall for
 ``recover_after`` seconds, then re-initialised on its path and flagged ``recovering`` for a second.
-Kinematic → physics starts from the shown reference pose and velocities; physics → kinematic (and
-any re-plan of a kinematic pedestrian) blends from the last shown pose over ``BLEND_S``; so does a
-physics pedestrian's reference into a new path's. Deterministic for a seed and an input sequence.
+Mode switches and re-plans blend from the last shown pose (or reference) over ``BLEND_S``.
+Deterministic for a seed and an input sequence.
 """
 
 from __future__ import annotations
@@ -47,7 +45,7 @@ from pacer_plus_core.humanoid.body import BodyParams
 from pacer_plus_core.motion.clip import MotionClip
 from pacer_plus_core.planner import PlanResult
 from pacer_plus_core.policy import Policy
-from pacer_plus_core.runtime import planning
+from pacer_plus_core.runtime import memory, planning
 from pacer_plus_core.runtime.frame import assist_wrenches, observe
 from pacer_plus_core.runtime.pedestrian import (
     NO_POLICY,
@@ -84,15 +82,11 @@ class Simulation:
         policy: a ``Policy`` (or a path to a policy file) for physics mode; None → kinematic only.
         threads: worker threads for the physics.
         recover_after: seconds a fallen pedestrian lies before it is re-initialised on its path.
-        seed: seed of everything random in the runtime (kept for reproducible extensions; the
-            physics and the deterministic policy are not random).
-        vehicle_slots: kinematic car boxes in each physics pedestrian's world; ``set_vehicles``
-            places the nearest ones around each pedestrian, and contacts are counted.
-        assist_release_impulse: an external impulse above this (N·s, ``push``) releases the assist;
-            a vehicle contact always does.
+        seed: seed of everything random in the runtime (the physics and the policy are not random).
+        vehicle_slots: car boxes in each physics pedestrian's world (``set_vehicles``; contacts counted).
+        assist_release_impulse: an impulse above this (N·s, ``push``) releases the assist (a car always does).
         assist_rearm_s: seconds undisturbed and upright before a released assist holds again.
-        turn_in_place_s: a pedestrian on its feet given a new path stands and turns toward it for
-            this long per half turn before walking off (``turn_first``; 0: walk off at once).
+        turn_in_place_s: seconds per half turn a pedestrian given a new path turns on the spot (``turn_first``).
     """
 
     def __init__(self, terrain: Terrain | str = "flat", policy=None, threads: int = 2, recover_after: float = 1.0,
@@ -142,6 +136,11 @@ class Simulation:
     def time(self) -> float:
         """Simulation time (s)."""
         return self.tick / cv.CONTROL_HZ
+
+    def arrived(self, pid: str) -> bool:
+        """Whether a pedestrian has walked all of its plan (path and tail) with no new path pending."""
+        p = self._get(pid)
+        return p.pid not in self._pending and self.tick - p.plan_start_tick >= len(p.pool.hinge) - 2
 
     # -- pedestrians ------------------------------------------------------------------------------
     def add(self, pid: str, trajectory: Trajectory, *, body: BodyParams | None = None,
@@ -352,8 +351,7 @@ class Simulation:
 
     @staticmethod
     def _warn(p: Pedestrian, text: str) -> None:
-        msg = f"pedestrian {p.pid}: {text}"
-        log.warning(msg)
+        log.warning(msg := f"pedestrian {p.pid}: {text}")
         p.warnings.append(msg)
 
     def _frame(self, p: Pedestrian, tick: int | None = None) -> int:
@@ -395,6 +393,8 @@ class Simulation:
         if self._pending:
             self._collect_plans()
         self.tick += 1
+        if self.tick % memory.TRIM_EVERY_TICKS == 0:  # long runs hand freed heap back (runtime.memory)
+            memory.trim()
         for p in self.pedestrians.values():
             if not p.active and p.start_time <= self.time + 1e-9:
                 self._activate(p)

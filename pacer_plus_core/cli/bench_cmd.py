@@ -9,7 +9,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from pacer_plus_core.cli.args import integer, number
+from pacer_plus_core.cli.args import counts, integer, number
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -26,9 +26,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     env.add_argument("--json", action="store_true", help="print JSON")
     env.set_defaults(run=_env)
     rt = bsub.add_parser("runtime", help="realtime factor of the runtime (policy + MuJoCo + bag), per stage")
-    rt.add_argument("--pedestrians", default="10,50,100",
+    rt.add_argument("--pedestrians", type=counts(1), default="10,50,100",
                     help="comma-separated physics pedestrian counts (default 10,50,100)")  # fmt: skip
-    rt.add_argument("--kinematic", default="1000", help="comma-separated kinematic counts (default 1000)")
+    rt.add_argument("--kinematic", type=counts(1), default="1000",
+                    help="comma-separated kinematic counts (default 1000)")
     rt.add_argument("--threads", type=integer(1, 64), default=2, help="physics threads (default 2)")
     rt.add_argument("--no-record", dest="record", action="store_false", help="do not write a bag")
     rt.add_argument("--seconds", type=number(0.0, 86400.0, lo_open=True), default=5.0,
@@ -66,8 +67,6 @@ def _env(args: argparse.Namespace) -> int:
 
     from pacer_plus_core.env.pedestrian_env import EnvConfig, PedestrianEnv
 
-    if args.envs < 1 or not (args.seconds > 0):
-        raise ValueError("--envs must be >= 1 and --seconds > 0")
     t0 = time.perf_counter()
     env = PedestrianEnv(EnvConfig(num_envs=args.envs, terrain=args.terrain, pool_plans=8))
     env.reset()
@@ -118,21 +117,16 @@ def _runtime(args: argparse.Namespace) -> int:
     from pacer_plus_core.terrain import make_terrain
     from pacer_plus_core.trajectory import SamplerConfig, next_path, sample_trajectory_on
 
-    counts = [int(c) for c in args.pedestrians.split(",") if c.strip()]
-    kin_counts = [int(c) for c in args.kinematic.split(",") if c.strip()]
-    if min(counts + kin_counts, default=0) < 1 or not counts + kin_counts:
-        raise ValueError("--pedestrians / --kinematic must list positive counts")
+    phys_counts, kin_counts = args.pedestrians, args.kinematic  # lists of positive counts (cli.args.counts)
     if args.policy:
         from pacer_plus_core.policy import Policy
 
         policy, name = Policy(args.policy), str(args.policy)
     else:
         policy, name = _default_policy()
-    if not 5.0 <= args.terrain_size <= 500.0:
-        raise ValueError("--terrain-size must be within 5-500 m")
     terrain = make_terrain("curb", seed=0, size=args.terrain_size)
     results = []
-    for mode, n in [("physics", c) for c in counts] + [("kinematic", c) for c in kin_counts]:
+    for mode, n in [("physics", c) for c in phys_counts] + [("kinematic", c) for c in kin_counts]:
         rng = np.random.default_rng(0)
         sim = Simulation(terrain, policy=policy if mode == "physics" else None, threads=args.threads)
         t0 = time.perf_counter()
@@ -187,10 +181,6 @@ def _runtime(args: argparse.Namespace) -> int:
 def _reliability(args: argparse.Namespace) -> int:
     from pacer_plus_core import reliability
 
-    if min(args.inputs, args.trials, args.churn, args.soak_pedestrians) < 0 or args.flood_seconds <= 0 \
-            or args.soak_minutes < 0:  # fmt: skip
-        raise ValueError("--inputs, --trials, --churn and --soak-pedestrians must be >= 0, --flood-seconds > 0 "
-                         "and --soak-minutes >= 0")  # fmt: skip
     t0 = time.perf_counter()
     only = tuple(c.strip() for c in (args.channels or "").split(",") if c.strip())
     out = reliability.run_all(args.inputs, args.trials, args.churn, args.flood_seconds, args.soak_minutes,

@@ -68,8 +68,6 @@ def run_demo(args: argparse.Namespace) -> int:
     """Random street → bag (+ video, default ``OUT/demo.gif``)."""
     from pacer_plus_core.runtime.scenario import random_street
 
-    if not (1 <= args.pedestrians <= 200) or not (0 < args.seconds <= 600):
-        raise ValueError("--pedestrians must be 1-200 and --seconds 0-600")
     args.video = args.video or args.out / "demo.gif"
     return _report(_session(random_street(args.pedestrians, args.seconds, args.seed), args), args.json)
 
@@ -78,7 +76,5 @@ def run_scenario(args: argparse.Namespace) -> int:
     """Scenario file → bag (+ video)."""
     from pacer_plus_core.runtime.scenario import load_scenario
 
-    if args.seconds is not None and not (0 < args.seconds <= 3600):
-        raise ValueError("--seconds must be within 0-3600")
     scenario = load_scenario(args.scenario)
     return _report(_session(scenario, args, args.seconds), args.json)

@@ -63,8 +63,6 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"unknown --parts {args.parts!r}; valid: {', '.join(p.value for p in cv.BodyPart)}")
     config = PlannerConfig()
     if args.path_smoothing is not None:
-        if not 0 <= args.path_smoothing <= 5:  # NaN fails too
-            raise ValueError(f"--path-smoothing must be between 0 and 5 s, got {args.path_smoothing}")
         config = dataclasses.replace(config, path_smoothing=args.path_smoothing)
     db = default_database()
     t0 = time.perf_counter()

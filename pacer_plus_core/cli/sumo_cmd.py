@@ -59,8 +59,6 @@ def run(args: argparse.Namespace) -> int:
     from pacer_plus_core.sumo.town import make_town, write_scenario
 
     logging.basicConfig(level=logging.WARNING, format="%(name)s: %(levelname)s: %(message)s")
-    if not (0 < args.duration <= 3600) or args.physics_radius < 0 or args.max_physics < 0:
-        raise ValueError("--duration must be within 0-3600 s, --physics-radius and --max-physics >= 0")
     focus = parse_focus(args.focus, "--focus")
     scenario = args.out / "scenario"
     try:

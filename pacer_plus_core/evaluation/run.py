@@ -269,6 +269,6 @@ def run_suite(cases: list[Case], policy=None, stops: str = "suite", repeats: int
     report = {"cases": rows, "aggregate": aggregate(rows),
               "policy": "kinematic planner (no policy)" if policy is None else f"{policy.samples} samples",
               "stops": stops, "assist": None if policy is None else float(policy.assist),
-              "assist_boost": None if policy is None else float(policy.assist_gains.get("assist_boost", 0.0)),
+              "assist_boost": None if policy is None else policy.assist_boost,
               "physics": dataclasses.asdict(policy.physics) if hasattr(policy, "physics") else None}  # fmt: skip
     return report

@@ -176,6 +176,11 @@ class Policy:
         """Physics the policy was trained with and is run with (files before 2026-12-18 recorded only
         the rate ``physics_hz``: they ran with MuJoCo's default contacts)."""
 
+    @property
+    def assist_boost(self) -> float:
+        """The assist's scale for a body about to fall (0: no boost; ``env.control.boosted_scale``)."""
+        return float(self.assist_gains.get("assist_boost", 0.0))
+
     def env_overrides(self) -> dict:
         """The ``EnvConfig`` fields a runner must match to run this policy as trained."""
         return {"with_prior": self.with_prior, "residual_actions": self.residual, "action_scale": self.action_scale,

@@ -473,8 +473,7 @@ class Simulation:
         Keys: ``env.control.AssistTally.figures``'s (None without physics frames), ``assist_releases``,
         ``assist`` and ``assist_boost`` (the policy's scale and its scale near a fall; None without a policy).
         """
-        scale, boost = (None, None) if self.policy is None else (float(self.policy.assist), float(
-            self.policy.assist_gains.get("assist_boost", 0.0)))  # fmt: skip
+        scale, boost = (None, None) if self.policy is None else (float(self.policy.assist), self.policy.assist_boost)
         return {**self.assist_tally.figures(), "assist_releases": self.assist_releases, "assist": scale,
                 "assist_boost": boost}
 

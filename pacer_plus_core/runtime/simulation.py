@@ -265,18 +265,12 @@ class Simulation:
     def _plan(self, p: Pedestrian, traj: Trajectory, offset_tick: int, content_start: float | None = None,
               blend: bool = False) -> None:  # fmt: skip
         """Plan ``traj`` for ``p``; trajectory time 0 is at ``offset_tick``; content from ``content_start``."""
-        result, warnings = self._compute_plan(p, traj, content_start)
+        t0 = _time.perf_counter()
+        result, warnings = planning.plan_with_content(traj, p.content, p.parts, self.terrain, content_start)
+        self.timing["planner"] += _time.perf_counter() - t0
         for w in warnings:
             self._warn(p, w)
         self._apply_plan(p, result, offset_tick, blend=blend)
-
-    def _compute_plan(self, p: Pedestrian, traj: Trajectory,
-                      content_start: float | None = None) -> tuple[PlanResult, list[str]]:  # fmt: skip
-        """The plan of ``traj`` with ``p``'s content, and the warnings met; changes nothing (thread-safe)."""
-        t0 = _time.perf_counter()
-        out = planning.plan_with_content(traj, p.content, p.parts, self.terrain, content_start)
-        self.timing["planner"] += _time.perf_counter() - t0
-        return out
 
     def _apply_plan(self, p: Pedestrian, result: PlanResult, offset_tick: int, blend: bool = False) -> None:
         """Make ``result`` ``p``'s plan.

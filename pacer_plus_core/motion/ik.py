@@ -12,7 +12,7 @@ import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
-from pacer_plus_core.motion.skeleton import Skeleton, default_skeleton, forward_kinematics, global_to_local
+from pacer_plus_core.motion.skeleton import LEG_BODIES, Skeleton, default_skeleton, forward_kinematics
 
 LEGS = (("L_Hip", "L_Knee", "L_Ankle"), ("R_Hip", "R_Knee", "R_Ankle"))
 _REACH = 0.999  # never ask for a fully straight knee: the solution is singular there
@@ -85,8 +85,7 @@ def leg_ik(
         New ``(T, 24, 4)`` local rotations.
     """
     skel = skeleton or default_skeleton()
-    pos, glob = forward_kinematics(local_rot, root_pos, skel)
-    glob = glob.copy()
+    pos, glob = forward_kinematics(local_rot, root_pos, skel, bodies=LEG_BODIES)  # only the legs change
     for side, (hip_n, knee_n, ankle_n) in enumerate(LEGS):
         h, k, a = cv.BODY_INDEX[hip_n], cv.BODY_INDEX[knee_n], cv.BODY_INDEX[ankle_n]
         thigh, shank = np.linalg.norm(skel.offsets[k]), np.linalg.norm(skel.offsets[a])
@@ -113,4 +112,8 @@ def leg_ik(
             glob[:, toe] = rot.quat_mul(extra, glob[:, toe])
             glob[:, a] = foot_rotations[:, side]
         # otherwise glob[:, a] (the foot) keeps its animated world orientation
-    return global_to_local(glob)
+    out = local_rot.copy()
+    legs = np.arange(1, LEG_BODIES)
+    parents = np.array(cv.PARENTS)[legs]
+    out[:, legs] = rot.quat_mul(rot.quat_conjugate(glob[:, parents]), glob[:, legs])
+    return out

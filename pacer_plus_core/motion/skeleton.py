@@ -60,8 +60,13 @@ def default_skeleton() -> Skeleton:
     return Skeleton.from_body(design_body(BodyParams()))
 
 
+LEG_BODIES = 9
+"""The pelvis and both legs are bodies 0-8 (``cv.BODY_NAMES`` is depth first): ``forward_kinematics(...,
+bodies=LEG_BODIES)`` computes only them, for code that needs only the feet."""
+
+
 def forward_kinematics(
-    local_rot: np.ndarray, root_pos: np.ndarray, skeleton: Skeleton | None = None
+    local_rot: np.ndarray, root_pos: np.ndarray, skeleton: Skeleton | None = None, bodies: int = cv.NUM_BODIES
 ) -> tuple[np.ndarray, np.ndarray]:
     """Global joint positions and rotations.
 
@@ -70,30 +75,43 @@ def forward_kinematics(
             relative to the parent body.
         root_pos: ``(T, 3)`` world position of the pelvis joint (m).
         skeleton: the body; ``default_skeleton()`` when None.
+        bodies: only the first ``bodies`` bodies (every body's parent comes before it; ``LEG_BODIES``:
+            the pelvis and the legs, a third of the work).
 
     Returns:
-        ``(positions (T, 24, 3), rotations (T, 24, 4))`` in the world frame.
+        ``(positions (T, bodies, 3), rotations (T, bodies, 4))`` in the world frame.
     """
     skel = skeleton or default_skeleton()
     t = local_rot.shape[0]
-    pos = np.empty((t, cv.NUM_BODIES, 3))
-    grot = np.empty((t, cv.NUM_BODIES, 4))
+    pos = np.empty((t, bodies, 3))
+    grot = np.empty((t, bodies, 4))
     pos[:, 0] = root_pos
     grot[:, 0] = local_rot[:, 0]
-    for j in range(1, cv.NUM_BODIES):
-        p = cv.PARENTS[j]
-        pos[:, j] = pos[:, p] + rot.quat_apply(grot[:, p], skel.offsets[j])
-        grot[:, j] = rot.quat_mul(grot[:, p], local_rot[:, j])
+    for joints, parents in _depth_levels(bodies):  # all joints of one depth at once (8 steps, not 23)
+        pos[:, joints] = pos[:, parents] + rot.quat_apply(grot[:, parents], skel.offsets[joints])
+        grot[:, joints] = rot.quat_mul(grot[:, parents], local_rot[:, joints])
     return pos, grot
+
+
+@cache
+def _depth_levels(bodies: int) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    """``(joints, their parents)`` for each depth of the tree below the root (bodies below ``bodies``)."""
+    depth = [0] * bodies
+    for j in range(1, bodies):
+        depth[j] = depth[cv.PARENTS[j]] + 1
+    levels = []
+    for d in range(1, max(depth, default=0) + 1):
+        joints = np.array([j for j in range(bodies) if depth[j] == d])
+        levels.append((joints, np.array([cv.PARENTS[j] for j in joints])))
+    return tuple(levels)
 
 
 def global_to_local(global_rot: np.ndarray) -> np.ndarray:
     """Inverse of the rotation part of FK: ``(..., 24, 4)`` world rotations to parent-relative."""
     local = np.empty_like(global_rot)
     local[..., 0, :] = global_rot[..., 0, :]
-    for j in range(1, cv.NUM_BODIES):
-        p = cv.PARENTS[j]
-        local[..., j, :] = rot.quat_mul(rot.quat_conjugate(global_rot[..., p, :]), global_rot[..., j, :])
+    parents = list(cv.PARENTS[1:])
+    local[..., 1:, :] = rot.quat_mul(rot.quat_conjugate(global_rot[..., parents, :]), global_rot[..., 1:, :])
     return local
 
 

@@ -9,7 +9,8 @@ is divided by its mean standard deviation and weighted, so one KD-tree distance 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
+from types import SimpleNamespace
 
 import numpy as np
 from scipy.ndimage import minimum_filter1d
@@ -20,7 +21,7 @@ from pacer_plus_core import rotations as rot
 from pacer_plus_core.metrics import foot as foot_metrics
 from pacer_plus_core.motion import clip as mc
 from pacer_plus_core.motion.clip import MotionClip
-from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics
+from pacer_plus_core.motion.skeleton import LEG_BODIES, default_skeleton, forward_kinematics, sole_positions
 
 HORIZONS = (10, 20, 30)
 """Future sample offsets (frames at 30 fps)."""
@@ -83,6 +84,26 @@ class MotionDatabase:
     tree: cKDTree
     tree_index: np.ndarray
     future_dist: np.ndarray
+
+    @cached_property
+    def rows(self) -> SimpleNamespace:
+        """Per-frame columns as Python lists, for loops that read one frame at a time (the planner's).
+
+        ``has_next``, ``segment``, ``future_dist`` (lists of ``len(PACE_HORIZONS)``), ``root_x``,
+        ``root_y``, ``root_z``, ``yaw``, ``standing`` (the frame is from the idle clip).
+        """
+        standing = np.array([clip_style(n) == "idle" for n in self.names])[self.segment]
+        return SimpleNamespace(has_next=self.has_next.tolist(), segment=self.segment.tolist(),
+                               future_dist=self.future_dist.tolist(), root_x=self.root_pos[:, 0].tolist(),
+                               root_y=self.root_pos[:, 1].tolist(), root_z=self.root_pos[:, 2].tolist(),
+                               yaw=self.yaw.tolist(), standing=standing.tolist())  # fmt: skip
+
+    @cached_property
+    def sole_clearance(self) -> np.ndarray:
+        """``(F, 2)`` height (m) of each foot's lowest sole point above the clip's ground."""
+        skel = default_skeleton()
+        soles = sole_positions(*forward_kinematics(self.local_rot, self.root_pos, bodies=LEG_BODIES))[..., 2]
+        return np.stack([soles[:, skel.sole_foot == f].min(axis=1) for f in (0, 1)], axis=1)
 
     @property
     def num_frames(self) -> int:

@@ -12,6 +12,7 @@ twists at the hip instead.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,7 +20,7 @@ import numpy as np
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.motion.ik import leg_ik
-from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics, sole_positions
+from pacer_plus_core.motion.skeleton import LEG_BODIES, default_skeleton, forward_kinematics, sole_positions
 
 _ANKLES = (cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"])
 _TOES = (cv.BODY_INDEX["L_Toe"], cv.BODY_INDEX["R_Toe"])
@@ -90,32 +91,36 @@ def lock_targets(
         contacts: ``(T, 2, 2)`` [frame, foot, (ankle, toe)] planted.
         cfg: settings.
     """
-    targets = ankles.copy()
-    for foot in (0, 1):
+    out = ankles.copy()
+    shown_ankles, shown_toes, planted = ankles.tolist(), toes.tolist(), contacts.tolist()  # one frame at a time:
+    for foot in (0, 1):  # Python floats (numpy's overhead on 3-vectors was most of a plan's foot lock)
         pin = None  # (kind, position)
         release = 0
-        offset = np.zeros(3)  # target - animation at the last pinned frame
-        for t in range(ankles.shape[0]):
-            a, toe = ankles[t, foot], toes[t, foot]
-            kind = "ankle" if contacts[t, foot, 0] else "toe" if contacts[t, foot, 1] else None
+        offset = (0.0, 0.0, 0.0)  # target - animation at the last pinned frame
+        for t in range(len(shown_ankles)):
+            a, toe = shown_ankles[t][foot], shown_toes[t][foot]
+            kind = "ankle" if planted[t][foot][0] else "toe" if planted[t][foot][1] else None
             if kind is None:
                 pin = None
                 if release > 0:
-                    targets[t, foot] = a + offset * _ease(release, cfg.release_frames)
+                    e = _ease(release, cfg.release_frames)
+                    out[t, foot] = (a[0] + offset[0] * e, a[1] + offset[1] * e, a[2] + offset[2] * e)
                     release -= 1
                 continue
             joint = a if kind == "ankle" else toe
-            if pin is None or pin[0] != kind or np.linalg.norm(joint[:2] - pin[1][:2]) > cfg.max_drift:
+            if pin is None or pin[0] != kind or math.hypot(joint[0] - pin[1][0], joint[1] - pin[1][1]) > cfg.max_drift:
                 # a new pin starts where the (possibly already pinned) foot is now shown
-                shown = a + (offset if release or pin is not None else 0.0)
-                pin = (kind, shown if kind == "ankle" else shown + (toe - a))
-            targets[t, foot] = pin[1] if kind == "ankle" else pin[1] + (a - toe)
+                o = offset if release or pin is not None else (0.0, 0.0, 0.0)
+                shown = [a[k] + o[k] for k in range(3)]
+                pin = (kind, shown if kind == "ankle" else [shown[k] + (toe[k] - a[k]) for k in range(3)])
+            target = pin[1] if kind == "ankle" else [pin[1][k] + (a[k] - toe[k]) for k in range(3)]
             # never above the animated foot: a pin made while a blend still held the foot in the air
             # (walk -> idle) kept a standing foot up to 7 cm above the ground (2026-12-18)
-            targets[t, foot, 2] = min(targets[t, foot, 2], a[2])
-            offset = targets[t, foot] - a
+            target = (target[0], target[1], min(target[2], a[2]))
+            out[t, foot] = target
+            offset = (target[0] - a[0], target[1] - a[1], target[2] - a[2])
             release = cfg.release_frames
-    return targets
+    return out
 
 
 def _smoothstep(u):
@@ -217,7 +222,7 @@ def place_feet(
         padded = np.pad(raw, k, mode="edge")
         ground_root = np.convolve(padded, np.ones(2 * k + 1) / (2 * k + 1), mode="same")[k:-k]
         root[:, 2] += ground_root
-    pos, grot = forward_kinematics(local_rot, root)
+    pos, grot = forward_kinematics(local_rot, root, bodies=LEG_BODIES)
     ankles = pos[:, list(_ANKLES)].copy()
     soles = sole_positions(pos, grot)  # where the animated feet are, before any lift
     if clearance is not None:
@@ -257,7 +262,7 @@ def place_feet(
                                foot_rotations=None if feet is None else feet[rows])  # fmt: skip
     if cfg.footprint:
         ground = height_fn if height_fn is not None else (lambda xy: np.zeros(np.shape(xy)[:-1]))
-        pos, grot = forward_kinematics(out, root)
+        pos, grot = forward_kinematics(out, root, bodies=LEG_BODIES)
         lift = sole_lift(pos, grot, ground, cfg.max_penetration, cfg.ramp_frames)
         rows = np.flatnonzero(lift.any(axis=1))
         if len(rows):  # solve again only the frames that move
@@ -311,7 +316,7 @@ def _reach_drop(local_rot: np.ndarray, root_pos: np.ndarray, targets: np.ndarray
     17). The largest shortfall of a planted foot is held over ``frames`` frames before and after,
     tapered linearly, so the root moves smoothly.
     """
-    pos, _ = forward_kinematics(local_rot, root_pos)
+    pos, _ = forward_kinematics(local_rot, root_pos, bodies=LEG_BODIES)
     short = np.where(planted, pos[:, list(_ANKLES), 2] - targets[..., 2], 0.0).max(axis=1)
     return _held_tapered(np.where(short > REACH_TOLERANCE, short, 0.0), frames)
 

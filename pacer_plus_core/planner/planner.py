@@ -22,8 +22,7 @@ import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
-from pacer_plus_core.motion.skeleton import default_skeleton, forward_kinematics, sole_positions
-from pacer_plus_core.planner.database import HORIZONS, PACE_HORIZONS, MotionDatabase, clip_style, default_database
+from pacer_plus_core.planner.database import HORIZONS, PACE_HORIZONS, MotionDatabase, default_database
 from pacer_plus_core.planner.footlock import FootLockConfig, place_feet
 from pacer_plus_core.trajectory import Trajectory
 
@@ -191,64 +190,78 @@ def _pose_with_offset(offset: np.ndarray, base: np.ndarray, weight: np.ndarray) 
 
 def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_frames: int,
                  start_time: float) -> Playback:  # fmt: skip
-    """The motion-matching loop over ``n_frames`` frames from ``start_time``."""
+    """The motion-matching loop over ``n_frames`` frames from ``start_time``.
+
+    The per-frame bookkeeping runs on Python floats and lists (``MotionDatabase.rows``): on arrays of
+    two to four numbers numpy's call overhead was most of a plan's time.
+    """
     dt = 1.0 / cv.CONTROL_HZ
     end = start_time + n_frames * dt + max(cfg.lookahead, HORIZONS[-1] * dt, PACE_HORIZONS[-1] * dt) + 1.0
     followed = traj.smoothed(cfg.path_smoothing, span=(start_time - 1.0, end))
     path = _PathSamples.of(followed, start_time + np.arange(n_frames) * dt, cfg.lookahead)
+    rows = db.rows
     p = path.now[0].copy()
     theta = float(path.heading[0])
-    slack = cfg.speed_gate_slack * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]  # m, per pace horizon
-    still_slack = STILL_SLACK * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]
-    catch_up = np.minimum(np.array(PACE_HORIZONS) / HORIZONS[0], 1.0)  # fraction of the lag made up by each horizon
+    slack_a = cfg.speed_gate_slack * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]  # m, per pace horizon
+    still_slack_a = STILL_SLACK * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]
+    catch_up = [min(h / HORIZONS[0], 1.0) for h in PACE_HORIZONS]  # fraction of the lag made up by each horizon
+    slack = slack_a.tolist()
     # frames where the path stands still for the next second: there the band's upper slack is only the
     # idle clip's sway (a walk clip's own pause, 0.1 m/s, shuffled a stopped pedestrian in place)
-    still = np.linalg.norm(path.pace[:, -1] - path.now, axis=1) < STILL_PATH
+    still = (np.linalg.norm(path.pace[:, -1] - path.now, axis=1) < STILL_PATH).tolist()
+    now, ahead, heading, pace = path.now.tolist(), path.ahead.tolist(), path.heading.tolist(), path.pace.tolist()
+    gate = cfg.speed_gate
+    horizons = range(len(PACE_HORIZONS))
 
-    def pace_band(f: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(want, lo, hi)`` per pace horizon at frame ``f``."""
-        # the path's own displacement over each horizon plus the lag made up over a second
-        want = np.hypot(path.pace[f, :, 0] - path.now[f, 0] + catch_up * (path.now[f, 0] - p[0]),
-                        path.pace[f, :, 1] - path.now[f, 1] + catch_up * (path.now[f, 1] - p[1]))  # fmt: skip
-        return want, cfg.speed_gate * want - slack, want / cfg.speed_gate + (still_slack if still[f] else slack)
+    def pace_want(f: int, px: float, py: float) -> list[float]:
+        """The path's own displacement over each pace horizon plus the lag made up over a second."""
+        (nx, ny), pf = now[f], pace[f]
+        return [math.hypot(pf[h][0] - nx + catch_up[h] * (nx - px), pf[h][1] - ny + catch_up[h] * (ny - py))
+                for h in horizons]  # fmt: skip
+
+    def pace_band(f: int, want: list[float]) -> tuple[np.ndarray, np.ndarray]:
+        """``(lo, hi)`` per pace horizon at frame ``f``."""
+        w = np.array(want)
+        return gate * w - slack_a, w / gate + (still_slack_a if still[f] else slack_a)
 
     # the first frame: a moving path starts from the first walk frame's pose features; a path that
     # stands still is matched on the path and pace alone, so a pedestrian that starts standing starts
     # in the idle clip (not mid-stride, which shuffles at 1 m/s with a foot off the ground)
     q0 = _query(db, int(db.tree_index[0]), path, 0, p, theta)
     if still[0]:
-        i = db.query_start(q0, *pace_band(0)[1:])
+        i = db.query_start(q0, *pace_band(0, pace_want(0, float(p[0]), float(p[1]))))
     else:
         i, _ = db.query(q0)
-    standing = np.array([clip_style(n) == "idle" for n in db.names])[db.segment]
-    index = np.empty(n_frames, dtype=np.int64)
-    root_xy = np.empty((n_frames, 2))
-    yaw = np.empty(n_frames)
-    since = np.empty(n_frames)
-    offset_id = np.empty(n_frames, dtype=np.int64)
+    px, py = float(p[0]), float(p[1])
+    index = [0] * n_frames
+    root_xy = [(0.0, 0.0)] * n_frames
+    yaw = [0.0] * n_frames
+    since = [0.0] * n_frames
+    offset_id = [0] * n_frames
     offsets = [rot.quat_identity((cv.NUM_BODIES,))]
     z_offsets = [0.0]
     last_jump, last_jump_f = 0.0, 0
-    step_local = np.zeros(2)  # the root step last shown, in the character's heading frame
-    step_offset = np.zeros(2)  # shown minus new clip's step at the last transition (root_inertia)
+    step_x = step_y = 0.0  # the root step last shown, in the character's heading frame
+    off_x = off_y = 0.0  # shown minus new clip's step at the last transition (root_inertia)
     max_turn = cfg.max_turn_rate * dt
     max_yaw = cfg.max_yaw_rate * dt
+    keep = gate * cfg.speed_gate_keep
     for f in range(n_frames):
         t = start_time + f * dt
         if f > 0:
-            step_ok = bool(db.has_next[i])
+            step_ok = rows.has_next[i]
             jumped = False
             off_pace = False
-            if cfg.speed_gate > 0:
-                want, lo, hi = pace_band(f)
+            if gate > 0:
+                want = pace_want(f, px, py)
                 if step_ok and f - last_jump_f >= cfg.min_jump:  # keeping a frame takes a wider band than choosing one
-                    g = cfg.speed_gate * cfg.speed_gate_keep
-                    nxt = db.future_dist[i + 1]
-                    off_pace = not bool(((nxt >= g * want - slack) & (nxt <= want / g + slack)).all())
+                    nxt = rows.future_dist[i + 1]
+                    off_pace = not all(keep * want[h] - slack[h] <= nxt[h] <= want[h] / keep + slack[h]
+                                       for h in horizons)  # fmt: skip
             if not step_ok or off_pace or f % cfg.search_every == 0:
-                q = _query(db, i + 1 if step_ok else i, path, f, p, theta)
-                j, best = db.query_within(q, lo, hi) if cfg.speed_gate > 0 else db.query(q)
-                same = db.segment[j] == db.segment[i] and abs(j - (i + 1)) < cfg.min_jump
+                q = _query(db, i + 1 if step_ok else i, path, f, np.array((px, py)), theta)
+                j, best = db.query_within(q, *pace_band(f, want)) if gate > 0 else db.query(q)
+                same = rows.segment[j] == rows.segment[i] and abs(j - (i + 1)) < cfg.min_jump
                 # keep playing unless the best match is clearly better (fewer blends, less sliding)
                 # or the frame played is off the path's pace
                 worth = not step_ok or off_pace or best < db.distance(q, i + 1) - cfg.switch_margin
@@ -257,52 +270,54 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
                     w = _decay(cfg.blend_halflife, np.full(cv.NUM_BODIES, since[f - 1]))
                     shown = _pose_with_offset(offsets[offset_id[f - 1]], _detilt(db, i), w)
                     offsets.append(rot.quat_mul(shown, rot.quat_conjugate(_detilt(db, j))))
-                    z_prev = db.root_pos[i, 2] + z_offsets[offset_id[f - 1]] * float(w[0])
-                    z_offsets.append(z_prev - db.root_pos[j, 2])
+                    z_prev = rows.root_z[i] + z_offsets[offset_id[f - 1]] * float(w[0])
+                    z_offsets.append(z_prev - rows.root_z[j])
                     last_jump, last_jump_f = t, f
                     i, jumped = j, True
             if not jumped:
                 i += 1
             # root motion of the clip, in the character's heading frame
-            prev = i - 1 if db.has_next[i - 1] and db.segment[i - 1] == db.segment[i] else i
-            dx, dy = db.root_pos[i, 0] - db.root_pos[prev, 0], db.root_pos[i, 1] - db.root_pos[prev, 1]
-            rel = theta - db.yaw[prev]
+            prev = i - 1 if rows.has_next[i - 1] and rows.segment[i - 1] == rows.segment[i] else i
+            dx, dy = rows.root_x[i] - rows.root_x[prev], rows.root_y[i] - rows.root_y[prev]
+            rel = theta - rows.yaw[prev]
             c, s = math.cos(rel), math.sin(rel)
             sx, sy = c * dx - s * dy, s * dx + c * dy
             if cfg.root_inertia:
                 cl, sl = math.cos(theta), math.sin(theta)
-                local = np.array([cl * sx + sl * sy, -sl * sx + cl * sy])  # heading frame
+                lx, ly = cl * sx + sl * sy, -sl * sx + cl * sy  # heading frame
                 if jumped:
-                    step_offset = step_local - local
-                local = local + step_offset * float(_decay(cfg.blend_halflife, np.array(t - last_jump)))
-                step_local = local
-                sx, sy = cl * local[0] - sl * local[1], sl * local[0] + cl * local[1]
+                    off_x, off_y = step_x - lx, step_y - ly
+                k = math.exp(-math.log(2.0) * (t - last_jump) / cfg.blend_halflife)
+                lx, ly = lx + off_x * k, ly + off_y * k
+                step_x, step_y = lx, ly
+                sx, sy = cl * lx - sl * ly, sl * lx + cl * ly
             theta_before = theta
-            theta += _wrap(db.yaw[i] - db.yaw[prev])
-            p[0] += sx
-            p[1] += sy
+            theta += _wrap(rows.yaw[i] - rows.yaw[prev])
+            px += sx
+            py += sy
             # correction toward the path, bounded by the clip's own motion
-            ex, ey = cfg.correction_gain * (path.now[f, 0] - p[0]), cfg.correction_gain * (path.now[f, 1] - p[1])
+            ex, ey = cfg.correction_gain * (now[f][0] - px), cfg.correction_gain * (now[f][1] - py)
             # a standing pedestrian's root is not slid over its planted feet (it leaned up to 12 cm
             # past them, training/lab/LOG.md 2026-12-18); one too far from the path is walked there by the
             # pace band instead
-            allowed = cfg.correction_fraction * math.hypot(sx, sy) + (0.0 if standing[i] else cfg.correction_floor)
+            allowed = cfg.correction_fraction * math.hypot(sx, sy) + (0.0 if rows.standing[i] else cfg.correction_floor)
             n = math.hypot(ex, ey)
             k = 1.0 if n <= allowed else allowed / n
-            p[0] += ex * k
-            p[1] += ey * k
-            ax, ay = path.ahead[f, 0] - p[0], path.ahead[f, 1] - p[1]
-            target = math.atan2(ay, ax) if math.hypot(ax, ay) > 0.25 else float(path.heading[f])
+            px += ex * k
+            py += ey * k
+            ax, ay = ahead[f][0] - px, ahead[f][1] - py
+            target = math.atan2(ay, ax) if math.hypot(ax, ay) > 0.25 else heading[f]
             theta = _wrap(theta + min(max(cfg.heading_gain * _wrap(target - theta), -max_turn), max_turn))
             if cfg.max_yaw_rate > 0:
                 turn = _wrap(theta - theta_before)
                 theta = _wrap(theta_before + min(max(turn, -max_yaw), max_yaw))
         index[f] = i
-        root_xy[f] = p
+        root_xy[f] = (px, py)
         yaw[f] = theta
         since[f] = t - last_jump
         offset_id[f] = len(offsets) - 1
-    return Playback(index, root_xy, yaw, since, offset_id, np.stack(offsets), np.array(z_offsets))
+    return Playback(np.array(index, dtype=np.int64), np.array(root_xy), np.array(yaw), np.array(since),
+                    np.array(offset_id, dtype=np.int64), np.stack(offsets), np.array(z_offsets))  # fmt: skip
 
 
 def assemble(db: MotionDatabase, play: Playback, cfg: PlannerConfig) -> tuple[np.ndarray, np.ndarray]:
@@ -344,9 +359,7 @@ def plan_locomotion(
     play = run_matching(traj, db, config, n, t0)
     local, root = assemble(db, play, config)
     if config.foot_lock:
-        src = sole_positions(*forward_kinematics(db.local_rot[play.index], db.root_pos[play.index]))[..., 2]
-        feet = default_skeleton().sole_foot
-        clearance = np.stack([src[:, feet == f].min(axis=1) for f in (0, 1)], axis=1)
+        clearance = db.sole_clearance[play.index]
         lock = FootLockConfig(hold_heading=config.hold_foot_heading, footprint=config.footprint_support)
         local, root = place_feet(local, root, db.contacts[play.index], height_fn, lock, clearance=clearance)
     elif height_fn is not None:

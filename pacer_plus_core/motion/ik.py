@@ -56,8 +56,8 @@ def _knee_flexion_for_distance(hip, knee, ankle, axis, target_dist, flexion):
     r, phi = np.hypot(b, c), np.arctan2(c, b)
     turn = np.arccos(np.clip((target_dist**2 - a) / np.maximum(r, 1e-12), -1.0, 1.0))
     cands = np.stack([phi + turn, phi - turn], axis=-1)
-    cands = lo[:, None] + np.mod(cands - lo[:, None], 2.0 * np.pi)  # into [lo, lo + 2 pi)
-    inside = np.where(cands <= hi[:, None], cands, np.inf).min(axis=-1)
+    cands = lo[..., None] + np.mod(cands - lo[..., None], 2.0 * np.pi)  # into [lo, lo + 2 pi)
+    inside = np.where(cands <= hi[..., None], cands, np.inf).min(axis=-1)
     t2 = target_dist**2
     return np.where(t2 >= dist2(lo), lo, np.where(t2 <= dist2(hi), hi, np.where(np.isfinite(inside), inside, hi)))
 
@@ -86,32 +86,35 @@ def leg_ik(
     """
     skel = skeleton or default_skeleton()
     pos, glob = forward_kinematics(local_rot, root_pos, skel, bodies=LEG_BODIES)  # only the legs change
-    for side, (hip_n, knee_n, ankle_n) in enumerate(LEGS):
-        h, k, a = cv.BODY_INDEX[hip_n], cv.BODY_INDEX[knee_n], cv.BODY_INDEX[ankle_n]
-        thigh, shank = np.linalg.norm(skel.offsets[k]), np.linalg.norm(skel.offsets[a])
-        target = ankle_targets[:, side]
-        dist = np.clip(np.linalg.norm(target - pos[:, h], axis=-1), abs(thigh - shank) + 1e-3, _REACH * (thigh + shank))
-        axis = rot.quat_apply(glob[:, k], np.array([0.0, 1.0, 0.0]))  # the knee's flexion hinge
-        flexion = rot.quat_to_euler_xyz(rot.quat_mul(rot.quat_conjugate(glob[:, h]), glob[:, k]))[:, 1]
-        delta = _knee_flexion_for_distance(pos[:, h], pos[:, k], pos[:, a], axis, dist, flexion)
-        q_knee = rot.quat_from_axis_angle(axis * delta[:, None])
-        ankle_new = pos[:, k] + rot.quat_apply(q_knee, pos[:, a] - pos[:, k])
-        q_hip = _rotation_between(ankle_new - pos[:, h], target - pos[:, h])
-        glob[:, h] = rot.quat_mul(q_hip, glob[:, h])
-        glob[:, k] = rot.quat_mul(q_hip, rot.quat_mul(q_knee, glob[:, k]))
-        if foot_rotations is not None:
-            extra = rot.quat_mul(foot_rotations[:, side], rot.quat_conjugate(glob[:, a]))
-            line = target - pos[:, h]
-            line /= np.linalg.norm(line, axis=-1, keepdims=True)
-            # the vertical part of the foot's extra turn, about the hip-target line
-            twist = rot.quat_to_axis_angle(extra)[:, 2:3] * line[:, 2:3] * line
-            q_twist = rot.quat_from_axis_angle(twist)
-            glob[:, h] = rot.quat_mul(q_twist, glob[:, h])
-            glob[:, k] = rot.quat_mul(q_twist, glob[:, k])
-            toe = cv.BODY_INDEX[ankle_n.replace("Ankle", "Toe")]
-            glob[:, toe] = rot.quat_mul(extra, glob[:, toe])
-            glob[:, a] = foot_rotations[:, side]
-        # otherwise glob[:, a] (the foot) keeps its animated world orientation
+    h, k, a, toe = (np.array([cv.BODY_INDEX[n.replace("Ankle", part)] for n in (LEGS[0][2], LEGS[1][2])])
+                    for part in ("Hip", "Knee", "Ankle", "Toe"))  # fmt: skip
+    # both legs at once: (T, 2, ...) arrays, side second
+    thigh, shank = np.linalg.norm(skel.offsets[k], axis=-1), np.linalg.norm(skel.offsets[a], axis=-1)
+    target = ankle_targets
+    p_h, p_k, p_a = pos[:, h], pos[:, k], pos[:, a]
+    g_h, g_k = glob[:, h], glob[:, k]
+    dist = np.clip(np.linalg.norm(target - p_h, axis=-1), abs(thigh - shank) + 1e-3, _REACH * (thigh + shank))
+    axis = rot.quat_apply(g_k, np.array([0.0, 1.0, 0.0]))  # the knee's flexion hinge
+    flexion = rot.quat_to_euler_xyz(rot.quat_mul(rot.quat_conjugate(g_h), g_k))[..., 1]
+    delta = _knee_flexion_for_distance(p_h, p_k, p_a, axis, dist, flexion)
+    q_knee = rot.quat_from_axis_angle(axis * delta[..., None])
+    ankle_new = p_k + rot.quat_apply(q_knee, p_a - p_k)
+    q_hip = _rotation_between(ankle_new - p_h, target - p_h)
+    g_h = rot.quat_mul(q_hip, g_h)
+    g_k = rot.quat_mul(q_hip, rot.quat_mul(q_knee, g_k))
+    if foot_rotations is not None:
+        extra = rot.quat_mul(foot_rotations, rot.quat_conjugate(glob[:, a]))
+        line = target - p_h
+        line /= np.linalg.norm(line, axis=-1, keepdims=True)
+        # the vertical part of the foot's extra turn, about the hip-target line
+        twist = rot.quat_to_axis_angle(extra)[..., 2:3] * line[..., 2:3] * line
+        q_twist = rot.quat_from_axis_angle(twist)
+        g_h = rot.quat_mul(q_twist, g_h)
+        g_k = rot.quat_mul(q_twist, g_k)
+        glob[:, toe] = rot.quat_mul(extra, glob[:, toe])
+        glob[:, a] = foot_rotations
+    # otherwise glob[:, a] (the foot) keeps its animated world orientation
+    glob[:, h], glob[:, k] = g_h, g_k
     out = local_rot.copy()
     legs = np.arange(1, LEG_BODIES)
     parents = np.array(cv.PARENTS)[legs]

@@ -20,6 +20,9 @@ def _common(p: argparse.ArgumentParser, out_default: str) -> None:
                    help="run the policy with this virtual-assistant scale (0-1: a capped pelvis wrench toward the "
                    "reference, reported as assist_force; 0 = unassisted physics; default: the policy file's)")
     p.add_argument("--assist-boost", type=ASSIST, metavar="SCALE", help=BOOST_HELP)
+    p.add_argument("--processes", type=integer(1, 256), default=1,
+                   help="split the pedestrians over this many runtime processes, one physics thread each "
+                   "(default 1: one process, physics in threads); the bag is the same")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.add_argument("--json", action="store_true", help="print the JSON summary")
 
@@ -61,7 +64,8 @@ def _session(scenario, args, seconds=None) -> dict:
     if policy is None:
         print("pacer-plus: no policy loaded: every pedestrian is KINEMATIC (planner playback, no physics)",
               file=sys.stderr)  # fmt: skip
-    return run_session(scenario, policy, args.out, video=args.video, seconds=seconds, progress=not args.no_progress)
+    return run_session(scenario, policy, args.out, video=args.video, seconds=seconds, progress=not args.no_progress,
+                       processes=args.processes)
 
 
 def run_demo(args: argparse.Namespace) -> int:

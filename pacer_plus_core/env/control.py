@@ -54,6 +54,17 @@ class AssistTally:
             self.torque_total += float(torque.sum())
             self.torque_peak = max(self.torque_peak, float(torque.max(initial=0.0)))
 
+    def merge(self, other: AssistTally) -> None:
+        """Add another tally's frames to this one (the runtime's processes, ``runtime.shards``)."""
+        self.count += other.count
+        self.total += other.total
+        self.total_bw += other.total_bw
+        self.busy += other.busy
+        self.peak = max(self.peak, other.peak)
+        self.torque_total += other.torque_total
+        self.torque_peak = max(self.torque_peak, other.torque_peak)
+        self.hist += other.hist
+
     def figures(self) -> dict[str, float | None]:
         """The ``ASSIST_KEYS`` figures (None before any frame)."""
         if not self.count:

@@ -66,8 +66,11 @@ def resolve_policy(spec: str | None, assist: float | None = None, boost: float |
 
 def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None, seconds: float | None = None,
                 progress: bool = True, video_fps: int | None = None,
-                observer: Callable[[float, list], None] | None = None) -> dict:  # fmt: skip
+                observer: Callable[[float, list], None] | None = None, processes: int = 1) -> dict:  # fmt: skip
     """Simulate ``scenario`` with ``policy`` into ``out/bag`` (replaced), optionally render ``video``.
+
+    ``processes`` > 1: the pedestrians are split over that many runtime processes
+    (``shards.ShardedSimulation``, one physics thread each); the bag and the summary are the same kind.
 
     Returns the summary: ``pedestrians``, ``sim_seconds``, ``wall_seconds``, ``realtime_factor``
     (simulated over wall seconds of simulation and recording, rendering excluded), ``falls``, ``bag``,
@@ -86,7 +89,12 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
         shutil.rmtree(bag_path)
     duration = float(seconds if seconds is not None else scenario.duration)
     terrain = make_terrain(scenario.terrain, seed=scenario.terrain_seed, size=scenario.terrain_size)
-    sim = Simulation(terrain, policy=policy, seed=scenario.seed)
+    if processes > 1:
+        from pacer_plus_core.runtime.shards import ShardedSimulation
+
+        sim = ShardedSimulation(terrain, policy=policy, processes=processes, seed=scenario.seed)
+    else:
+        sim = Simulation(terrain, policy=policy, seed=scenario.seed)
     t0 = time.perf_counter()
     sim.add_many([{"pid": p.pid, "trajectory": p.trajectory, "body": p.body, "content": p.content, "parts": p.parts,
                    "start_time": p.start, "mode": p.mode, "content_start": p.content_start}
@@ -175,7 +183,8 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
     if policy is None and any(p.mode is Mode.PHYSICS for p in scenario.pedestrians):
         warnings.insert(0, "no policy: physics pedestrians ran KINEMATIC (planner playback, no physics)")
     return {
-        "scenario": scenario.name, "pedestrians": len(scenario.pedestrians), "sim_seconds": round(sim_s, 3),
+        "scenario": scenario.name, "pedestrians": len(scenario.pedestrians), "processes": processes,
+        "sim_seconds": round(sim_s, 3),
         "wall_seconds": round(wall, 2), "realtime_factor": round(sim_s / max(wall, 1e-9), 3),
         "falls": int(sum(p.falls for p in states.values())), "bag": str(bag_path),
         "video": str(video) if video is not None and render_s else None, "messages": int(sum(rec.counts.values())),

@@ -251,7 +251,7 @@ class PedestrianNode(Node):
     def _on_path(self, pid: str, msg) -> None:
         try:
             traj = path_to_trajectory(msg, self.frame_id, float(self._param("default_speed")))
-            if pid in self.sim.pedestrians:  # planned off the publishing loop; a repeated path costs nothing
+            if self._known(pid):  # planned off the publishing loop; a repeated path costs nothing
                 self.sim.request_path(pid, traj)
             else:
                 d = self._defaults()
@@ -263,12 +263,12 @@ class PedestrianNode(Node):
         try:
             key = (tuple(msg.joint_names), tuple((tuple(pt.positions), pt.time_from_start.sec,
                                                   pt.time_from_start.nanosec) for pt in msg.points))  # fmt: skip
-            if self._last_motion.get(pid) == key and pid in self.sim.pedestrians:
+            if self._last_motion.get(pid) == key and self._known(pid):
                 return  # re-published unchanged: nothing to re-plan
             clip, bodies = joint_trajectory_to_clip(msg)
-            if pid not in self.sim.pedestrians:
+            if not self._known(pid):
                 raise MessageError(f"no pedestrian {pid!r} yet (publish its path first)")
-            self.sim.update(pid, content=clip, parts=bodies)
+            self.sim.request_content(pid, clip, bodies)  # planned off the publishing loop
             self._last_motion[pid] = key
         except (MessageError, ValueError, KeyError) as exc:
             self._warn(f"{self.prefix}/{pid}/motion rejected: {exc}")
@@ -284,11 +284,15 @@ class PedestrianNode(Node):
             except SumoError as exc:
                 self._warn(f"{exc}; {pid} walks without a SUMO mirror (cars do not see it)")
                 self.sim.add(pid, traj, **kwargs)
-        else:
-            self.sim.add(pid, traj, **kwargs)
+        else:  # planned off the publishing loop: it appears when its plan is ready
+            self.sim.request_add(pid, traj, **kwargs)
         self._subscribe(pid)
         self._announce(pid, body, traj)
-        self.get_logger().info(f"pedestrian {pid} spawned ({self.sim.mode_of(pid).value})")
+        self.get_logger().info(f"pedestrian {pid} spawned ({kwargs['mode']})")
+
+    def _known(self, pid: str) -> bool:
+        """A pedestrian of this node, or one whose spawn is still planning."""
+        return pid in self.sim.pedestrians or self.sim.pending(pid)
 
     def _announce(self, pid: str, body: BodyParams, traj) -> None:
         """Publishers and the latched URDF of a new pedestrian (and its bag entry)."""
@@ -318,9 +322,16 @@ class PedestrianNode(Node):
             self._spawn(pid, f["trajectory"], body, f["content"], f["parts"], f["start_delay"], f["mode"])
             return f"spawned {pid}"
         if msg.action == pmsg.PedestrianCommand.UPDATE:
-            if pid not in self.sim.pedestrians:
+            if not self._known(pid):
                 raise MessageError(f"command: no pedestrian {pid!r} to update")
-            self.sim.update(pid, trajectory=f.get("trajectory"), content=f["content"], parts=f["parts"], mode=f["mode"])
+            if f.get("trajectory") is not None:  # planned off the publishing loop, as a path topic's
+                self.sim.request_path(pid, f["trajectory"])
+            if f["content"] is not None or f["parts"] is not None:
+                self.sim.request_content(pid, f["content"], f["parts"])
+            if f["mode"]:
+                if pid not in self.sim.pedestrians:
+                    raise MessageError(f"command: {pid} is still being planned; send its mode again")
+                self.sim.update(pid, mode=f["mode"])
             return f"updated {pid}"
         raise MessageError(f"command: unknown action {msg.action}")
 
@@ -345,7 +356,7 @@ class PedestrianNode(Node):
         return response
 
     def _remove(self, pid: str) -> str:
-        if pid not in self.sim.pedestrians:
+        if not self._known(pid):
             return f"no pedestrian {pid!r}"
         if self.bridge is not None:
             self.bridge.remove_pedestrian(pid)
@@ -418,7 +429,8 @@ class PedestrianNode(Node):
         states = self.sim.states()
         if len(self._ped_pubs) > len(states):  # pedestrians the SUMO bridge let go of: their topics go too
             for pid in set(self._ped_pubs) - {s.pid for s in states} - set(self.sim.pedestrians):
-                self._forget(pid)
+                if not self.sim.pending(pid):  # (a spawn still planning keeps its topics)
+                    self._forget(pid)
         for s in states:  # pedestrians the SUMO bridge took over appear here first
             if s.pid not in self._ped_pubs:
                 p = self.sim.pedestrians[s.pid]

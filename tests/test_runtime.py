@@ -436,7 +436,7 @@ def test_a_late_background_plan_starts_its_path_afresh():
     requested = sim.tick
     for _ in range(60):
         sim.step()
-    while not sim._pending["a"][2].done():
+    while not sim._pending["a"].future.done():
         time.sleep(0.02)
     sim._collect_plans = collect
     sim.step()
@@ -446,6 +446,53 @@ def test_a_late_background_plan_starts_its_path_afresh():
     figures = sim.planner.lag_figures()
     assert figures["replans"] == 1 and figures["replans_late"] == 1 and figures["replan_lag_max_s"] >= 2.0, figures
     sim.close()
+
+
+def _wait_for_plans(sim, steps: int = 400) -> None:
+    """Step ``sim`` until no request is pending (the worker plans meanwhile)."""
+    import time
+
+    for _ in range(steps):
+        if not sim._pending:
+            return
+        time.sleep(0.02)
+        sim.step()
+    raise AssertionError("a background plan never came")
+
+
+def test_new_content_and_new_pedestrians_are_planned_off_the_loop():
+    """``request_content`` gives the plan ``update(content=...)`` gives at the same tick, and
+    ``request_add`` the one ``add`` gives; neither plans inside ``step``. A content request made
+    while a new path is still planning keeps the path; a refused id raises at once."""
+    direct, queued = Simulation("flat"), Simulation("flat")
+    for sim in (direct, queued):
+        sim.add("a", _walk(), mode="kinematic")
+        for _ in range(10):
+            sim.step()
+    direct.update("a", content="wave_right", parts="right_arm")
+    assert queued.request_content("a", "wave_right", "right_arm") and queued.pending("a")
+    queued.step()  # the plan is not ready within a frame: the old plan goes on
+    assert queued.pedestrians["a"].content is None
+    _wait_for_plans(queued)
+    a, b = direct.pedestrians["a"], queued.pedestrians["a"]
+    assert b.content == "wave_right" and b.offset_tick == a.offset_tick
+    assert np.array_equal(a.pool.body.pos, b.pool.body.pos) and a.plan_start_tick == b.plan_start_tick
+    with pytest.raises(ValueError, match="pedestrian id"):
+        queued.request_add("bad id", _walk(1.0))
+    queued.request_add("b", _walk(3.0), mode="kinematic", content="wave_left")
+    assert "b" not in queued.pedestrians and queued.pending("b")
+    _wait_for_plans(queued)
+    direct.add("b", _walk(3.0), mode="kinematic", content="wave_left")
+    assert np.array_equal(direct.pedestrians["b"].pool.body.pos, queued.pedestrians["b"].pool.body.pos)
+    assert "b" in {s.pid for s in queued.states()}
+    queued.request_add("c", _walk(4.0), mode="kinematic")
+    queued.remove("c")  # before its plan lands: never added
+    assert queued.request_path("a", _walk(5.0)) and queued.request_content("a", "wave_left", "left_arm")
+    _wait_for_plans(queued)
+    p = queued.pedestrians["a"]
+    assert "c" not in queued.pedestrians and p.trajectory.points[0, 1] == 5.0 and p.content == "wave_left"
+    direct.close()
+    queued.close()
 
 
 def test_arrived_says_when_a_walk_has_ended():

@@ -169,8 +169,15 @@ class BackgroundPlanner:
             return self._pool.submit(_plan_in_worker, traj, content, parts, content_start)
 
     def warm(self) -> None:
-        """Start the worker now (a first re-plan otherwise waits about a second for it)."""
+        """Start the worker now, with the motion database built (a first plan otherwise waits ~2 s for both).
+
+        The database is built here, before the fork, so that the worker inherits it and a caller
+        that plans in its own process (``Simulation.add``) finds it too.
+        """
         if self._pool is None:
+            from pacer_plus_core.planner.database import default_database
+
+            default_database()
             self._pool = self._start()
             self._pool.submit(time.perf_counter)
 

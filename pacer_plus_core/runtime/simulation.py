@@ -29,7 +29,6 @@ import logging
 import os
 import threading
 import time as _time
-from concurrent.futures.process import BrokenProcessPool
 
 import mujoco
 import numpy as np
@@ -60,6 +59,7 @@ from pacer_plus_core.runtime.pedestrian import (
     start_from_reference_velocities,
     step_kinematic,
 )
+from pacer_plus_core.runtime.requests import PlanRequests
 from pacer_plus_core.runtime.vehicles import Vehicles
 from pacer_plus_core.runtime.worlds import Worlds
 from pacer_plus_core.terrain import Terrain, make_terrain
@@ -74,7 +74,7 @@ ASSIST_REARM_S = 1.0
 """Seconds undisturbed and upright after which a released assist takes hold again."""
 
 
-class Simulation:
+class Simulation(PlanRequests):
     """Pedestrians on one terrain, stepped together at 30 Hz (see the module docstring).
 
     Args:
@@ -117,8 +117,8 @@ class Simulation:
         self.tick = 0
         self.pedestrians: dict[str, Pedestrian] = {}
         self.worlds = Worlds(self.terrain, self.env_cfg.physics, vehicle_slots, threads)
-        self.planner = planning.BackgroundPlanner(self.terrain)  # re-plans off the loop (request_path)
-        self._pending: dict[str, tuple] = {}  # pid -> (tick requested, trajectory, future): the newest request
+        self.planner = planning.BackgroundPlanner(self.terrain)  # plans off the loop (runtime.requests)
+        self._pending: dict = {}  # pid -> the newest PlanRequest (runtime.requests: off-loop plans)
         self._plan_lock = threading.Lock()
         # inference batches are small (one row per physics pedestrian): one BLAS thread is faster than
         # two competing with the physics threads for the same cores (docs/performance.md)
@@ -156,11 +156,8 @@ class Simulation:
         pedestrian's ``warnings``); the pedestrian walks its path without it.
         """
         pid = str(pid)
-        if not pid or any(c in pid for c in " /"):
-            raise ValueError(f"pedestrian id {pid!r}: must be non-empty without spaces or '/'")
+        self._check_new(pid, start_time)
         start = self.time if start_time is None else float(start_time)
-        if not np.isfinite(start):
-            raise ValueError(f"pedestrian {pid}: start time must be finite")
         p = Pedestrian(pid, Mode(mode), body or BodyParams(), trajectory, content, parts, start)
         if _planned is None:
             self._plan(p, trajectory, offset_tick=round(start * cv.CONTROL_HZ), content_start=content_start)
@@ -172,6 +169,14 @@ class Simulation:
         self.pedestrians[pid] = p
         if start <= self.time + 1e-9:
             self._activate(p)
+
+    @staticmethod
+    def _check_new(pid: str, start_time: float | None) -> None:
+        """``ValueError`` for an id or start time ``add`` refuses."""
+        if not pid or any(c in pid for c in " /"):
+            raise ValueError(f"pedestrian id {pid!r}: must be non-empty without spaces or '/'")
+        if start_time is not None and not np.isfinite(float(start_time)):
+            raise ValueError(f"pedestrian {pid}: start time must be finite")
 
     def add_many(self, entries: list[dict], processes: int | None = None) -> None:
         """Add several pedestrians, as ``add(**entry)`` for each in order, planning in parallel.
@@ -287,57 +292,6 @@ class Simulation:
         p.pool = pool_from_plans([result], blend=None if shown is None else (shown, self.tick - start_tick))
         p.offset_tick = offset_tick
         p.plan_start_tick = start_tick
-
-    # -- re-planning off the loop -------------------------------------------------------------------
-    def request_path(self, pid: str, trajectory: Trajectory) -> bool:
-        """Move a pedestrian onto a new path without stalling ``step``: planned in a worker process.
-
-        The pedestrian keeps following its current plan until the new one is ready (applied at the
-        start of the next ``step`` after it is done; a kinematic body blends in as ``update`` does,
-        trajectory times counting from this call, or from ``planning.MAX_PLAN_LAG_S`` before the
-        plan takes over if it comes later; ``planner.lag_figures()``). The newest request wins: one still planning
-        when a newer one arrives is dropped when it finishes. A path identical to the one
-        followed or last requested (same times and points) costs nothing.
-
-        Returns:
-            Whether a plan was started (False for an identical path).
-        """
-        p = self._get(pid)
-        with self._plan_lock:  # requests may come from another thread than ``step`` (a ROS callback)
-            old = self._pending.get(p.pid)
-            if planning.same_path(p.trajectory if old is None else old[1], trajectory):
-                return False
-            if old is not None:  # a stale request still queued never runs (one already running is dropped)
-                old[2].cancel()
-            self._pending[p.pid] = (self.tick, trajectory,
-                                    self.planner.submit(self._turned(p, trajectory), p.content, p.parts))
-        return True
-
-    def _collect_plans(self) -> None:
-        """Apply the background plans that are done (only each pedestrian's newest request)."""
-        for pid, (tick, traj, fut) in list(self._pending.items()):
-            with self._plan_lock:
-                if not fut.done() or fut.cancelled() or self._pending.get(pid, (0, 0, None))[2] is not fut:
-                    continue  # still planning, or replaced by a newer request meanwhile
-                del self._pending[pid]
-            p = self.pedestrians.get(pid)
-            if p is None:  # removed meanwhile
-                continue
-            try:
-                result, warnings, seconds = fut.result()
-            except (ValueError, BrokenProcessPool) as exc:  # a bad path, or the worker died (the next starts anew)
-                self._warn(p, f"path dropped ({exc or 'the planner process died'})")
-                continue
-            self.timing["planner"] += seconds
-            self.planner.took_over((self.tick - tick) / cv.CONTROL_HZ)
-            tick = max(tick, self.tick - round(planning.MAX_PLAN_LAG_S * cv.CONTROL_HZ))  # a late plan starts afresh
-            for w in warnings:
-                self._warn(p, w)
-            shown = (p.pos.copy(), p.rot.copy(), p.hinge.copy())
-            p.trajectory = traj
-            self._apply_plan(p, result, offset_tick=tick, blend=True)
-            if p.active and not self._physics(p):
-                self._start_blend(p, shown)
 
     def _turned(self, p: Pedestrian, traj: Trajectory) -> Trajectory:
         """A new path for ``p``: a pedestrian on its feet turns toward it first (``turn_first``)."""

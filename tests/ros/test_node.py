@@ -81,6 +81,7 @@ def test_command_and_services_spawn_and_remove(harness):
     fut = spawn.call_async(psrv.SpawnPedestrian.Request(command=pmsg.PedestrianCommand(
         id="carl", path=path_msg([(1, 1), (1, 6)]), height=1.9, mass=90.0, sex="male")))  # fmt: skip
     assert h.spin_until(fut.done, 5.0) and fut.result().success, fut.result()
+    assert h.spin_until(lambda: "carl" in h.node.sim.pedestrians, 2.0)  # planned off the loop: there once planned
     assert h.node.sim.pedestrians["carl"].body.height == 1.9
     fut = remove.call_async(psrv.RemovePedestrian.Request(id="carl"))
     assert h.spin_until(fut.done, 2.0) and fut.result().success and "carl" not in h.node.sim.pedestrians
@@ -99,6 +100,7 @@ def test_parameters_take_effect(harness):
     pub.publish(path_msg([(0, 0), (6, 0)], frame="world"))
     assert h.spin_until(lambda: js and tf, 2.0)
     assert all(t.header.frame_id == "world" for t in tf[-1].transforms)
+    assert h.spin_until(lambda: "dora" in h.node.sim.pedestrians, 2.0)
     assert h.node.sim.pedestrians["dora"].trajectory.duration == pytest.approx(10.0)  # 6 m at 0.6 m/s
     ok = h.node.set_parameters([Parameter("rate", value=20.0)])[0]
     bad = h.node.set_parameters([Parameter("default_mode", value="flying")])[0]

@@ -112,16 +112,17 @@ def _rate_under_client(h, mode: str, seconds: float = 8.0) -> dict:
 
 
 @pytest.mark.parametrize("harness", [{"default_mode": "kinematic"}], indirect=True)
-@pytest.mark.parametrize("mode", ["same", "changing", "flood"])
+@pytest.mark.parametrize("mode", ["same", "changing", "flood", "motion", "commands"])
 def test_joint_states_keep_their_rate_while_a_client_republishes_or_floods_paths(harness, mode):
-    """20 pedestrians; an independent client re-publishes every path at 10 Hz (unchanged or changing)
-    or floods one path topic at 1 kHz: the node keeps publishing joint states at its 30 Hz (planning
-    runs off the publishing loop, the newest path wins, an unchanged one costs nothing, a late frame
-    is caught up). The default suite holds the mean and bounds the worst second loosely: on a shared
+    """20 pedestrians; an independent client re-publishes every path at 10 Hz (unchanged or changing),
+    floods one path topic at 1 kHz, or sends every pedestrian new motion content or an UPDATE command
+    (a new path and new content) at 10 Hz: the node keeps publishing joint states at its 30 Hz
+    (planning runs off the publishing loop, the newest request wins, an unchanged one costs nothing, a
+    late frame is caught up). The default suite holds the mean and bounds the worst second loosely: on a shared
     2-core CI machine one second in a run has come to 18–20 Hz; the strict check is the slow test
     below."""
     got = _rate_under_client(harness, mode)
-    print(f"client {mode}: {got['sent']} paths at {got['rate_hz']} Hz; JointState {got['mean_rate_hz']} Hz mean, "
+    print(f"client {mode}: {got['sent']} messages at {got['rate_hz']} Hz; JointState {got['mean_rate_hz']} Hz mean, "
           f"{got['min_rate_hz']} Hz in the slowest second; tick {got['tick_ms_mean']} ms mean, "
           f"{got['tick_ms_max']} ms max")  # fmt: skip
     assert got["sent"] > (5000 if mode == "flood" else 1000)
@@ -131,7 +132,7 @@ def test_joint_states_keep_their_rate_while_a_client_republishes_or_floods_paths
 
 @pytest.mark.slow  # a per-second timing check; run it on a quiet machine (measured there: 27-30 Hz)
 @pytest.mark.parametrize("harness", [{"default_mode": "kinematic"}], indirect=True)
-@pytest.mark.parametrize("mode", ["same", "changing", "flood"])
+@pytest.mark.parametrize("mode", ["same", "changing", "flood", "motion", "commands"])
 def test_joint_states_keep_30_hz_in_every_second_under_a_client(harness, mode):
     got = _rate_under_client(harness, mode)
     print(f"client {mode}: JointState {got['mean_rate_hz']} Hz mean, {got['min_rate_hz']} Hz in the slowest second")

@@ -31,6 +31,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     rt.add_argument("--kinematic", type=counts(1), default="1000",
                     help="comma-separated kinematic counts (default 1000)")
     rt.add_argument("--threads", type=integer(1, 64), default=2, help="physics threads (default 2)")
+    rt.add_argument("--processes", type=integer(1, 256), default=1,
+                    help="split the pedestrians over this many runtime processes (runtime.shards), --threads "
+                    "physics threads each (default 1: one process)")  # fmt: skip
     rt.add_argument("--no-record", dest="record", action="store_false", help="do not write a bag")
     rt.add_argument("--seconds", type=number(0.0, 86400.0, lo_open=True), default=5.0,
                     help="simulated seconds per count (default 5)")
@@ -114,10 +117,13 @@ def _runtime(args: argparse.Namespace) -> int:
     from pacer_plus_core import conventions as cv
     from pacer_plus_core.recording import BagRecorder
     from pacer_plus_core.runtime import Simulation
+    from pacer_plus_core.runtime.shards import ShardedSimulation
     from pacer_plus_core.terrain import make_terrain
     from pacer_plus_core.trajectory import SamplerConfig, next_path, sample_trajectory_on
 
     phys_counts, kin_counts = args.pedestrians, args.kinematic  # lists of positive counts (cli.args.counts)
+    if args.processes > 1 and args.path_seconds is not None:
+        raise ValueError("--path-seconds re-paths pedestrians in the loop, which --processes does not do; drop one")
     if args.policy:
         from pacer_plus_core.policy import Policy
 
@@ -128,15 +134,17 @@ def _runtime(args: argparse.Namespace) -> int:
     results = []
     for mode, n in [("physics", c) for c in phys_counts] + [("kinematic", c) for c in kin_counts]:
         rng = np.random.default_rng(0)
-        sim = Simulation(terrain, policy=policy if mode == "physics" else None, threads=args.threads)
+        chosen = policy if mode == "physics" else None
+        if args.processes > 1:
+            sim = ShardedSimulation(terrain, policy=chosen, processes=args.processes, threads=args.threads)
+        else:
+            sim = Simulation(terrain, policy=chosen, threads=args.threads)
         t0 = time.perf_counter()
         path_s = args.seconds + 2.0 if args.path_seconds is None else args.path_seconds
-        ends = {}
-        for i in range(n):
-            # paths that stay on the terrain: a body beyond its border falls into the void
-            traj = sample_trajectory_on(rng, terrain, SamplerConfig(duration=path_s))
-            sim.add(str(i), traj, mode=mode)
-            ends[str(i)] = float(traj.times[-1])
+        # paths that stay on the terrain: a body beyond its border falls into the void
+        trajs = [sample_trajectory_on(rng, terrain, SamplerConfig(duration=path_s)) for _ in range(n)]
+        sim.add_many([{"pid": str(i), "trajectory": traj, "mode": mode} for i, traj in enumerate(trajs)])
+        ends = {str(i): float(traj.times[-1]) for i, traj in enumerate(trajs)}
         t_plan = time.perf_counter() - t0
         tmp = Path(tempfile.mkdtemp(prefix="pacer_bench_"))
         rec = BagRecorder(tmp / "bag") if args.record else None
@@ -158,8 +166,9 @@ def _runtime(args: argparse.Namespace) -> int:
             rec.close()
         shutil.rmtree(tmp, ignore_errors=True)
         falls = sum(s.falls for s in sim.states())
+        figures = sim.assist_figures()  # (a ShardedSimulation's timing comes with its figures)
+        assist = figures if mode == "physics" and policy is not None else {}
         stages = {k: round(v, 3) for k, v in sim.timing.items() if k != "planner"}
-        assist = sim.assist_figures() if mode == "physics" and policy is not None else {}
         sim.close()
         results.append({
             "mode": mode, "pedestrians": n, "realtime_factor": round(args.seconds / wall, 3),
@@ -169,7 +178,7 @@ def _runtime(args: argparse.Namespace) -> int:
                         "wall": round(wall, 3)},
         })  # fmt: skip
     report = {"results": results, "sim_seconds": args.seconds, "policy": name, "threads": args.threads,
-              "recording": bool(args.record)}  # fmt: skip
+              "processes": args.processes, "recording": bool(args.record)}  # fmt: skip
     if args.json:
         print(json.dumps(report, indent=2))
     else:

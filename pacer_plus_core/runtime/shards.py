@@ -10,8 +10,9 @@ collide with each other in either form, so a shard needs nothing from the others
 
 What a process buys: a ``Simulation`` runs its physics in threads (MuJoCo releases the GIL), but
 its observations, inference and bookkeeping are Python under one GIL; each process has its own.
-Forked, so the workers inherit the loaded policy (with any assist override) and modules; each
-worker's torch runs one thread. Deterministic for a seed and a process count.
+Forked, so the workers inherit the loaded policy (with any assist override), the modules and the
+motion database; each runs one BLAS (and, where loaded, torch) thread. Deterministic for a seed
+and a process count.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import logging
 import multiprocessing
 import pickle
 import signal
+import sys
 import traceback
 from dataclasses import dataclass, field
 
@@ -51,12 +53,11 @@ class ShardPedestrian:
 
 def _worker(conn, terrain: Terrain, policy, seed: int, threads: int) -> None:
     """One shard: a ``Simulation`` driven by requests on ``conn`` until ``close``."""
-    import torch
-
     from pacer_plus_core.runtime.simulation import Simulation
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the caller's: it ends the run and stops the workers
-    torch.set_num_threads(1)  # the processes are the parallelism
+    if "torch" in sys.modules:  # the processes are the parallelism (the runtime's own inference is numpy)
+        sys.modules["torch"].set_num_threads(1)
     sim = Simulation(terrain, policy=policy, threads=threads, seed=seed)
     try:
         while True:
@@ -118,6 +119,9 @@ class ShardedSimulation:
         self._states: list[PedestrianState] = []
         self._worlds: Worlds | None = None  # models for rendering, built here on demand
         self._figures: dict | None = None  # the assist figures, kept when the processes stop
+        from pacer_plus_core.planner.database import default_database
+
+        default_database()  # built once here, before the fork: every worker inherits it
         ctx = multiprocessing.get_context("fork")
         self._conns, self._procs = [], []
         for _ in range(processes):

@@ -401,3 +401,24 @@ def test_the_assist_boost_rises_only_for_a_body_about_to_fall():
     n_plain, n_boost = np.linalg.norm(f_plain, axis=1), np.linalg.norm(f_boost, axis=1)
     np.testing.assert_allclose(n_boost[[0, 1, 3, 5]], n_plain[[0, 1, 3, 5]])
     assert n_boost[2] > 2 * n_plain[2] and n_boost[4] > 2 * n_plain[4] and n_plain[5] == 0.0
+
+
+@pytest.mark.parametrize("frame", [-3, 0, 1, 200, 395, 398, 500])
+def test_blend_pool_gives_what_a_blended_pool_from_plans_gives(frame):
+    """A runtime re-path blends a pool made off the loop: the same arrays as the whole blended computation."""
+    from pacer_plus_core.env.references import blend_pool, pool_from_plans
+    from pacer_plus_core.planner import plan
+    from pacer_plus_core.trajectory import Trajectory
+
+    result = plan(Trajectory.from_waypoints(np.array([[0.0, 0.0], [15.0, 2.0]]), speed=1.3), content=None)
+    base = pool_from_plans([result])
+    k = int(np.clip(frame, 0, result.reference.num_frames - 1))
+    turn = rot.quat_from_heading(np.full(cv.NUM_BODIES, 0.3))
+    shown = (base.body.pos[k] + 0.05, rot.quat_mul(turn, base.body.rot[k]), base.hinge[k] + 0.1)
+    whole = pool_from_plans([result], blend=(shown, frame))
+    fast = blend_pool(pool_from_plans([result]), result, shown, frame)
+    for name in ("pos", "rot", "vel", "angvel"):
+        np.testing.assert_allclose(getattr(fast.body, name), getattr(whole.body, name), atol=1e-12, err_msg=name)
+    for name in ("hinge", "hinge_vel", "root_vel", "root_angvel_local", "traj_now", "traj_future"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(whole, name), atol=1e-12, err_msg=name)
+    assert not np.allclose(whole.body.pos, base.body.pos)  # the blend did something

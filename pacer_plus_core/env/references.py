@@ -131,6 +131,35 @@ def pool_from_plans(results, blend: tuple | None = None) -> ReferencePool:
     return _finish(fields, starts)
 
 
+def blend_pool(pool: ReferencePool, result, shown: tuple, frame: int) -> ReferencePool:
+    """``pool_from_plans([result], blend=(shown, frame))`` made from ``pool = pool_from_plans([result])``, in place.
+
+    Only the blended frames and the differences next to them are computed again, into ``pool``'s
+    arrays (pass a pool of your own): a runtime re-path blends in, and the pool of the whole plan is
+    made beforehand, off the loop (a 24 s plan's pool costs ~20 ms, its blend a few). The same values
+    as the whole computation, to rounding (1e-14). Returns ``pool``.
+    """
+    ref = result.reference
+    total = ref.num_frames
+    f0 = int(np.clip(frame, 0, total - 1))
+    n = min(total - f0, int(np.ceil(BLEND_S * cv.CONTROL_HZ)))
+    lo, hi = max(f0 - 2, 0), min(f0 + n + 2, total)  # the window whose differences are needed
+    fields: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "rot", "hinge", "cmask", "now", "future")}
+    window = dataclasses.replace(ref, root_pos=ref.root_pos[lo:hi], local_rot=ref.local_rot[lo:hi],
+                                 mask=None if ref.mask is None else ref.mask[lo:hi])  # fmt: skip
+    part = dataclasses.replace(result, reference=window, content_mask=result.content_mask[lo:hi],
+                               start_time=result.start_time + lo / cv.CONTROL_HZ)  # fmt: skip
+    _append(fields, part, blend=(shown, f0 - lo))
+    w = _finish(fields, [0, hi - lo])
+    a, b = max(f0 - 1, 0), min(f0 + n + 1, total)  # frames whose values or differences changed
+    keep = slice(a - lo, b - lo)
+    for name in ("pos", "rot", "vel", "angvel"):
+        getattr(pool.body, name)[a:b] = getattr(w.body, name)[keep]
+    for name in ("hinge", "hinge_vel", "root_vel", "root_angvel_local"):
+        getattr(pool, name)[a:b] = getattr(w, name)[keep]
+    return pool
+
+
 def _append(fields: dict[str, list[np.ndarray]], result, frames: int | None = None,
             blend: tuple | None = None) -> None:  # fmt: skip
     """Append a plan's per-frame quantities (its first ``frames`` frames; None: all).

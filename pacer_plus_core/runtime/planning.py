@@ -10,6 +10,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 
+from pacer_plus_core.env.references import ReferencePool, pool_from_plans
 from pacer_plus_core.motion.clip import MotionClip
 from pacer_plus_core.motion.io import resolve_content
 from pacer_plus_core.planner import PlanResult, plan
@@ -39,14 +40,22 @@ def plan_plain(traj: Trajectory, parts, terrain: Terrain) -> tuple[PlanResult, l
 
 
 def plan_in_processes(trajectories: list[Trajectory], parts: list, terrain: Terrain,
-                      processes: int) -> list[tuple[PlanResult, list[str]]]:  # fmt: skip
-    """``plan_plain`` of each trajectory in ``processes`` forked workers (planning is Python: threads share a core).
+                      processes: int) -> list[tuple[PlanResult, list[str], ReferencePool]]:  # fmt: skip
+    """``plan_plain`` of each trajectory, with its reference pool, in ``processes`` forked workers.
+
+    Planning is Python: threads would share a core.
 
     Fork: the workers inherit the loaded modules (a fresh interpreter would import torch again).
     """
     with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("fork")) as pool:
-        return list(pool.map(plan_plain, trajectories, parts, [terrain] * len(trajectories),
+        return list(pool.map(_plan_plain_pooled, trajectories, parts, [terrain] * len(trajectories),
                              chunksize=max(1, len(trajectories) // (4 * processes))))  # fmt: skip
+
+
+def _plan_plain_pooled(traj: Trajectory, parts, terrain: Terrain) -> tuple[PlanResult, list[str], ReferencePool]:
+    """``plan_plain`` and the plan's reference pool (a worker's job: the pool costs ~20 ms a plan too)."""
+    result, warnings = plan_plain(traj, parts, terrain)
+    return result, warnings, pool_from_plans([result])
 
 
 def same_path(a: Trajectory, b: Trajectory) -> bool:
@@ -115,10 +124,11 @@ def _start_worker(terrain: Terrain) -> None:
     os.nice(WORKER_NICE)
 
 
-def _plan_in_worker(traj: Trajectory, content, parts, content_start) -> tuple[PlanResult, list[str], float]:
+def _plan_in_worker(traj: Trajectory, content, parts,
+                    content_start) -> tuple[PlanResult, list[str], float, ReferencePool]:  # fmt: skip
     t0 = time.perf_counter()
     result, warnings = plan_with_content(traj, content, parts, _worker_terrain, content_start)
-    return result, warnings, time.perf_counter() - t0
+    return result, warnings, time.perf_counter() - t0, pool_from_plans([result])  # the pool is made here too
 
 
 class BackgroundPlanner:
@@ -158,7 +168,12 @@ class BackgroundPlanner:
         return ProcessPoolExecutor(1, mp_context=ctx, initializer=_start_worker, initargs=(self.terrain,))
 
     def submit(self, traj: Trajectory, content, parts, content_start: float | None = None) -> Future:
-        """Plan ``traj`` as ``plan_with_content`` does, in the worker; the future gives (plan, warnings, seconds)."""
+        """Plan ``traj`` as ``plan_with_content`` does, in the worker.
+
+        The future gives ``(plan, warnings, seconds, pool)``: ``pool`` is the plan's reference pool
+        (``env.references.pool_from_plans``), made in the worker as well; a re-path blends it in
+        (``blend_pool``).
+        """
         if self._pool is None:
             self._pool = self._start()
         try:

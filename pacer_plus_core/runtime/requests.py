@@ -30,7 +30,7 @@ class PlanRequest:
         tick: when the request was made (a new path's time 0, unless its plan comes late).
         trajectory: a new path, or None: the current path on its current clock.
         content, parts: what the new plan shows (for a new path or new content).
-        future: the plan in the worker: ``(PlanResult, warnings, seconds)``.
+        future: the plan in the worker: ``(PlanResult, warnings, seconds, ReferencePool)``.
         add: ``Simulation.add``'s keywords for a pedestrian that does not exist yet (None: an update).
     """
 
@@ -140,7 +140,7 @@ class PlanRequests:
                     continue  # still planning, or replaced by a newer request meanwhile
                 del self._pending[pid]
             try:
-                result, warnings, seconds = req.future.result()
+                result, warnings, seconds, pool = req.future.result()
             except (ValueError, BrokenProcessPool) as exc:  # a bad path, or the worker died (the next starts anew)
                 self._drop(pid, req, exc)
                 continue
@@ -148,7 +148,7 @@ class PlanRequests:
             self.planner.took_over((self.tick - req.tick) / cv.CONTROL_HZ)
             if req.add is not None:
                 self.add(pid, req.trajectory, **{**req.add, "start_time": max(req.add["start_time"], self.time)},
-                         _planned=(result, warnings))  # fmt: skip
+                         _planned=(result, warnings, pool))  # fmt: skip
                 continue
             p = self.pedestrians.get(pid)
             if p is None:  # removed meanwhile
@@ -160,9 +160,9 @@ class PlanRequests:
             if req.trajectory is not None:
                 tick = max(req.tick, self.tick - round(planning.MAX_PLAN_LAG_S * cv.CONTROL_HZ))  # late: afresh
                 p.trajectory = req.trajectory
-                self._apply_plan(p, result, offset_tick=tick, blend=True)
+                self._apply_plan(p, result, offset_tick=tick, blend=True, pool=pool)
             else:  # new content on the same path and clock
-                self._apply_plan(p, result, offset_tick=p.offset_tick, blend=True)
+                self._apply_plan(p, result, offset_tick=p.offset_tick, blend=True, pool=pool)
             if p.active and not self._physics(p):
                 self._start_blend(p, shown)
 

@@ -38,7 +38,7 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
 from pacer_plus_core.env import control
 from pacer_plus_core.env.pedestrian_env import EnvConfig
-from pacer_plus_core.env.references import pool_from_plans
+from pacer_plus_core.env.references import blend_pool, pool_from_plans
 from pacer_plus_core.env.rewards import TerminationConfig, fallen
 from pacer_plus_core.humanoid.body import BodyParams
 from pacer_plus_core.motion.clip import MotionClip
@@ -162,10 +162,10 @@ class Simulation(PlanRequests):
         if _planned is None:
             self._plan(p, trajectory, offset_tick=round(start * cv.CONTROL_HZ), content_start=content_start)
         else:  # planned by add_many
-            result, warnings = _planned
+            result, warnings, pool = _planned
             for w in warnings:
                 self._warn(p, w)
-            self._apply_plan(p, result, round(start * cv.CONTROL_HZ))
+            self._apply_plan(p, result, round(start * cv.CONTROL_HZ), pool=pool)
         self.pedestrians[pid] = p
         if start <= self.time + 1e-9:
             self._activate(p)
@@ -277,11 +277,13 @@ class Simulation(PlanRequests):
             self._warn(p, w)
         self._apply_plan(p, result, offset_tick, blend=blend)
 
-    def _apply_plan(self, p: Pedestrian, result: PlanResult, offset_tick: int, blend: bool = False) -> None:
+    def _apply_plan(self, p: Pedestrian, result: PlanResult, offset_tick: int, blend: bool = False,
+                    pool=None) -> None:  # fmt: skip
         """Make ``result`` ``p``'s plan.
 
         ``blend``: an active physics pedestrian's new reference blends in from its old one over
-        ``BLEND_S`` (as the kinematic pose does, and the training pool's re-paths).
+        ``BLEND_S`` (as the kinematic pose does, and the training pool's re-paths). ``pool``: the
+        plan's reference pool made already (off the loop; blended here if need be), None: made here.
         """
         shown = None
         if blend and p.active and self._physics(p) and p.pool is not None:
@@ -289,7 +291,11 @@ class Simulation(PlanRequests):
             shown = (p.pool.body.pos[f], p.pool.body.rot[f], p.pool.hinge[f])
         start_tick = offset_tick + round(float(result.start_time) * cv.CONTROL_HZ)
         p.result = result
-        p.pool = pool_from_plans([result], blend=None if shown is None else (shown, self.tick - start_tick))
+        if pool is None:
+            pool = pool_from_plans([result], blend=None if shown is None else (shown, self.tick - start_tick))
+        elif shown is not None:
+            blend_pool(pool, result, shown, self.tick - start_tick)
+        p.pool = pool
         p.offset_tick = offset_tick
         p.plan_start_tick = start_tick
 

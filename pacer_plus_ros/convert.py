@@ -12,7 +12,6 @@ import math
 import numpy as np
 
 from pacer_plus_core import conventions as cv
-from pacer_plus_core import rotations as rot
 from pacer_plus_core.motion import clip as mc
 from pacer_plus_core.motion.clip import MotionClip
 from pacer_plus_core.trajectory import Trajectory
@@ -61,6 +60,12 @@ def joint_trajectory_to_clip(msg) -> tuple[MotionClip, tuple[str, ...]]:
     carries three angles x, y, z for it). Joints not named keep the rest pose in the clip and are
     masked out. Times come from ``time_from_start`` (strictly increasing; one point = a held pose).
     """
+    track = joint_trajectory_track(msg)
+    return track.clip(), track.bodies
+
+
+def joint_trajectory_track(msg) -> mc.HingeTrack:
+    """``joint_trajectory_to_clip``'s checks, without making the clip (``HingeTrack.clip``: where it is planned)."""
     names = list(msg.joint_names)
     if not names:
         raise MessageError("motion: no joint_names")
@@ -80,7 +85,7 @@ def joint_trajectory_to_clip(msg) -> tuple[MotionClip, tuple[str, ...]]:
         raise MessageError(f"motion: unknown joint names {unknown} (valid: <Body>_x/_y/_z or <Body>, e.g. R_Elbow_y)")
     if len(msg.points) == 0:
         raise MessageError("motion: no points")
-    angles = np.zeros((len(msg.points), cv.NUM_DOF))
+    angles = np.zeros((len(msg.points), len(columns)))
     times = np.zeros(len(msg.points))
     for k, pt in enumerate(msg.points):
         pos = np.asarray(pt.positions, dtype=np.float64)
@@ -88,25 +93,13 @@ def joint_trajectory_to_clip(msg) -> tuple[MotionClip, tuple[str, ...]]:
             raise MessageError(f"motion: point {k} has {len(pos)} positions for {len(columns)} joint angles")
         if not np.all(np.isfinite(pos)):
             raise MessageError(f"motion: point {k} has NaN or infinite positions")
-        angles[k, columns] = pos
+        angles[k] = pos
         d = pt.time_from_start
         times[k] = float(d.sec) + 1e-9 * float(d.nanosec)
     if len(times) > 1 and not np.all(np.diff(times) > 0):
         raise MessageError("motion: time_from_start must increase strictly")
-    local = np.concatenate([rot.quat_identity((len(times), 1)), mc.local_rot_from_hinges(angles)], axis=1)
-    root = np.tile([0.0, 0.0, 0.93], (len(times), 1))
-    if len(times) == 1:  # a held pose: one second of it
-        times = np.array([0.0, 1.0])
-        local, root = np.repeat(local, 2, axis=0), np.repeat(root, 2, axis=0)
-    fps = cv.CONTROL_HZ
-    query = np.arange(0.0, times[-1] - times[0] + 1e-9, 1.0 / fps) + times[0]
-    root_q, local_q, _ = mc.interpolate(times, root, local, query)
     bodies = tuple(sorted({cv.BODY_NAMES[1 + c // 3] for c in columns}, key=cv.BODY_INDEX.get))
-    mask = np.zeros((len(query), cv.NUM_BODIES), dtype=bool)
-    mask[:, [cv.BODY_INDEX[b] for b in bodies]] = True
-    clip = MotionClip(name="joint_trajectory", fps=float(fps), root_pos=root_q, local_rot=local_q, mask=mask,
-                      source="trajectory_msgs/JointTrajectory")  # fmt: skip
-    return clip, bodies
+    return mc.HingeTrack(tuple(columns), angles, times, bodies)
 
 
 def command_fields(msg, frame_id: str, defaults: dict) -> dict:

@@ -48,7 +48,7 @@ from pacer_plus_core.humanoid import build_humanoid
 from pacer_plus_core.humanoid.body import BodyParams, Sex
 from pacer_plus_core.runtime import Simulation
 from pacer_plus_core.sumo.config import parse_focus
-from pacer_plus_ros.convert import MessageError, command_fields, joint_trajectory_to_clip, path_to_trajectory
+from pacer_plus_ros.convert import MessageError, command_fields, joint_trajectory_track, path_to_trajectory
 
 PARAMETERS = {
     "policy": ("default", "policy file; 'default' = the shipped one, 'none' = kinematic only"),
@@ -265,10 +265,10 @@ class PedestrianNode(Node):
                                                   pt.time_from_start.nanosec) for pt in msg.points))  # fmt: skip
             if self._last_motion.get(pid) == key and self._known(pid):
                 return  # re-published unchanged: nothing to re-plan
-            clip, bodies = joint_trajectory_to_clip(msg)
+            track = joint_trajectory_track(msg)  # checked here; made into a clip where it is planned
             if not self._known(pid):
                 raise MessageError(f"no pedestrian {pid!r} yet (publish its path first)")
-            self.sim.request_content(pid, clip, bodies)  # planned off the publishing loop
+            self.sim.request_content(pid, track, track.bodies)  # planned off the publishing loop
             self._last_motion[pid] = key
         except (MessageError, ValueError, KeyError) as exc:
             self._warn(f"{self.prefix}/{pid}/motion rejected: {exc}")

@@ -101,6 +101,46 @@ class MotionClip:
         return self.mask
 
 
+@dataclass(frozen=True, eq=False)
+class HingeTrack:
+    """Content given as hinge angles at times (a ROS ``JointTrajectory``), validated, not yet a clip.
+
+    ``clip()`` makes the ``MotionClip`` (rotations from the angles, resampled to 30 fps): the
+    part that costs (~1 ms), done where the content is planned, off a node's loop.
+
+    Attributes:
+        columns: ``cv.JOINT_NAMES`` index of each angle column.
+        angles: ``(K, len(columns))`` radians.
+        times: ``(K,)`` seconds, strictly increasing.
+        bodies: the bodies the angles move (the content's mask).
+        source: where it came from.
+    """
+
+    columns: tuple[int, ...]
+    angles: np.ndarray
+    times: np.ndarray
+    bodies: tuple[str, ...]
+    source: str = "trajectory_msgs/JointTrajectory"
+
+    def clip(self) -> MotionClip:
+        """The clip: the named hinges as given, every other joint at rest and masked out."""
+        hinges = np.zeros((len(self.times), cv.NUM_DOF))
+        hinges[:, list(self.columns)] = self.angles
+        times = np.asarray(self.times, dtype=np.float64)
+        local = np.concatenate([rot.quat_identity((len(times), 1)), local_rot_from_hinges(hinges)], axis=1)
+        root = np.tile([0.0, 0.0, 0.93], (len(times), 1))
+        if len(times) == 1:  # a held pose: one second of it
+            times = np.array([0.0, 1.0])
+            local, root = np.repeat(local, 2, axis=0), np.repeat(root, 2, axis=0)
+        fps = cv.CONTROL_HZ
+        query = np.arange(0.0, times[-1] - times[0] + 1e-9, 1.0 / fps) + times[0]
+        root_q, local_q, _ = interpolate(times, root, local, query)
+        mask = np.zeros((len(query), cv.NUM_BODIES), dtype=bool)
+        mask[:, [cv.BODY_INDEX[b] for b in self.bodies]] = True
+        return MotionClip(name="joint_trajectory", fps=float(fps), root_pos=root_q, local_rot=local_q, mask=mask,
+                          source=self.source)  # fmt: skip
+
+
 def fk(clip: MotionClip, skeleton: Skeleton | None = None) -> tuple[np.ndarray, np.ndarray]:
     """World body positions ``(T, 24, 3)`` and rotations ``(T, 24, 4)`` of a clip."""
     return forward_kinematics(clip.local_rot, clip.root_pos, skeleton)

@@ -11,7 +11,7 @@ from concurrent.futures.process import BrokenProcessPool
 import numpy as np
 
 from pacer_plus_core.env.references import ReferencePool, pool_from_plans
-from pacer_plus_core.motion.clip import MotionClip
+from pacer_plus_core.motion.clip import HingeTrack, MotionClip
 from pacer_plus_core.motion.io import resolve_content
 from pacer_plus_core.planner import PlanResult, plan
 from pacer_plus_core.terrain import Terrain
@@ -63,10 +63,12 @@ def same_path(a: Trajectory, b: Trajectory) -> bool:
     return a.times.shape == b.times.shape and np.array_equal(a.times, b.times) and np.array_equal(a.points, b.points)
 
 
-def resolve(content: str | MotionClip) -> tuple[MotionClip, str | None]:
-    """A content name, file or clip → the clip and the body part it names (None: the caller's)."""
+def resolve(content: str | MotionClip | HingeTrack) -> tuple[MotionClip, str | None]:
+    """A content name, file, clip or ``HingeTrack`` → the clip and the body part it names (None: the caller's)."""
     if isinstance(content, MotionClip):
         return content, None
+    if isinstance(content, HingeTrack):  # hinge angles (a ROS JointTrajectory): made into a clip here
+        return content.clip(), None
 
     clip, part = resolve_content(content)
     return clip, (part.value if part is not None else None)

@@ -107,6 +107,7 @@ def _rate_under_client(h, mode: str, seconds: float = 8.0) -> dict:
     h.spin_until(lambda: False, 1.0)
     ticks = np.array(h.node.tick_times) * 1e3
     return {**out, "min_rate_hz": int(per_second.min()), "mean_rate_hz": round(len(a) / a[-1], 1),
+            "per_second": per_second.tolist(), "frames_skipped": h.node.frames_skipped,
             "pending": len(h.node.sim._pending), "tick_ms_mean": round(float(ticks.mean()), 1),
             "tick_ms_max": round(float(ticks.max()), 1)}  # fmt: skip
 

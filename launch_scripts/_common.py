@@ -23,8 +23,8 @@ def node_arguments():
     ]
 
 
-def pedestrian_node(**extra):
+def pedestrian_node(name: str = "pedestrian_node", **extra):
     """The node with the common arguments applied (``extra``: more parameter overrides)."""
     overrides = {name: LaunchConfiguration(name) for name in ("policy", "terrain", "use_sim_time", "publish_clock")}
-    return Node(package="pacer_plus", executable="pedestrian_node", name="pedestrian_node", output="screen",
+    return Node(package="pacer_plus", executable="pedestrian_node", name=name, output="screen",
                 parameters=[LaunchConfiguration("params_file"), {**overrides, **extra}])

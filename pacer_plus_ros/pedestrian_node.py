@@ -22,6 +22,7 @@ the pedestrians go on without traffic.
 from __future__ import annotations
 
 import re
+import sys
 import time
 from pathlib import Path as Path_
 
@@ -49,48 +50,8 @@ from pacer_plus_core.humanoid.body import BodyParams, Sex
 from pacer_plus_core.runtime import Simulation
 from pacer_plus_core.sumo.config import parse_focus
 from pacer_plus_ros.convert import MessageError, command_fields, joint_trajectory_track, path_to_trajectory
+from pacer_plus_ros.params import FIXED, PARAMETERS, Shard
 
-PARAMETERS = {
-    "policy": ("default", "policy file; 'default' = the shipped one, 'none' = kinematic only"),
-    "assist": (-1.0, "virtual-assistant scale of the policy (0-1, a capped pelvis wrench toward the reference, "
-               "in each state's assist_force; 0 = unassisted physics); negative = the policy file's"),
-    "assist_boost": (-1.0, "the assist's scale for a body about to fall (0-1; 0 = no boost); negative = the policy "
-                     "file's"),
-    "rate": (30.0, "control and publication rate (Hz); the simulation always advances 1/30 s per tick"),
-    "frame_id": ("map", "world frame of paths in and of TF / markers out"),
-    "terrain": ("flat", "terrain family (flat, curb, ramp, ...)"),
-    "terrain_seed": (0, "seed of the terrain"),
-    "default_height": (1.72, "stature of pedestrians spawned from a bare path (m)"),
-    "default_mass": (68.0, "mass of pedestrians spawned from a bare path (kg)"),
-    "default_sex": ("male", "male or female"),
-    "default_speed": (1.3, "walking speed for paths without stamps (m/s)"),
-    "default_mode": ("physics", "mode of new pedestrians: physics or kinematic"),
-    "topic_prefix": ("/pedestrians", "prefix of every pedestrian topic and service"),
-    "publish_body_tf": (
-        True,
-        "TF for every body; false: only <frame_id> -> ped_<id>/Pelvis (robot_state_publisher "
-        "adds the rest from joint_states)",
-    ),
-    "publish_clock": (False, "publish /clock from the simulation time"),
-    "record": (False, "also record everything to a rosbag2/MCAP bag"),
-    "bag_path": ("pacer_plus_bag", "bag directory when record is true (must not exist)"),
-    "discovery_period": (0.5, "seconds between scans for new <prefix>/<id>/path topics"),
-    "sumo_config": ("", "SUMO co-simulation: a .sumocfg file, 'town' (a generated 4x4 grid town) or '' (off)"),
-    "sumo_focus": (
-        "",
-        "x,y of the level-of-detail focus, e.g. the ego car (default: the junction nearest the "
-        "network's centre); settable at run time",
-    ),
-    "sumo_focus_vehicle": ("", "the focus follows this SUMO vehicle (an ego car) while it drives ('' = none)"),
-    "sumo_physics_radius": (30.0, "SUMO pedestrians this close to the focus become physics pedestrians (m)"),
-    "sumo_kinematic_radius": (60.0, "... this close: full-body kinematic pedestrians (m; 0: none)"),
-    "sumo_max_physics": (10, "at most this many physics pedestrians taken over from SUMO"),
-    "sumo_seed": (42, "SUMO's seed (and the generated town's)"),
-    "sumo_wave_at_stopped_cars": (False, "pacer_plus pedestrians wave at a car that stopped within 12 m"),
-}
-FIXED = ("frame_id", "topic_prefix", "terrain", "terrain_seed", "record", "bag_path", "policy", "assist",
-         "assist_boost")
-"""Parameters read once at start-up (with every ``sumo_*`` one but ``sumo_focus``)."""
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, reliability=ReliabilityPolicy.RELIABLE)
 MAX_CATCH_UP = 8
 """The most frames one late timer callback runs to catch up with the wall clock (267 ms at 30 Hz)."""
@@ -106,6 +67,9 @@ class PedestrianNode(Node):
         for name, (default, text) in PARAMETERS.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=text))
         p = {name: self.get_parameter(name).value for name in PARAMETERS}
+        self.shard = Shard.parse(p["shard"])
+        if self.shard.count > 1 and p["sumo_config"]:
+            raise ValueError("shard: SUMO co-simulation runs in one node (shard 0/1)")
         self.frame_id = p["frame_id"]
         self._body_tf = bool(p["publish_body_tf"])
         self.prefix = "/" + p["topic_prefix"].strip("/")
@@ -128,11 +92,13 @@ class PedestrianNode(Node):
         if p["record"]:
             from pacer_plus_core.recording import BagRecorder
 
-            self.recorder = BagRecorder(p["bag_path"], frame_id=self.frame_id)
+            bag = p["bag_path"] if self.shard.count == 1 else f"{p['bag_path']}_shard{self.shard.index}"
+            self.recorder = BagRecorder(bag, frame_id=self.frame_id)
             self.recorder.add_static(0.0)
         from pacer_plus_core.recording.bag import FrameEncoder
 
         self.encoder = FrameEncoder(self.frame_id, self.prefix, bool(p["publish_body_tf"]))
+        self.encoder.marker_ids = (self.shard.index, self.shard.count)  # distinct marker ids across shards
         self._urdf: dict[BodyParams, str] = {}
         self._ped_pubs: dict[str, tuple] = {}
         self._subs: dict[str, list] = {}
@@ -141,7 +107,8 @@ class PedestrianNode(Node):
         self.tf_static_pub = self.create_publisher(TFMessage, "/tf_static", LATCHED)
         self.marker_pub = self.create_publisher(MarkerArray, f"{self.prefix}/markers", 10)
         self.state_pub = self.create_publisher(pmsg.PedestrianStateArray, f"{self.prefix}/states", 10)
-        self.clock_pub = self.create_publisher(Clock, "/clock", 10) if p["publish_clock"] else None
+        clock = p["publish_clock"] and self.shard.index == 0  # one clock: shard 0's
+        self.clock_pub = self.create_publisher(Clock, "/clock", 10) if clock else None
         self.sumo_marker_pub = self.create_publisher(MarkerArray, "/sumo/markers", 10) if self.bridge else None
         self._out = {
             "/tf": self.tf_pub,
@@ -150,8 +117,12 @@ class PedestrianNode(Node):
         }  # FrameEncoder topic -> publisher; + joint states
         self.create_subscription(pmsg.PedestrianCommand, f"{self.prefix}/command",
                                  lambda msg: self._on_command(msg), 100)  # fmt: skip
-        self.create_service(psrv.SpawnPedestrian, f"{self.prefix}/spawn", self._on_spawn)
-        self.create_service(psrv.RemovePedestrian, f"{self.prefix}/remove", self._on_remove)
+        self._forward = None
+        if self.shard.index == 0:  # one server per service: shard 0 hands other shards' requests on as commands
+            self.create_service(psrv.SpawnPedestrian, f"{self.prefix}/spawn", self._on_spawn)
+            self.create_service(psrv.RemovePedestrian, f"{self.prefix}/remove", self._on_remove)
+            if self.shard.count > 1:
+                self._forward = self.create_publisher(pmsg.PedestrianCommand, f"{self.prefix}/command", 100)
         self._publish_static()
         self.tick_times: list[float] = []  # seconds per timer callback, the last 300
         self._due: float | None = None  # wall time (monotonic) the next frame is due
@@ -216,7 +187,7 @@ class PedestrianNode(Node):
     def _discover(self) -> None:
         for topic, types in self.get_topic_names_and_types():
             m = self._path_re.match(topic)
-            if m and "nav_msgs/msg/Path" in types and m.group(1) not in self._subs:
+            if m and "nav_msgs/msg/Path" in types and m.group(1) not in self._subs and self.shard.owns(m.group(1)):
                 self._subscribe(m.group(1))
 
     def _subscribe(self, pid: str) -> None:
@@ -311,6 +282,8 @@ class PedestrianNode(Node):
             self.recorder.add_pedestrian(pid, self.sim.time, self._urdf[body], traj.points)
 
     def _apply_command(self, msg) -> str:
+        if not self.shard.owns(str(msg.id)):  # another shard's pedestrian: that shard applies it
+            return f"{msg.id} is shard {self.shard.owner(str(msg.id))}'s"
         if msg.action == pmsg.PedestrianCommand.REMOVE:
             return self._remove(str(msg.id))
         f = command_fields(msg, self.frame_id, self._defaults())
@@ -344,6 +317,12 @@ class PedestrianNode(Node):
     def _on_spawn(self, request, response):
         request.command.action = pmsg.PedestrianCommand.SPAWN
         try:
+            if self._forward is not None and not self.shard.owns(str(request.command.id)):
+                command_fields(request.command, self.frame_id, self._defaults())  # refused here if malformed
+                self._forward.publish(request.command)
+                response.message = f"spawned {request.command.id} in shard {self.shard.owner(request.command.id)}"
+                response.success = True
+                return response
             response.message, response.success = self._apply_command(request.command), True
         except (MessageError, ValueError, KeyError) as exc:
             response.message, response.success = str(exc), False
@@ -351,7 +330,12 @@ class PedestrianNode(Node):
         return response
 
     def _on_remove(self, request, response):
-        response.message = self._remove(str(request.id))
+        pid = str(request.id)
+        if self._forward is not None and not self.shard.owns(pid):  # the owner removes it (if it is there)
+            self._forward.publish(pmsg.PedestrianCommand(action=pmsg.PedestrianCommand.REMOVE, id=pid))
+            response.message, response.success = f"removed {pid} in shard {self.shard.owner(pid)}", True
+            return response
+        response.message = self._remove(pid)
         response.success = response.message.startswith("removed")
         return response
 
@@ -468,7 +452,12 @@ class PedestrianNode(Node):
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``pedestrian_node`` (spins until Ctrl-C, then shuts down cleanly)."""
     rclpy.init(args=args)
-    node = PedestrianNode()
+    try:
+        node = PedestrianNode()
+    except ValueError as exc:  # a bad parameter: one line, no traceback
+        print(f"pedestrian_node: {exc}", file=sys.stderr)
+        rclpy.shutdown()
+        return 2
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
@@ -481,6 +470,4 @@ def main(args: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    import sys
-
     sys.exit(main())

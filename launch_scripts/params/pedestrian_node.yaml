@@ -1,5 +1,6 @@
-# Parameters of pacer_plus' pedestrian_node (descriptions: `ros2 param describe /pedestrian_node <name>`).
-pedestrian_node:
+# Parameters of pacer_plus' pedestrian_node (descriptions: `ros2 param describe /pedestrian_node <name>`);
+# `/**` applies them to every node that loads this file (also the shards pedestrian_node_<k>).
+/**:
   ros__parameters:
     policy: default            # shipped policy; a path; or "none" for kinematic pedestrians only
     assist: -1.0               # virtual-assistant scale 0-1 (pelvis wrench, in assist_force); < 0: the policy file's
@@ -26,3 +27,4 @@ pedestrian_node:
     sumo_max_physics: 10
     sumo_seed: 42
     sumo_wave_at_stopped_cars: false
+    shard: "0/1"               # k/N: shard k of N nodes splitting the pedestrians (pedestrian_shards.launch.py)

@@ -283,6 +283,7 @@ class FrameEncoder:
         self.frame_id, self.prefix, self.body_tf = frame_id, "/" + prefix.strip("/"), body_tf
         self._templates: dict[tuple, CdrTemplate] = {}
         self._index: dict[str, int] = {}
+        self.marker_ids = (0, 1)
 
     def _template(self, key: tuple, build: Callable, size: int, msgtype: str) -> CdrTemplate:
         if key not in self._templates:
@@ -292,8 +293,9 @@ class FrameEncoder:
         return self._templates[key]
 
     def marker_id(self, pid: str) -> int:
-        """A stable marker id per pedestrian."""
-        return self._index.setdefault(pid, len(self._index))
+        """A stable marker id per pedestrian (``marker_ids = (k, n)``: ids k, k + n, ...: distinct over n encoders)."""
+        k, n = self.marker_ids
+        return self._index.setdefault(pid, len(self._index)) * n + k
 
     def encode(self, t: float, states: Sequence) -> list[tuple[str, str, bytes]]:
         """``(topic, msgtype, CDR bytes)`` of ``/tf``, markers, every joint state and the state array.

@@ -128,6 +128,12 @@ def test_replay_cli_reports_and_writes_a_scenario_that_runs(tmp_path, capsys):
                 "realtime_factor", "bag", "warnings"):
         assert key in summary, key
     assert summary["tracks"] == summary["pedestrians"] == len(observed) and summary["path_error_mean_m"] < 0.1
+    two = tmp_path / "two"  # the same replay over two runtime processes: the same scores and messages
+    assert main(["replay", str(csv), "--out", str(two), "--processes", "2", "--json", "--no-progress"]) == 0
+    split = json.loads(capsys.readouterr().out)
+    assert split["processes"] == 2 and split["messages"] == summary["messages"]
+    assert (split["path_error_mean_m"], split["path_error_max_m"]) == (summary["path_error_mean_m"],
+                                                                       summary["path_error_max_m"])  # fmt: skip
     again = load_scenario(yml)  # editable and re-runnable with pacer-plus run
     assert {p.pid for p in again.pedestrians} == {tr.tid for tr in observed}
     assert yaml.safe_load(yml.read_text())["terrain"]["size"] >= 10.0

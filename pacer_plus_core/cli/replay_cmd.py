@@ -49,6 +49,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scenario-out", type=Path, help="also write the equivalent scenario YAML here")
     p.add_argument("--video", type=Path, help="render a video (.mp4 or .gif)")
     p.add_argument("--out", type=Path, default=Path("out/replay"), help="output directory (default out/replay)")
+    p.add_argument("--processes", type=integer(1, 256), default=1,
+                   help="split the pedestrians over this many runtime processes (default 1)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(run=run)
@@ -74,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     n_tracks = len({p.tid for p in paths})
     summary, scenario, _ = replay(paths, args.out, tracks=n_tracks, terrain=args.terrain, mode=args.mode,
                                   policy=policy, video=args.video, progress=not args.no_progress,
-                                  warnings=warnings)  # fmt: skip
+                                  warnings=warnings, processes=args.processes)  # fmt: skip
     if args.scenario_out:
         args.scenario_out.parent.mkdir(parents=True, exist_ok=True)
         args.scenario_out.write_text(yaml.safe_dump(scenario_document(scenario), sort_keys=False))

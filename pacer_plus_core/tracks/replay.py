@@ -104,16 +104,16 @@ class PathScore:
 
 def replay(paths: list[ReplayPath], out: Path, *, tracks: int, terrain: TerrainKind | str = TerrainKind.FLAT,
            mode: Mode | str = Mode.KINEMATIC, policy=None, video: Path | None = None, progress: bool = False,
-           warnings: list[str] | None = None) -> tuple[dict, Scenario, PathScore]:  # fmt: skip
+           warnings: list[str] | None = None, processes: int = 1) -> tuple[dict, Scenario, PathScore]:  # fmt: skip
     """Run the replay of ``paths`` into ``out/bag``; the summary, the scenario and the per-frame scores.
 
     Summary keys: ``tracks``, ``pedestrians``, ``path_error_mean_m``, ``path_error_max_m``,
     ``falls``, ``sim_seconds``, ``realtime_factor``, ``bag``, ``warnings``, plus ``run``'s others
-    (modes, the assist's figures, stage seconds, video).
+    (modes, the assist's figures, stage seconds, video). ``processes``: ``run_session``'s.
     """
     scenario = replay_scenario(paths, terrain, mode)
     score = PathScore(scenario)
-    summary = run_session(scenario, policy, out, video=video, progress=progress, observer=score)
+    summary = run_session(scenario, policy, out, video=video, progress=progress, observer=score, processes=processes)
     summary = {"tracks": tracks, **summary, **score.figures(),
                "warnings": sorted(set(warnings or []) | set(summary["warnings"])),
                "standing": sum(p.standing for p in paths),

@@ -131,13 +131,13 @@ def test_joint_states_keep_their_rate_while_a_client_republishes_or_floods_paths
     assert got["min_rate_hz"] >= 15, got  # no stall of half a second
 
 
-@pytest.mark.slow  # a per-second timing check; run it on a quiet machine (measured there: 27-30 Hz)
+@pytest.mark.slow  # a per-second timing check (issue 37: >= 29 Hz); run it on a quiet machine
 @pytest.mark.parametrize("harness", [{"default_mode": "kinematic"}], indirect=True)
 @pytest.mark.parametrize("mode", ["same", "changing", "flood", "motion", "commands"])
 def test_joint_states_keep_30_hz_in_every_second_under_a_client(harness, mode):
     got = _rate_under_client(harness, mode)
     print(f"client {mode}: JointState {got['mean_rate_hz']} Hz mean, {got['min_rate_hz']} Hz in the slowest second")
-    assert got["min_rate_hz"] >= 27, got
+    assert got["min_rate_hz"] >= 29, got
 
 
 def test_a_new_pedestrians_first_joint_state_comes_within_3_s():

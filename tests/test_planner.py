@@ -387,3 +387,28 @@ def test_walks_whose_feet_sit_high_still_plant_them(db):
         assert planted_joints(lib[name])[:, :, 0].mean() > 0.25, name  # ankles, both feet
     r = plan(Trajectory.from_waypoints([[0, 0], [6, 0]], speed=0.6), database=db)
     assert evaluate_plan(r, db)["foot_skating"] < 9.0  # measured 7.1 (12.4 before)
+
+
+def test_the_database_cache_gives_the_database_it_was_built_from(tmp_path, monkeypatch):
+    """A database loaded from the cache has the built one's arrays, names and search results; a cache
+    that cannot be read is rebuilt; ``off`` keeps nothing."""
+    from pacer_plus_core.planner import database as dbm
+
+    monkeypatch.setenv(dbm.CACHE_ENV, str(tmp_path))
+    styles = ("idle", "walk")
+    path = dbm._cache_path(styles)
+    assert path.parent == tmp_path and not path.exists()
+    built = dbm._database_for.__wrapped__(styles)
+    assert path.exists()
+    loaded = dbm._load(path)
+    for name in dbm._ARRAYS:
+        assert np.array_equal(getattr(built, name), getattr(loaded, name)), name
+    assert loaded.names == built.names
+    q = built.features[built.tree_index[7]] * built.scale + 0.01
+    assert built.query(q) == loaded.query(q)
+    path.write_bytes(b"not a zip")
+    assert dbm._load(path) is None
+    again = dbm._database_for.__wrapped__(styles)  # rebuilt, and written again
+    assert np.array_equal(again.features, built.features) and dbm._load(path) is not None
+    monkeypatch.setenv(dbm.CACHE_ENV, "off")
+    assert dbm._cache_path(styles) is None

@@ -8,8 +8,13 @@ is divided by its mean standard deviation and weighted, so one KD-tree distance 
 
 from __future__ import annotations
 
+import hashlib
+import logging
+import os
+import zipfile
 from dataclasses import dataclass
 from functools import cache, cached_property
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -22,6 +27,8 @@ from pacer_plus_core.metrics import foot as foot_metrics
 from pacer_plus_core.motion import clip as mc
 from pacer_plus_core.motion.clip import MotionClip
 from pacer_plus_core.motion.skeleton import LEG_BODIES, default_skeleton, forward_kinematics, sole_positions
+
+log = logging.getLogger("pacer_plus.planner")
 
 HORIZONS = (10, 20, 30)
 """Future sample offsets (frames at 30 fps)."""
@@ -267,9 +274,74 @@ def default_database(styles: tuple[str, ...] = DEFAULT_STYLES) -> MotionDatabase
 
 @cache
 def _database_for(styles: tuple[str, ...]) -> MotionDatabase:
-    from pacer_plus_core.motion.library import library_clips
+    path = _cache_path(styles)
+    db = _load(path) if path is not None else None
+    if db is None:
+        from pacer_plus_core.motion.library import library_clips
 
-    clips = [c for c in library_clips("locomotion") if clip_style(c.name) in styles]
-    if "idle" in styles:
-        clips.append(_idle_clip())
-    return build_database(clips)
+        clips = [c for c in library_clips("locomotion") if clip_style(c.name) in styles]
+        if "idle" in styles:
+            clips.append(_idle_clip())
+        db = build_database(clips)
+        if path is not None:
+            _save(db, path)
+    return db
+
+
+CACHE_ENV = "PACER_PLUS_CACHE_DIR"
+"""Where the built database is kept between processes (default ``~/.cache/pacer_plus``; ``off``: never)."""
+
+CACHE_KEEP = 4
+"""Cached databases kept (one per code version and style set; ~12 MB each)."""
+
+_ARRAYS = ("local_rot", "root_pos", "yaw", "segment", "has_next", "searchable", "features", "scale", "contacts",
+           "segment_skating", "tree_index", "future_dist")  # fmt: skip
+_SOURCES = ("conventions.py", "rotations.py", "motion", "humanoid", "planner", "metrics")
+"""What the database is made from: the library data and the code that builds it (part of the cache key)."""
+
+
+def _cache_path(styles: tuple[str, ...]) -> Path | None:
+    """The cache file of the database of ``styles``, named by a hash of everything it is made from.
+
+    Building takes ~1 s (every process that plans paid it at its first plan, a node before it
+    listens); loading ~0.05 s. Any change to the library or to the code below ``_SOURCES`` gives a
+    new name, so a stale database is never loaded.
+    """
+    root = os.environ.get(CACHE_ENV, str(Path.home() / ".cache" / "pacer_plus"))
+    if root == "off":
+        return None
+    pkg = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256(repr((styles, _ARRAYS)).encode())
+    for name in _SOURCES:
+        base = pkg / name
+        for f in sorted(base.rglob("*")) if base.is_dir() else [base]:
+            if f.is_file() and (f.suffix in (".py", ".npz", ".json", ".yaml")):
+                digest.update(str(f.relative_to(pkg)).encode() + f.read_bytes())
+    return Path(root) / f"motion_db-{digest.hexdigest()[:20]}.npz"
+
+
+def _save(db: MotionDatabase, path: Path) -> None:
+    """Write ``db`` to ``path`` atomically; a cache that cannot be written is skipped (logged)."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        with open(tmp, "wb") as f:
+            np.savez(f, names=np.array(db.names), **{k: getattr(db, k) for k in _ARRAYS})
+        os.replace(tmp, path)
+        older = sorted(path.parent.glob("motion_db-*.npz"), key=lambda f: f.stat().st_mtime)[:-CACHE_KEEP]
+        for f in older:  # databases of other code versions: the newest few stay
+            f.unlink(missing_ok=True)
+    except OSError as exc:
+        log.info("motion database not cached at %s (%s)", path, exc)
+
+
+def _load(path: Path) -> MotionDatabase | None:
+    """The database cached at ``path`` (None when there is none or it cannot be read)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in _ARRAYS}
+            names = tuple(str(n) for n in z["names"])
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
+        return None
+    return MotionDatabase(**arrays, names=names,
+                          tree=cKDTree(arrays["features"][arrays["searchable"]]))  # fmt: skip

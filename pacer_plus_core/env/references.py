@@ -37,6 +37,10 @@ BLEND_S = 0.5
 """Seconds over which a new plan is blended in from the pose it replaces (runtime and pool alike)."""
 
 
+_FIELDS = ("pos", "rot", "hinge", "cmask", "now", "future")
+"""The per-frame arrays ``_append`` collects for each plan (``_finish`` makes the pool of them)."""
+
+
 def blend_keep(k: np.ndarray) -> np.ndarray:
     """Share of the old pose's offset kept ``k`` frames into a blend: 1 → 0, smooth at both ends."""
     w = np.clip(np.asarray(k, dtype=np.float64) / (BLEND_S * cv.CONTROL_HZ), 0.0, 1.0)
@@ -123,7 +127,7 @@ def pool_from_plans(results, blend: tuple | None = None) -> ReferencePool:
         blend: ``(shown, frame)``: blend the first plan in from the ``shown`` (pos, rot, hinge)
             pose from its frame ``frame`` on (a runtime re-path; the frames before it are the plan's).
     """
-    fields: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "rot", "hinge", "cmask", "now", "future")}
+    fields: dict[str, list[np.ndarray]] = {k: [] for k in _FIELDS}
     starts = [0]
     for i, result in enumerate(results):
         _append(fields, result, blend=blend if i == 0 else None)
@@ -144,7 +148,7 @@ def blend_pool(pool: ReferencePool, result, shown: tuple, frame: int) -> Referen
     f0 = int(np.clip(frame, 0, total - 1))
     n = min(total - f0, int(np.ceil(BLEND_S * cv.CONTROL_HZ)))
     lo, hi = max(f0 - 2, 0), min(f0 + n + 2, total)  # the window whose differences are needed
-    fields: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "rot", "hinge", "cmask", "now", "future")}
+    fields: dict[str, list[np.ndarray]] = {k: [] for k in _FIELDS}
     window = dataclasses.replace(ref, root_pos=ref.root_pos[lo:hi], local_rot=ref.local_rot[lo:hi],
                                  mask=None if ref.mask is None else ref.mask[lo:hi])  # fmt: skip
     part = dataclasses.replace(result, reference=window, content_mask=result.content_mask[lo:hi],
@@ -218,7 +222,7 @@ def build_pool(
     rng = np.random.default_rng(seed)
     gestures = [g for g in gesture_clips().values() if g.name != "stand_idle"]
     cfg = sampler or SamplerConfig(duration=duration)
-    fields: dict[str, list[np.ndarray]] = {k: [] for k in ("pos", "rot", "hinge", "cmask", "now", "future")}
+    fields: dict[str, list[np.ndarray]] = {k: [] for k in _FIELDS}
     starts, segments = [0], [0]
     for _ in range(n_plans):
         content = gestures[rng.integers(len(gestures))] if rng.random() < content_prob else None

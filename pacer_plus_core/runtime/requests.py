@@ -91,9 +91,12 @@ class PlanRequests:
         start = self.time if kwargs.get("start_time") is None else float(kwargs["start_time"])
         kw = {**kwargs, "start_time": start}
         with self._plan_lock:
-            self._replace(pid, PlanRequest(self.tick, trajectory, kw.get("content"), kw.get("parts"),
-                                           self.planner.submit(trajectory, kw.get("content"), kw.get("parts"),
-                                                               kw.get("content_start")), add=kw))  # fmt: skip
+            self._queue_add(pid, self.tick, trajectory, kw)
+
+    def _queue_add(self, pid: str, tick: int, trajectory: Trajectory, kw: dict) -> None:
+        """Plan the pedestrian ``kw`` describes (``add``'s keywords) in the worker, replacing a pending request."""
+        future = self.planner.submit(trajectory, kw.get("content"), kw.get("parts"), kw.get("content_start"))
+        self._replace(pid, PlanRequest(tick, trajectory, kw.get("content"), kw.get("parts"), future, add=kw))
 
     def _replace(self, pid: str, req: PlanRequest) -> None:
         old = self._pending.get(pid)
@@ -107,10 +110,7 @@ class PlanRequests:
             if old is not None and old.add is not None:  # not there yet: the pedestrian to add changes
                 kw = {**old.add, "content": content if content is not None else old.add.get("content"),
                       "parts": parts if parts is not None else old.add.get("parts")}  # fmt: skip
-                traj = trajectory if trajectory is not None else old.trajectory
-                self._replace(pid, PlanRequest(old.tick, traj, kw["content"], kw["parts"],
-                                               self.planner.submit(traj, kw["content"], kw["parts"],
-                                                                   kw.get("content_start")), add=kw))  # fmt: skip
+                self._queue_add(pid, old.tick, trajectory if trajectory is not None else old.trajectory, kw)
                 return True
             p = self._get(pid)
             new_content = content is not None or parts is not None

@@ -26,9 +26,11 @@ import sys
 import traceback
 from dataclasses import dataclass, field
 
+from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.control import AssistTally
 from pacer_plus_core.humanoid.body import BodyParams
 from pacer_plus_core.runtime.pedestrian import Mode, PedestrianState
+from pacer_plus_core.runtime.simulation import Simulation, assist_summary, env_config
 from pacer_plus_core.runtime.worlds import Worlds
 from pacer_plus_core.terrain import Terrain
 from pacer_plus_core.trajectory import Trajectory
@@ -53,8 +55,6 @@ class ShardPedestrian:
 
 def _worker(conn, terrain: Terrain, policy, seed: int, threads: int) -> None:
     """One shard: a ``Simulation`` driven by requests on ``conn`` until ``close``."""
-    from pacer_plus_core.runtime.simulation import Simulation
-
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the caller's: it ends the run and stops the workers
     if "torch" in sys.modules:  # the processes are the parallelism (the runtime's own inference is numpy)
         sys.modules["torch"].set_num_threads(1)
@@ -65,7 +65,7 @@ def _worker(conn, terrain: Terrain, policy, seed: int, threads: int) -> None:
             try:
                 if op == "add_many":
                     sim.add_many(arg, processes=1)  # the shards already plan side by side
-                    reply = {pid: (p.body, p.trajectory) for pid, p in sim.pedestrians.items()}
+                    reply = {pid: (p.body, p.trajectory, sim.mode_of(pid)) for pid, p in sim.pedestrians.items()}
                 elif op == "remove":
                     for pid in arg:
                         sim.remove(pid)
@@ -74,10 +74,9 @@ def _worker(conn, terrain: Terrain, policy, seed: int, threads: int) -> None:
                     for pid in arg:
                         sim.remove(pid)
                     sim.step()
-                    reply = (sim.states(), {pid: sim.mode_of(pid) for pid in sim.pedestrians}, sim.falls)
+                    reply = (sim.states(), sim.falls)
                 elif op == "figures":
-                    reply = (sim.assist_tally, sim.assist_releases, dict(sim.timing),
-                             {pid: (p.falls, list(p.warnings)) for pid, p in sim.pedestrians.items()})  # fmt: skip
+                    reply = (sim.assist_tally, sim.assist_releases, dict(sim.timing))
                 elif op == "close":
                     conn.send(("ok", None))
                     return
@@ -140,8 +139,6 @@ class ShardedSimulation:
     @property
     def time(self) -> float:
         """Simulation time (s)."""
-        from pacer_plus_core import conventions as cv
-
         return self.tick / cv.CONTROL_HZ
 
     def _ask(self, shards, op: str, args) -> list:
@@ -184,8 +181,7 @@ class ShardedSimulation:
         for k, (share, known) in enumerate(zip(shares, added, strict=True)):
             for e in share:
                 pid = str(e["pid"])
-                body, traj = known[pid]
-                self.pedestrians[pid] = ShardPedestrian(pid, body, traj, Mode(e.get("mode", Mode.PHYSICS)))
+                self.pedestrians[pid] = ShardPedestrian(pid, *known[pid])
                 self._owner[pid] = k
 
     def remove(self, pid: str) -> None:
@@ -203,12 +199,9 @@ class ShardedSimulation:
         replies = self._ask(range(n), "step", removed)
         states: list[PedestrianState] = []
         falls = 0
-        for shard_states, modes, shard_falls in replies:
+        for shard_states, shard_falls in replies:
             states += shard_states
             falls += shard_falls
-            for pid, mode in modes.items():
-                if pid in self.pedestrians:
-                    self.pedestrians[pid].mode = mode
         for s in states:
             p = self.pedestrians.get(s.pid)
             if p is not None:
@@ -222,16 +215,13 @@ class ShardedSimulation:
         return list(self._states)
 
     def mode_of(self, pid: str) -> Mode:
-        """The mode a pedestrian is animated in (as of the last step)."""
+        """The mode a pedestrian is animated in (its worker's ``mode_of`` at the add: shards have no ``update``)."""
         return self.pedestrians[str(pid)].mode
 
     def model_of(self, pid: str):
         """The MuJoCo scene model of a pedestrian's body (built in this process, for rendering)."""
         if self._worlds is None:
-            from pacer_plus_core.env.pedestrian_env import EnvConfig
-
-            env_cfg = EnvConfig(**self.policy.env_overrides()) if self.policy is not None else EnvConfig()
-            self._worlds = Worlds(self.terrain, env_cfg.physics, 0, 1)
+            self._worlds = Worlds(self.terrain, env_config(self.policy).physics, 0, 1)
         return self._worlds.model(self.pedestrians[str(pid)].body)[0]
 
     def assist_figures(self) -> dict:
@@ -244,15 +234,14 @@ class ShardedSimulation:
         tally = AssistTally()
         releases = 0
         timing: dict[str, float] = {}
-        for shard_tally, shard_releases, shard_timing, _ in self._ask(range(self.processes), "figures",
-                                                                      [None] * self.processes):  # fmt: skip
+        for shard_tally, shard_releases, shard_timing in self._ask(range(self.processes), "figures",
+                                                                   [None] * self.processes):  # fmt: skip
             tally.merge(shard_tally)
             releases += shard_releases
             for stage, s in shard_timing.items():  # seconds summed over the processes (they ran side by side)
                 timing[stage] = timing.get(stage, 0.0) + s
         self.timing = timing
-        scale, boost = (None, None) if self.policy is None else (float(self.policy.assist), self.policy.assist_boost)
-        self._figures = {**tally.figures(), "assist_releases": releases, "assist": scale, "assist_boost": boost}
+        self._figures = assist_summary(tally, releases, self.policy)
         return dict(self._figures)
 
     def close(self) -> None:

@@ -74,6 +74,17 @@ ASSIST_REARM_S = 1.0
 """Seconds undisturbed and upright after which a released assist takes hold again."""
 
 
+def env_config(policy: Policy | None) -> EnvConfig:
+    """The environment settings a runtime runs ``policy`` with (as trained; the defaults without one)."""
+    return EnvConfig(**policy.env_overrides()) if policy is not None else EnvConfig()
+
+
+def assist_summary(tally: control.AssistTally, releases: int, policy: Policy | None) -> dict:
+    """``Simulation.assist_figures``' keys from a tally, the release count and the policy's scales."""
+    scale, boost = (None, None) if policy is None else (float(policy.assist), policy.assist_boost)
+    return {**tally.figures(), "assist_releases": releases, "assist": scale, "assist_boost": boost}
+
+
 class Simulation(PlanRequests):
     """Pedestrians on one terrain, stepped together at 30 Hz (see the module docstring).
 
@@ -94,7 +105,7 @@ class Simulation(PlanRequests):
                  assist_rearm_s: float = ASSIST_REARM_S, turn_in_place_s: float = TURN_IN_PLACE_S) -> None:  # fmt: skip
         self.terrain = make_terrain(terrain, seed=seed) if isinstance(terrain, str) else terrain
         self.policy = Policy(policy) if isinstance(policy, str) or hasattr(policy, "__fspath__") else policy
-        self.env_cfg = EnvConfig(**self.policy.env_overrides()) if self.policy is not None else EnvConfig()
+        self.env_cfg = env_config(self.policy)
         self.termination = TerminationConfig()
         self.recover_after = recover_after
         if not (assist_release_impulse > 0.0 and assist_rearm_s >= 0.0):
@@ -427,9 +438,7 @@ class Simulation(PlanRequests):
         Keys: ``env.control.AssistTally.figures``'s (None without physics frames), ``assist_releases``,
         ``assist`` and ``assist_boost`` (the policy's scale and its scale near a fall; None without a policy).
         """
-        scale, boost = (None, None) if self.policy is None else (float(self.policy.assist), self.policy.assist_boost)
-        return {**self.assist_tally.figures(), "assist_releases": self.assist_releases, "assist": scale,
-                "assist_boost": boost}
+        return assist_summary(self.assist_tally, self.assist_releases, self.policy)
 
     def states(self) -> list[PedestrianState]:
         """Every active pedestrian's state now (computed in one batch)."""

@@ -412,13 +412,13 @@ class PedestrianNode(Node):
             self.sim.step()
         states = self.sim.states()
         if len(self._ped_pubs) > len(states):  # pedestrians the SUMO bridge let go of: their topics go too
-            for pid in set(self._ped_pubs) - {s.pid for s in states} - set(self.sim.pedestrians):
+            for pid in set(self._ped_pubs) - set(states.pids) - set(self.sim.pedestrians):
                 if not self.sim.pending(pid):  # (a spawn still planning keeps its topics)
                     self._forget(pid)
-        for s in states:  # pedestrians the SUMO bridge took over appear here first
-            if s.pid not in self._ped_pubs:
-                p = self.sim.pedestrians[s.pid]
-                self._announce(s.pid, p.body, p.trajectory)
+        for pid in states.pids:  # pedestrians the SUMO bridge took over appear here first
+            if pid not in self._ped_pubs:
+                p = self.sim.pedestrians[pid]
+                self._announce(pid, p.body, p.trajectory)
         if self.sumo_marker_pub is not None and self.bridge.running:
             from pacer_plus_core.sumo.markers import agent_markers_cdr
 

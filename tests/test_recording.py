@@ -109,6 +109,40 @@ def _states(n, t):
                             hinge=np.full(69, t), hinge_vel=np.zeros(69)) for i in range(n)]  # fmt: skip
 
 
+def _batch(n, t, seed=0):
+    from pacer_plus_core.runtime import Mode, StateBatch
+
+    rng = np.random.default_rng(seed)
+    return StateBatch([f"p{i}" for i in range(n)], [Mode.PHYSICS if i % 2 else Mode.KINEMATIC for i in range(n)],
+                      rng.normal(size=(n, 24, 3)), rot.quat_normalize(rng.normal(size=(n, 24, 4))),
+                      rng.normal(size=(n, 69)), rng.normal(size=(n, 69)), rng.normal(size=(n, 3)),
+                      rng.normal(size=(n, 3)), rng.uniform(size=(n, 7)),
+                      [(i == 1, False, i, i == 2, False) for i in range(n)], [("w",) if i else () for i in range(n)])
+
+
+def test_a_state_batch_is_a_sequence_of_states_and_encodes_as_they_do():
+    from pacer_plus_core.recording.bag import FrameEncoder
+    from pacer_plus_core.runtime import PedestrianState, StateBatch
+
+    batch = _batch(5, 1.0)
+    states = list(batch)
+    assert len(states) == 5 and all(isinstance(s, PedestrianState) for s in states)
+    s = batch[-1]
+    assert s.pid == "p4" and s.falls == 4 and s.warnings == ("w",) and s.mode == "kinematic"
+    assert s.tracking_error == batch.numbers[4, 1] and s.assist_duty == batch.numbers[4, 6]
+    assert np.array_equal(s.hinge, batch.hinge[4]) and [x.pid for x in batch[1:3]] == ["p1", "p2"]
+    with pytest.raises(IndexError):
+        batch[5]
+    again = StateBatch.of(states)  # objects back to arrays: the same numbers
+    for k in ("pos", "rot", "hinge", "hinge_vel", "vel", "angvel", "numbers"):
+        assert np.array_equal(getattr(again, k), getattr(batch, k))
+    assert again.flags == batch.flags and again.pids == batch.pids
+    joined = StateBatch.join([_batch(2, 0.0, 1), StateBatch.empty(), batch])
+    assert len(joined) == 7 and joined.pids[2:] == batch.pids and np.array_equal(joined.pos[2:], batch.pos)
+    assert FrameEncoder().encode(2.5, batch) == FrameEncoder().encode(2.5, states)
+    assert FrameEncoder().encode(2.5, StateBatch.empty()) == []
+
+
 def test_frames_with_changing_pedestrians(tmp_path):
     with BagRecorder(tmp_path / "bag") as rec:
         for k in range(10):
@@ -133,8 +167,8 @@ def test_batched_frames_are_the_bytes_rosbags_writes(tmp_path, monkeypatch):
 
     def one_by_one(writer, conn_ids, timestamp, datas):
         conns = {c.id: c for c in writer.connections}
-        for cid, data in zip(conn_ids, datas, strict=True):
-            writer.write(conns[cid], timestamp, data)
+        for cid, data in zip(conn_ids, datas, strict=True):  # (a frame's joint states come as rows of an array)
+            writer.write(conns[cid], timestamp, bytes(data))
 
     monkeypatch.setattr(bag_mod, "append_messages", one_by_one)
     with BagRecorder(tmp_path / "plain" / "bag") as rec:
@@ -143,6 +177,31 @@ def test_batched_frames_are_the_bytes_rosbags_writes(tmp_path, monkeypatch):
     assert len(batched) > 2**21 and batched == plain
     meta = [yaml.safe_load((tmp_path / d / "bag" / "metadata.yaml").read_text()) for d in ("batched", "plain")]
     assert meta[0] == meta[1] and meta[0]["rosbag2_bagfile_information"]["message_count"] > 50 * 4
+
+
+def test_a_block_of_messages_is_written_as_the_same_messages_one_by_one(tmp_path):
+    """``append_messages`` with an ``(N, L)`` array: rosbags' records and chunks, across 1 MiB chunk ends."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from pacer_plus_core.recording.chunks import append_messages
+
+    rng = np.random.default_rng(5)
+    blocks = [rng.integers(0, 256, size=(n, 700), dtype=np.uint8) for n in (1200, 5, 2500)]  # > 1 MiB each
+    files = []
+    for how in ("block", "bytes"):
+        w = Writer(tmp_path / how / "bag", version=9, storage_plugin=StoragePlugin.MCAP)
+        w.open()
+        conns = [w.add_connection(f"/t{i}", "std_msgs/msg/String", typestore=_TS) for i in range(7)]
+        for k, b in enumerate(blocks):
+            ids = [conns[i % 7].id for i in range(len(b))]
+            if how == "block":
+                append_messages(w, ids, 10 + k, b)
+            else:
+                for cid, row in zip(ids, b, strict=True):
+                    w.write(next(c for c in conns if c.id == cid), 10 + k, row.tobytes())
+        w.close()
+        files.append((tmp_path / how / "bag" / "bag.mcap").read_bytes())
+    assert len(files[0]) > 2.5 * 2**20 and files[0] == files[1]
 
 
 # long enough that the run cannot finish before the signal, however fast the machine is

@@ -38,6 +38,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.recording.chunks import append_messages, close_chunk
+from pacer_plus_core.runtime.pedestrian import StateBatch
 
 _PREFIXES = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(":") if p]
 MSG_DIRS = (Path(__file__).resolve().parents[2] / "msg_defs" / "msg",
@@ -158,8 +159,8 @@ class CdrTemplate:
         return buf.tobytes()
 
 
-    def serialize_many(self, values: np.ndarray, t: float) -> list[bytes]:
-        """``serialize`` for each row of ``values (N, size)`` at one stamp, in one numpy pass."""
+    def serialize_block(self, values: np.ndarray, t: float) -> np.ndarray:
+        """``serialize`` of each row of ``values (N, size)`` at one stamp: a ``(N, L)`` uint8 array, one numpy pass."""
         s = stamp(t)
         n = len(values)
         buf = np.tile(self.template, (n, 1))
@@ -167,7 +168,11 @@ class CdrTemplate:
         if len(self._stamp_idx):
             st = np.tile(np.array([s.sec, s.nanosec], dtype="<u4").view(np.uint8), len(self._stamp_idx) // 8)
             buf[:, self._stamp_idx] = st
-        return [row.tobytes() for row in buf]
+        return buf
+
+    def serialize_many(self, values: np.ndarray, t: float) -> list[bytes]:
+        """``serialize`` for each row of ``values (N, size)`` at one stamp."""
+        return [row.tobytes() for row in self.serialize_block(values, t)]
 
 
 def _tf_builder(pids: tuple[str, ...], frame_id: str, bodies: tuple[str, ...] = cv.BODY_NAMES):
@@ -300,16 +305,32 @@ class FrameEncoder:
     def encode(self, t: float, states: Sequence) -> list[tuple[str, str, bytes]]:
         """``(topic, msgtype, CDR bytes)`` of ``/tf``, markers, every joint state and the state array.
 
-        ``states``: objects with ``pid``, ``pos (24, 3)``, ``rot (24, 4)``, ``hinge (69,)``,
-        ``hinge_vel (69,)`` (``runtime.PedestrianState``; with its other fields the frame also
-        yields ``<prefix>/states``).
+        ``states``: a ``runtime.StateBatch`` (what ``Simulation.states`` returns), ``PedestrianState``
+        objects, or any objects with ``pid``, ``pos (24, 3)``, ``rot (24, 4)``, ``hinge (69,)`` and
+        ``hinge_vel (69,)`` (then there is no ``<prefix>/states``).
         """
-        if not states:
+        out = []
+        for topic, msgtype, data in self.encode_parts(t, states):
+            if isinstance(data, np.ndarray):
+                out += [(tp, msgtype, row.tobytes()) for tp, row in zip(topic, data, strict=True)]
+            else:
+                out.append((topic, msgtype, data))
+        return out
+
+    def encode_parts(self, t: float, states: Sequence) -> list[tuple]:
+        """``encode``'s messages, the joint states as one part ``(topics, msgtype, (N, L) uint8 array)``."""
+        if not len(states):
             return []
-        pids = tuple(s.pid for s in states)
+        full = isinstance(states, StateBatch) or hasattr(states[0], "fallen")
+        if full:
+            states = StateBatch.of(states)
+            pids, pos, rot, hinge, hinge_vel = states.pids, states.pos, states.rot, states.hinge, states.hinge_vel
+        else:
+            pids = [s.pid for s in states]
+            pos, rot = np.array([s.pos for s in states]), np.array([s.rot for s in states])
+            hinge, hinge_vel = np.array([s.hinge for s in states]), np.array([s.hinge_vel for s in states])
+        pids = tuple(pids)
         indices = tuple(self.marker_id(p) for p in pids)
-        pos = np.array([s.pos for s in states])
-        rot = np.array([s.rot for s in states])
         n = len(pids)
         bodies = cv.BODY_NAMES if self.body_tf else cv.BODY_NAMES[:1]
         nb = len(bodies)
@@ -320,26 +341,20 @@ class FrameEncoder:
                             "visualization_msgs/msg/MarkerArray")  # fmt: skip
         out.append((f"{self.prefix}/markers", mk.msgtype, mk.serialize(pos, t)))
         js = self._template(("joint_states",), _joint_state_build, 2 * cv.NUM_DOF, "sensor_msgs/msg/JointState")
-        q = np.concatenate([np.array([s.hinge for s in states]), np.array([s.hinge_vel for s in states])], axis=1)
-        out += [(f"{self.prefix}/{pid}/joint_states", js.msgtype, data)
-                for pid, data in zip(pids, js.serialize_many(q, t), strict=True)]  # fmt: skip
-        if hasattr(states[0], "fallen"):
+        q = np.concatenate([hinge, hinge_vel], axis=1)
+        out.append(([f"{self.prefix}/{pid}/joint_states" for pid in pids], js.msgtype, js.serialize_block(q, t)))
+        if full:
             out.append((f"{self.prefix}/states", STATE_ARRAY, self._states(t, states)))
         return out
 
-    def _states(self, t: float, states: Sequence) -> bytes:
-        pids = tuple(s.pid for s in states)
-        flags = tuple((0 if str(s.mode) == "physics" else 1, bool(s.fallen), bool(s.recovering), int(s.falls),
-                       bool(s.assist_released), bool(s.vehicle_contact))
-                      for s in states)  # fmt: skip
+    def _states(self, t: float, states: StateBatch) -> bytes:
+        pids = tuple(states.pids)
+        flags = tuple((0 if str(m) == "physics" else 1, bool(f[0]), bool(f[1]), int(f[2]), bool(f[3]), bool(f[4]))
+                      for m, f in zip(states.modes, states.flags, strict=True))  # fmt: skip
         # the discrete fields are part of the template's key: they change rarely (a fall, a mode switch)
         tpl = self._template(("states", pids, flags), _states_builder(pids, flags, self.frame_id),
                              STATE_NUMBERS * len(pids), STATE_ARRAY)  # fmt: skip
-        values = np.concatenate([np.array([s.pos[0] for s in states]), np.array([s.rot[0] for s in states]),
-                                 np.array([s.vel for s in states]), np.array([s.angvel for s in states]),
-                                 np.array([[s.traj_error, s.tracking_error, s.assist_force,
-                                            s.assist_torque, s.assist_force_bw, s.assist_peak, s.assist_duty]
-                                           for s in states])],
+        values = np.concatenate([states.pos[:, 0], states.rot[:, 0], states.vel, states.angvel, states.numbers],
                                 axis=1)  # fmt: skip
         return tpl.serialize(values, t)
 
@@ -416,11 +431,13 @@ class BagRecorder:
             t: simulation time (s): the stamp and the bag time of every message.
             states: see ``FrameEncoder.encode``.
         """
-        messages = self.encoder.encode(t, states)
-        conns = [self._conn(topic, msgtype) for topic, msgtype, _ in messages]
-        append_messages(self.writer, [c.id for c in conns], round(t * 1e9), [m[2] for m in messages])
-        for topic, _, _ in messages:
-            self.counts[topic] += 1
+        stamp_ns = round(t * 1e9)
+        for topic, msgtype, data in self.encoder.encode_parts(t, states):
+            topics = topic if isinstance(data, np.ndarray) else [topic]  # joint states come as one block
+            ids = [self._conn(tp, msgtype).id for tp in topics]
+            append_messages(self.writer, ids, stamp_ns, data if isinstance(data, np.ndarray) else [data])
+            for tp in topics:
+                self.counts[tp] += 1
         if t - self._last_flush >= self.flush_s:
             self.flush()
             self._last_flush = t

@@ -23,12 +23,17 @@ from rosbags.rosbag2.storage_mcap import PendingChunk
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")
 """An MCAP ``Message`` record's opcode, length, channel id, sequence, log time and publish time."""
 _MESSAGE_OPCODE, _MESSAGE_FIXED = 0x05, 22  # the record's bytes besides the data: 2 + 4 + 8 + 8
+_RECORD_FIELDS = [("op", "u1"), ("length", "<u8"), ("cid", "<u2"), ("seq", "<u4"), ("log", "<u8"), ("pub", "<u8")]
 CHUNK_BYTES = 2**20
 """A pending chunk is closed once it passes this size (rosbags' own threshold)."""
 
 
-def append_messages(writer: Writer, conn_ids: Sequence[int], timestamp: int, datas: Sequence[bytes]) -> None:
+def append_messages(writer: Writer, conn_ids: Sequence[int], timestamp: int,
+                    datas: Sequence[bytes] | np.ndarray) -> None:  # fmt: skip
     """Append messages of one ``timestamp`` to ``writer``'s pending MCAP chunk, in one write per chunk.
+
+    ``datas``: each message's bytes, or a ``(N, L)`` uint8 array of N messages of L bytes each (a
+    frame's joint states), whose records are then made in one numpy pass.
 
     The records are those rosbags' ``McapWriter.write`` makes (sequence 0, log time = publish time),
     a chunk is closed after the message that takes it past ``CHUNK_BYTES`` as rosbags closes it, and
@@ -42,22 +47,42 @@ def append_messages(writer: Writer, conn_ids: Sequence[int], timestamp: int, dat
     writer.max_timestamp = max(timestamp, writer.max_timestamp)
     storage.message_start_time = min(timestamp, storage.message_start_time)
     storage.message_end_time = max(timestamp, storage.message_end_time)
+    block = isinstance(datas, np.ndarray)
+    if block:
+        size = datas.shape[1]
+        record = _MESSAGE_HEAD.size + size
+        dtype = np.dtype([*_RECORD_FIELDS, ("data", "u1", (size,))])  # packed: the record's bytes as MCAP lays them
     k, n = 0, len(datas)
     while k < n:
         chunk = storage.chunk
         chunk.message_start_time = min(timestamp, chunk.message_start_time)
         chunk.message_end_time = max(timestamp, chunk.message_end_time)
-        pos, index, parts = chunk.bio.tell(), chunk.msgs, []
-        while k < n and pos <= CHUNK_BYTES:
-            cid, data = conn_ids[k], datas[k]
-            index[cid].append((timestamp, pos))
-            parts.append(pack(_MESSAGE_OPCODE, _MESSAGE_FIXED + len(data), cid, 0, timestamp, timestamp))
-            parts.append(data)
-            pos += _MESSAGE_HEAD.size + len(data)
-            stats[cid] += 1
-            counts[cid] += 1
-            k += 1
-        chunk.bio.write(b"".join(parts))
+        pos, index = chunk.bio.tell(), chunk.msgs
+        if block:  # the messages that start at or before CHUNK_BYTES go into this chunk
+            m = min(n - k, max((CHUNK_BYTES - pos) // record + 1, 0))
+            ids = conn_ids[k : k + m]
+            recs = np.empty(m, dtype)
+            recs["op"], recs["length"], recs["cid"], recs["seq"] = _MESSAGE_OPCODE, _MESSAGE_FIXED + size, ids, 0
+            recs["log"] = recs["pub"] = timestamp
+            recs["data"] = datas[k : k + m]
+            for cid, start in zip(ids, range(pos, pos + m * record, record), strict=True):
+                index[cid].append((timestamp, start))
+                stats[cid] += 1
+                counts[cid] += 1
+            chunk.bio.write(recs.tobytes())
+            pos, k = pos + m * record, k + m
+        else:
+            parts = []
+            while k < n and pos <= CHUNK_BYTES:
+                cid, data = conn_ids[k], datas[k]
+                index[cid].append((timestamp, pos))
+                parts.append(pack(_MESSAGE_OPCODE, _MESSAGE_FIXED + len(data), cid, 0, timestamp, timestamp))
+                parts.append(data)
+                pos += _MESSAGE_HEAD.size + len(data)
+                stats[cid] += 1
+                counts[cid] += 1
+                k += 1
+            chunk.bio.write(b"".join(parts))
         if pos > CHUNK_BYTES:
             close_chunk(storage)
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import enum
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -201,30 +202,108 @@ def flag_falls(peds: list[Pedestrian], down: np.ndarray, now: float) -> int:
 NO_POLICY = "no policy loaded: physics pedestrians run KINEMATIC (planner playback, no physics)"
 
 
+class StateBatch(Sequence):
+    """The states of many pedestrians at one frame: a sequence of ``PedestrianState`` kept as arrays.
+
+    ``Simulation.states`` returns one. Indexing or iterating gives ``PedestrianState`` objects (made
+    when asked for); the recorder and the ROS node read the arrays (``pos (N, 24, 3)``, ``rot``,
+    ``hinge (N, 69)``, ``hinge_vel``, ``vel (N, 3)``, ``angvel``, ``numbers (N, 7)``: trajectory and
+    tracking error, assist force, torque, share of body weight, peak and duty) and the per-pedestrian
+    lists (``pids``, ``modes``, ``flags``: fallen, recovering, falls, assist released, vehicle
+    contact; ``warnings``), so a frame of 1,000 pedestrians makes no object per pedestrian.
+    """
+
+    __slots__ = ("angvel", "flags", "hinge", "hinge_vel", "modes", "numbers", "pids", "pos", "rot", "vel", "warnings")
+    NUMBERS = ("traj_error", "tracking_error", "assist_force", "assist_torque", "assist_force_bw", "assist_peak",
+               "assist_duty")  # fmt: skip
+
+    def __init__(self, pids, modes, pos, rot, hinge, hinge_vel, vel, angvel, numbers, flags, warnings) -> None:
+        self.pids, self.modes, self.pos, self.rot, self.hinge, self.hinge_vel = pids, modes, pos, rot, hinge, hinge_vel
+        self.vel, self.angvel, self.numbers, self.flags, self.warnings = vel, angvel, numbers, flags, warnings
+
+    def __len__(self) -> int:
+        return len(self.pids)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        if i < 0:
+            i += len(self)
+        if not 0 <= i < len(self):
+            raise IndexError(i)
+        fallen, recovering, falls, released, touched = self.flags[i]
+        x = self.numbers[i].tolist()
+        return PedestrianState(self.pids[i], self.modes[i], self.pos[i], self.rot[i], self.hinge[i], self.hinge_vel[i],
+                               self.vel[i], self.angvel[i], fallen, recovering, falls, x[0], x[1], x[2],
+                               self.warnings[i], assist_torque=x[3], assist_force_bw=x[4], assist_peak=x[5],
+                               assist_duty=x[6], assist_released=released, vehicle_contact=touched)  # fmt: skip
+
+    @classmethod
+    def empty(cls) -> StateBatch:
+        """No pedestrians."""
+        z = np.zeros
+        return cls([], [], z((0, cv.NUM_BODIES, 3)), z((0, cv.NUM_BODIES, 4)), z((0, cv.NUM_DOF)), z((0, cv.NUM_DOF)),
+                   z((0, 3)), z((0, 3)), z((0, len(cls.NUMBERS))), [], [])  # fmt: skip
+
+    @classmethod
+    def of(cls, states: Sequence) -> StateBatch:
+        """A batch of ``states``: a ``StateBatch`` as it is, or ``PedestrianState`` objects."""
+        if isinstance(states, StateBatch):
+            return states
+        states = list(states)
+        if not states:
+            return cls.empty()
+        cols = {k: np.array([getattr(s, k) for s in states]) for k in ("pos", "rot", "hinge", "hinge_vel", "vel",
+                                                                          "angvel")}  # fmt: skip
+        numbers = np.array([[getattr(s, k) for k in cls.NUMBERS] for s in states], dtype=np.float64).reshape(-1, 7)
+        flags = [(s.fallen, s.recovering, s.falls, s.assist_released, s.vehicle_contact) for s in states]
+        return cls([s.pid for s in states], [s.mode for s in states], numbers=numbers, flags=flags,
+                   warnings=[s.warnings for s in states], **cols)  # fmt: skip
+
+    @classmethod
+    def join(cls, batches: Sequence[StateBatch]) -> StateBatch:
+        """One batch of several (in order)."""
+        batches = [b for b in batches if len(b)]
+        if len(batches) < 2:
+            return batches[0] if batches else cls.empty()
+
+        def cat(k):
+            return np.concatenate([getattr(b, k) for b in batches])
+
+        def chain(k):
+            return [x for b in batches for x in getattr(b, k)]
+
+        return cls(chain("pids"), chain("modes"), cat("pos"), cat("rot"), cat("hinge"), cat("hinge_vel"), cat("vel"),
+                   cat("angvel"), cat("numbers"), chain("flags"), chain("warnings"))  # fmt: skip
+
+
 def read_states(peds: list[Pedestrian], frames: list[int], physics: list[bool], weights: list[float],
-                no_policy: bool) -> list[PedestrianState]:  # fmt: skip
+                no_policy: bool) -> StateBatch:  # fmt: skip
     """The states of ``peds`` (at plan frames ``frames``; ``physics``: run by the policy; ``weights`` in N).
 
     ``np.array`` of a list of equal arrays stacks them at a third of ``np.stack``'s cost (1,000 pedestrians).
     """
-    pos, rot_now = np.array([p.pos for p in peds]), np.array([p.rot[0] for p in peds])
+    pos, rot_all = np.array([p.pos for p in peds]), np.array([p.rot for p in peds])
     prev_root, prev_rot = np.array([p.prev_pos[0] for p in peds]), np.array([p.prev_rot[0] for p in peds])
+    hinge, hinge_vel = np.array([p.hinge for p in peds]), np.array([p.hinge_vel for p in peds])
     ref_pos = np.array([p.pool.body.pos[f] for p, f in zip(peds, frames, strict=True)])
     traj_now = np.array([p.pool.traj_now[f] for p, f in zip(peds, frames, strict=True)])
     vel = (pos[:, 0] - prev_root) / cv.CONTROL_DT
-    angvel = rot.angular_velocity(prev_rot, rot_now, cv.CONTROL_DT)
-    traj_err = np.linalg.norm(pos[:, 0, :2] - traj_now, axis=-1)
-    track_err = np.linalg.norm(pos - ref_pos, axis=-1).mean(axis=1)
-    out = []
+    angvel = rot.angular_velocity(prev_rot, rot_all[:, 0], cv.CONTROL_DT)
+    numbers = np.zeros((len(peds), 7))
+    numbers[:, 0] = np.linalg.norm(pos[:, 0, :2] - traj_now, axis=-1)
+    numbers[:, 1] = np.linalg.norm(pos - ref_pos, axis=-1).mean(axis=1)
+    modes, flags, warnings = [], [], []
     for i, p in enumerate(peds):
         phys = physics[i]
-        warnings = tuple(p.warnings) + ((NO_POLICY,) if p.mode is Mode.PHYSICS and no_policy else ())
-        out.append(PedestrianState(
-            p.pid, Mode.PHYSICS if phys else Mode.KINEMATIC, p.pos, p.rot, p.hinge, p.hinge_vel, vel[i],
-            angvel[i], p.fallen_at is not None, p.recovered_at is not None, p.falls, float(traj_err[i]),
-            float(track_err[i]), p.assist_force if phys else 0.0, warnings,
-            assist_torque=p.assist_torque if phys else 0.0,
-            assist_force_bw=p.assist_force / weights[i] if phys else 0.0,
-            assist_peak=p.assist_peak, assist_duty=p.assist_busy / max(p.assist_frames, 1),
-            assist_released=p.released_at is not None, vehicle_contact=p.vehicle_contact))  # fmt: skip
-    return out
+        modes.append(Mode.PHYSICS if phys else Mode.KINEMATIC)
+        flags.append((p.fallen_at is not None, p.recovered_at is not None, p.falls, p.released_at is not None,
+                      p.vehicle_contact))  # fmt: skip
+        warnings.append(tuple(p.warnings) + ((NO_POLICY,) if p.mode is Mode.PHYSICS and no_policy else ()))
+        if phys:
+            numbers[i, 2:] = (p.assist_force, p.assist_torque, p.assist_force / weights[i], p.assist_peak,
+                              p.assist_busy / max(p.assist_frames, 1))  # fmt: skip
+        elif p.assist_frames:  # a body that ran physics before keeps its peak and duty
+            numbers[i, 5:] = (p.assist_peak, p.assist_busy / max(p.assist_frames, 1))
+    return StateBatch([p.pid for p in peds], modes, pos, rot_all, hinge, hinge_vel, vel, angvel, numbers, flags,
+                      warnings)  # fmt: skip

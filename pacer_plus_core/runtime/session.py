@@ -131,14 +131,14 @@ def run_session(scenario: Scenario, policy, out: Path, video: Path | None = None
             sim.step()
             states = sim.states()
             a = time.perf_counter()
-            for s in states:
-                if s.pid not in announced:
-                    announced.add(s.pid)
-                    body = sim.pedestrians[s.pid].body
+            for pid in states.pids:
+                if pid not in announced:
+                    announced.add(pid)
+                    body = sim.pedestrians[pid].body
                     if body not in urdfs:
                         urdfs[body] = build_humanoid(body.height, body.mass, body.sex).urdf()
-                    traj = sim.pedestrians[s.pid].trajectory
-                    rec.add_pedestrian(s.pid, sim.time, urdfs[body], traj.points,
+                    traj = sim.pedestrians[pid].trajectory
+                    rec.add_pedestrian(pid, sim.time, urdfs[body], traj.points,
                                        terrain.height_at(traj.points))  # fmt: skip
             rec.write_frame(sim.time, states)
             done = k + 1  # this frame is in the bag

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.env.control import AssistTally
 from pacer_plus_core.humanoid.body import BodyParams
-from pacer_plus_core.runtime.pedestrian import Mode, PedestrianState
+from pacer_plus_core.runtime.pedestrian import Mode, StateBatch
 from pacer_plus_core.runtime.simulation import Simulation, assist_summary, env_config
 from pacer_plus_core.runtime.worlds import Worlds
 from pacer_plus_core.terrain import Terrain
@@ -115,7 +115,7 @@ class ShardedSimulation:
         self.timing: dict[str, float] = {}
         self._owner: dict[str, int] = {}
         self._removed: list[list[str]] = [[] for _ in range(processes)]
-        self._states: list[PedestrianState] = []
+        self._states = StateBatch.empty()
         self._worlds: Worlds | None = None  # models for rendering, built here on demand
         self._figures: dict | None = None  # the assist figures, kept when the processes stop
         from pacer_plus_core.planner.database import default_database
@@ -197,22 +197,18 @@ class ShardedSimulation:
         n = self.processes
         removed, self._removed = self._removed, [[] for _ in range(n)]
         replies = self._ask(range(n), "step", removed)
-        states: list[PedestrianState] = []
-        falls = 0
-        for shard_states, shard_falls in replies:
-            states += shard_states
-            falls += shard_falls
-        for s in states:
-            p = self.pedestrians.get(s.pid)
+        states = StateBatch.join([shard_states for shard_states, _ in replies])
+        for pid, flags, warnings in zip(states.pids, states.flags, states.warnings, strict=True):
+            p = self.pedestrians.get(pid)
             if p is not None:
-                p.falls, p.warnings = s.falls, list(s.warnings)
-        self.falls = falls
+                p.falls, p.warnings = flags[2], list(warnings)
+        self.falls = sum(shard_falls for _, shard_falls in replies)
         self._states = states
         self.tick += 1
 
-    def states(self) -> list[PedestrianState]:
+    def states(self) -> StateBatch:
         """Every active pedestrian's state after the last step, process by process."""
-        return list(self._states)
+        return self._states
 
     def mode_of(self, pid: str) -> Mode:
         """The mode a pedestrian is animated in (its worker's ``mode_of`` at the add: shards have no ``update``)."""

@@ -50,7 +50,7 @@ from pacer_plus_core.runtime.pedestrian import (
     NO_POLICY,
     Mode,
     Pedestrian,
-    PedestrianState,
+    StateBatch,
     flag_falls,
     read_poses,
     read_states,
@@ -440,11 +440,11 @@ class Simulation(PlanRequests):
         """
         return assist_summary(self.assist_tally, self.assist_releases, self.policy)
 
-    def states(self) -> list[PedestrianState]:
-        """Every active pedestrian's state now (computed in one batch)."""
+    def states(self) -> StateBatch:
+        """Every active pedestrian's state now: a sequence of ``PedestrianState`` kept as arrays (``StateBatch``)."""
         peds = [p for p in self.pedestrians.values() if p.active]
         if not peds:
-            return []
+            return StateBatch.empty()
         physics = [self._physics(p) for p in peds]
         weights = [self.worlds.weight(p.body) if ph else 1.0 for p, ph in zip(peds, physics, strict=True)]  # N
         return read_states(peds, [self._frame(p) for p in peds], physics, weights, self.policy is None)

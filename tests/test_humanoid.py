@@ -207,7 +207,8 @@ def test_default_contacts_keep_the_feet_out_of_the_ground_and_are_stable():
     """2026-12-18: MuJoCo's default contact (``solref`` 0.02 s, the physics of files before then)
     lets a landing foot sink 5-9 mm (a kinematic planner's feet: 0.1 mm); the default 240 Hz
     physics with a 0.006 s contact keeps it within 1.5 mm, and the body settles on its feet instead
-    of bouncing (at 120 Hz the same contact throws it metres)."""
+    of bouncing (at 120 Hz the same contact throws it up: 0.3 m above its release height on MuJoCo
+    4.2.0, more than 0.5 m on 4.0.1)."""
     from pacer_plus_core.humanoid.mjcf import PhysicsConfig
 
     physics, legacy = PhysicsConfig(), PhysicsConfig.legacy(120.0)
@@ -223,4 +224,4 @@ def test_default_contacts_keep_the_feet_out_of_the_ground_and_are_stable():
     # a 180 Hz step with the same contact sinks a 20 cm drop 6 mm and the body falls
     assert _drop(dataclasses.replace(physics, substeps=6), 0.2)[2] < 0.5
     unstable = PhysicsConfig(substeps=4, contact_timeconst=physics.contact_timeconst, refsafe=False)
-    assert _drop(unstable, 0.05)[1] > 0.5  # why the stiff contact needs the 240 Hz step
+    assert _drop(unstable, 0.05)[1] > 0.2  # why the stiff contact needs the 240 Hz step

@@ -11,6 +11,7 @@ and that test fails loudly if an upgrade changes them.
 
 from __future__ import annotations
 
+import itertools
 import struct
 from collections import defaultdict
 from collections.abc import Sequence
@@ -88,15 +89,15 @@ def append_messages(writer: Writer, conn_ids: Sequence[int], timestamp: int,
 
 
 def close_chunk(storage) -> None:
-    """Rosbags' ``McapWriter.close_chunk`` with each message index packed by numpy (byte-exact, tested).
+    """Rosbags' ``McapWriter.close_chunk`` with the message indexes packed by numpy (byte-exact, tested).
 
-    rosbags writes every index entry with two Python calls; at 1,000 pedestrians a chunk holds
-    ~1,400 messages and that took ~10 ms per chunk.
+    rosbags writes every index entry with two Python calls and every channel's index record with a
+    few more; at 1,000 pedestrians a frame's chunks hold ~1,000 channels' records.
     """
     chunk = storage.chunk
     if not chunk.bio.tell() and not chunk.msgs:
         return
-    u64, u32, u16 = struct.Struct("<Q").pack, struct.Struct("<I").pack, struct.Struct("<H").pack
+    u64, u32 = struct.Struct("<Q").pack, struct.Struct("<I").pack
     comp = storage.compression.encode()
     compressed = storage.compressor(chunk.bio.getvalue())
     body = b"".join((u64(chunk.message_start_time), u64(chunk.message_end_time), u64(chunk.bio.tell()), u32(0),
@@ -105,19 +106,38 @@ def close_chunk(storage) -> None:
     chunk_start = out.tell()
     out.write(b"\x06" + u64(len(body)) + body)
     chunk_end = out.tell()
-    offsets, pos, records = [], chunk_end, []
-    for cid, msgs in chunk.msgs.items():
-        entries = np.asarray(msgs, dtype="<u8").tobytes()
-        rec = u16(cid) + u32(len(entries)) + entries
-        offsets.append((cid, pos))
-        records.append(b"\x07" + u64(len(rec)) + rec)
-        pos += 9 + len(rec)
-    out.write(b"".join(records))
-    index = b"".join(u16(cid) + u64(offset) for cid, offset in offsets)
+    records, index = _message_indexes(chunk.msgs, chunk_end)
+    out.write(records)
     info = BytesIO()  # rosbags writes the summary's chunk index from these, up to their position
     info.write(b"".join((
         u64(chunk.message_start_time), u64(chunk.message_end_time), u64(chunk_start), u64(chunk_end - chunk_start),
-        u32(len(offsets) * 10), index, u64(out.tell() - chunk_end), u32(len(comp)), comp, u64(len(compressed)),
+        u32(len(index)), index, u64(out.tell() - chunk_end), u32(len(comp)), comp, u64(len(compressed)),
         u64(chunk.bio.tell()))))  # fmt: skip
     storage.chunks.append(info)
     storage.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
+
+
+def _message_indexes(msgs: dict[int, list[tuple[int, int]]], start: int) -> tuple[bytes, bytes]:
+    """A chunk's ``MessageIndex`` records and its chunk-index pairs, every channel in one numpy pass.
+
+    Returns the records (one per channel, in ``msgs``' order, written at file offset ``start``) and
+    the ``(channel id u16, record offset u64)`` pairs of the summary's chunk index.
+    """
+    cids = np.fromiter(msgs, dtype="<u2", count=len(msgs))
+    counts = np.fromiter((len(m) for m in msgs.values()), dtype=np.int64, count=len(msgs))
+    entries = np.fromiter(itertools.chain.from_iterable(itertools.chain.from_iterable(msgs.values())), dtype="<u8",
+                          count=2 * int(counts.sum()))  # fmt: skip
+    head = 15  # opcode 0x07, record length u64, channel id u16, entries' length u32
+    sizes = head + 16 * counts
+    starts = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    buf = np.empty(int(sizes.sum()), dtype=np.uint8)
+    heads = np.zeros(len(cids), dtype=[("op", "u1"), ("length", "<u8"), ("cid", "<u2"), ("nbytes", "<u4")])
+    heads["op"], heads["length"], heads["cid"], heads["nbytes"] = 0x07, 6 + 16 * counts, cids, 16 * counts
+    at = (starts[:, None] + np.arange(head)).ravel()
+    body = np.ones(len(buf), dtype=bool)
+    body[at] = False
+    buf[at] = heads.view(np.uint8)
+    buf[body] = entries.view(np.uint8)  # every record's entries follow its head, in order
+    index = np.zeros(len(cids), dtype=[("cid", "<u2"), ("offset", "<u8")])
+    index["cid"], index["offset"] = cids, start + starts
+    return buf.tobytes(), index.tobytes()

@@ -21,16 +21,15 @@ from pacer_plus_core.terrain import Terrain
 def observe(peds: list[Pedestrian], frames: list[int], goals: list[int], cfg: EnvConfig, terrain: Terrain,
             with_prior: bool) -> np.ndarray:  # fmt: skip
     """Raw observations ``(N, D)``: each pedestrian at plan frame ``frames[i]``, goal at ``goals[i]``."""
-    pos = np.stack([p.pos for p in peds])
-    quat = np.stack([p.rot for p in peds])
-    prev_pos = np.stack([p.prev_pos for p in peds])
-    prev_rot = np.stack([p.prev_rot for p in peds])
+    pos, quat = np.array([p.pos for p in peds]), np.array([p.rot for p in peds])
+    prev_pos, prev_rot = np.array([p.prev_pos for p in peds]), np.array([p.prev_rot for p in peds])
     dt = cv.CONTROL_DT
     sim = BodyState(pos, quat, (pos - prev_pos) / dt, rot.angular_velocity(prev_rot, quat, dt))
-    refs = [p.pool.state(np.array([f])) for p, f in zip(peds, goals, strict=True)]
-    ref = BodyState(*(np.concatenate([getattr(r, k) for r in refs]) for k in ("pos", "rot", "vel", "angvel")))
-    mask = np.stack([p.pool.content_mask[f] for p, f in zip(peds, frames, strict=True)])
-    future = np.stack([p.pool.traj_future[f] for p, f in zip(peds, frames, strict=True)])
+    bodies = [p.pool.body for p in peds]
+    ref = BodyState(*(np.array([getattr(b, k)[g] for b, g in zip(bodies, goals, strict=True)])
+                      for k in ("pos", "rot", "vel", "angvel")))  # fmt: skip
+    mask = np.array([p.pool.content_mask[f] for p, f in zip(peds, frames, strict=True)])
+    future = np.array([p.pool.traj_future[f] for p, f in zip(peds, frames, strict=True)])
     preview = None
     if cfg.ref_preview:  # the reference ahead, held at each plan's last frame as in training
         ahead = [p.pool.preview(np.array([f]), cfg.ref_preview) for p, f in zip(peds, frames, strict=True)]
@@ -44,14 +43,14 @@ def assist_wrenches(peds: list[Pedestrian], targets: list[int], scale: float, cf
     if not helped.any():
         return np.zeros((len(peds), 3)), np.zeros((len(peds), 3))
     datas = [p.data for p in peds]
-    qvel = np.stack([d.qvel[:6] for d in datas])
-    quat = np.stack([d.xquat[1] for d in datas])
+    qvel = np.array([d.qvel[:6] for d in datas])
+    quat = np.array([d.xquat[1] for d in datas])
     bodies = [p.pool.body for p in peds]
 
     def root(name: str) -> np.ndarray:
-        return np.stack([getattr(b, name)[f, 0] for b, f in zip(bodies, targets, strict=True)])
+        return np.array([getattr(b, name)[f, 0] for b, f in zip(bodies, targets, strict=True)])
 
-    force, torque = control.assist_wrench(scale, cfg, np.stack([d.xpos[1] for d in datas]), qvel[:, :3], quat,
+    force, torque = control.assist_wrench(scale, cfg, np.array([d.xpos[1] for d in datas]), qvel[:, :3], quat,
                                           rot.quat_apply(quat, qvel[:, 3:6]), root("pos"), root("vel"), root("rot"),
                                           root("angvel"))  # fmt: skip
     force[~helped] = 0.0

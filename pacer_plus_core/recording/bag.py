@@ -130,6 +130,20 @@ class CdrTemplate:
         self.template = raw.copy()
         self._val_idx = (offsets[:, None] + np.arange(8)).ravel()
         self._stamp_idx = (np.asarray(stamps, dtype=np.int64)[:, None] + np.arange(8)).ravel()
+        # CDR aligns float64 fields to 8 bytes and stamps to 4 from one origin: write them through
+        # float64 / uint32 views of the bytes (8 / 4 times fewer indices than bytes)
+        self._f8 = self._view_index(offsets, 8)
+        stamp_words = np.asarray(stamps, dtype=np.int64)
+        self._u4 = self._view_index(np.stack([stamp_words, stamp_words + 4], axis=1).ravel(), 4)
+
+    def _view_index(self, offsets: np.ndarray, size: int) -> tuple[int, int, np.ndarray] | None:
+        """``(start, count, item indices)`` of ``offsets`` in a ``size``-byte view, or None when unaligned."""
+        if not len(offsets):
+            return None
+        start = int(offsets[0]) % size
+        if np.any(offsets % size != start):
+            return None
+        return start, (len(self.template) - start) // size, (offsets - start) // size
 
     @staticmethod
     def _locate(raw: np.ndarray, sentinels: np.ndarray, msgtype: str) -> np.ndarray:
@@ -150,13 +164,7 @@ class CdrTemplate:
 
     def serialize(self, values: np.ndarray, t: float) -> bytes:
         """The CDR bytes of ``build(values, stamp(t))``."""
-        s = stamp(t)
-        buf = self.template.copy()
-        buf[self._val_idx] = np.ascontiguousarray(values, dtype="<f8").reshape(-1).view(np.uint8)
-        if len(self._stamp_idx):
-            st = np.tile(np.array([s.sec, s.nanosec], dtype="<u4").view(np.uint8), len(self._stamp_idx) // 8)
-            buf[self._stamp_idx] = st
-        return buf.tobytes()
+        return self.serialize_block(np.asarray(values, dtype="<f8").reshape(1, -1), t)[0].tobytes()
 
 
     def serialize_block(self, values: np.ndarray, t: float) -> np.ndarray:
@@ -164,8 +172,17 @@ class CdrTemplate:
         s = stamp(t)
         n = len(values)
         buf = np.tile(self.template, (n, 1))
-        buf[:, self._val_idx] = np.ascontiguousarray(values, dtype="<f8").reshape(n, -1).view(np.uint8)
-        if len(self._stamp_idx):
+        values = np.ascontiguousarray(values, dtype="<f8").reshape(n, -1)
+        if self._f8 is not None:
+            start, count, idx = self._f8
+            buf[:, start : start + 8 * count].view("<f8")[:, idx] = values
+        else:
+            buf[:, self._val_idx] = values.view(np.uint8)
+        if self._u4 is not None:
+            start, count, idx = self._u4
+            buf[:, start : start + 4 * count].view("<u4")[:, idx] = np.tile(np.array([s.sec, s.nanosec], "<u4"),
+                                                                            len(idx) // 2)  # fmt: skip
+        elif len(self._stamp_idx):
             st = np.tile(np.array([s.sec, s.nanosec], dtype="<u4").view(np.uint8), len(self._stamp_idx) // 8)
             buf[:, self._stamp_idx] = st
         return buf

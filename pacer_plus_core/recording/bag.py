@@ -128,21 +128,19 @@ class CdrTemplate:
             stamps.append(pos)
             start = pos + 8
         self.template = raw.copy()
-        self._val_idx = (offsets[:, None] + np.arange(8)).ravel()
-        self._stamp_idx = (np.asarray(stamps, dtype=np.int64)[:, None] + np.arange(8)).ravel()
-        # CDR aligns float64 fields to 8 bytes and stamps to 4 from one origin: write them through
-        # float64 / uint32 views of the bytes (8 / 4 times fewer indices than bytes)
+        # CDR aligns float64 fields to 8 bytes and stamps to 4 from one origin: they are written
+        # through float64 / uint32 views of the bytes
         self._f8 = self._view_index(offsets, 8)
         stamp_words = np.asarray(stamps, dtype=np.int64)
         self._u4 = self._view_index(np.stack([stamp_words, stamp_words + 4], axis=1).ravel(), 4)
 
     def _view_index(self, offsets: np.ndarray, size: int) -> tuple[int, int, np.ndarray] | None:
-        """``(start, count, item indices)`` of ``offsets`` in a ``size``-byte view, or None when unaligned."""
+        """``(start, count, item indices)`` of byte ``offsets`` in a ``size``-byte view (None: no offsets)."""
         if not len(offsets):
             return None
         start = int(offsets[0]) % size
         if np.any(offsets % size != start):
-            return None
+            raise RuntimeError(f"{self.msgtype}: {size}-byte fields not aligned alike (not CDR)")
         return start, (len(self.template) - start) // size, (offsets - start) // size
 
     @staticmethod
@@ -172,19 +170,13 @@ class CdrTemplate:
         s = stamp(t)
         n = len(values)
         buf = np.tile(self.template, (n, 1))
-        values = np.ascontiguousarray(values, dtype="<f8").reshape(n, -1)
         if self._f8 is not None:
             start, count, idx = self._f8
-            buf[:, start : start + 8 * count].view("<f8")[:, idx] = values
-        else:
-            buf[:, self._val_idx] = values.view(np.uint8)
+            buf[:, start : start + 8 * count].view("<f8")[:, idx] = np.asarray(values, dtype="<f8").reshape(n, -1)
         if self._u4 is not None:
             start, count, idx = self._u4
             buf[:, start : start + 4 * count].view("<u4")[:, idx] = np.tile(np.array([s.sec, s.nanosec], "<u4"),
                                                                             len(idx) // 2)  # fmt: skip
-        elif len(self._stamp_idx):
-            st = np.tile(np.array([s.sec, s.nanosec], dtype="<u4").view(np.uint8), len(self._stamp_idx) // 8)
-            buf[:, self._stamp_idx] = st
         return buf
 
     def serialize_many(self, values: np.ndarray, t: float) -> list[bytes]:
@@ -449,10 +441,10 @@ class BagRecorder:
             states: see ``FrameEncoder.encode``.
         """
         stamp_ns = round(t * 1e9)
-        for topic, msgtype, data in self.encoder.encode_parts(t, states):
-            topics = topic if isinstance(data, np.ndarray) else [topic]  # joint states come as one block
-            ids = [self._conn(tp, msgtype).id for tp in topics]
-            append_messages(self.writer, ids, stamp_ns, data if isinstance(data, np.ndarray) else [data])
+        for topics, msgtype, data in self.encoder.encode_parts(t, states):
+            if not isinstance(data, np.ndarray):  # one message (the joint states come as one block)
+                topics, data = [topics], [data]
+            append_messages(self.writer, [self._conn(tp, msgtype).id for tp in topics], stamp_ns, data)
             for tp in topics:
                 self.counts[tp] += 1
         if t - self._last_flush >= self.flush_s:

@@ -255,7 +255,7 @@ class StateBatch(Sequence):
             return cls.empty()
         cols = {k: np.array([getattr(s, k) for s in states]) for k in ("pos", "rot", "hinge", "hinge_vel", "vel",
                                                                           "angvel")}  # fmt: skip
-        numbers = np.array([[getattr(s, k) for k in cls.NUMBERS] for s in states], dtype=np.float64).reshape(-1, 7)
+        numbers = np.array([[getattr(s, k) for k in cls.NUMBERS] for s in states], dtype=np.float64)
         flags = [(s.fallen, s.recovering, s.falls, s.assist_released, s.vehicle_contact) for s in states]
         return cls([s.pid for s in states], [s.mode for s in states], numbers=numbers, flags=flags,
                    warnings=[s.warnings for s in states], **cols)  # fmt: skip
@@ -290,7 +290,7 @@ def read_states(peds: list[Pedestrian], frames: list[int], physics: list[bool], 
     traj_now = np.array([p.pool.traj_now[f] for p, f in zip(peds, frames, strict=True)])
     vel = (pos[:, 0] - prev_root) / cv.CONTROL_DT
     angvel = rot.angular_velocity(prev_rot, rot_all[:, 0], cv.CONTROL_DT)
-    numbers = np.zeros((len(peds), 7))
+    numbers = np.zeros((len(peds), len(StateBatch.NUMBERS)))
     numbers[:, 0] = np.linalg.norm(pos[:, 0, :2] - traj_now, axis=-1)
     numbers[:, 1] = np.linalg.norm(pos - ref_pos, axis=-1).mean(axis=1)
     modes, flags, warnings = [], [], []
@@ -300,10 +300,8 @@ def read_states(peds: list[Pedestrian], frames: list[int], physics: list[bool], 
         flags.append((p.fallen_at is not None, p.recovered_at is not None, p.falls, p.released_at is not None,
                       p.vehicle_contact))  # fmt: skip
         warnings.append(tuple(p.warnings) + ((NO_POLICY,) if p.mode is Mode.PHYSICS and no_policy else ()))
+        numbers[i, 5:] = (p.assist_peak, p.assist_busy / max(p.assist_frames, 1))  # kept after a switch to kinematic
         if phys:
-            numbers[i, 2:] = (p.assist_force, p.assist_torque, p.assist_force / weights[i], p.assist_peak,
-                              p.assist_busy / max(p.assist_frames, 1))  # fmt: skip
-        elif p.assist_frames:  # a body that ran physics before keeps its peak and duty
-            numbers[i, 5:] = (p.assist_peak, p.assist_busy / max(p.assist_frames, 1))
+            numbers[i, 2:5] = (p.assist_force, p.assist_torque, p.assist_force / weights[i])
     return StateBatch([p.pid for p in peds], modes, pos, rot_all, hinge, hinge_vel, vel, angvel, numbers, flags,
                       warnings)  # fmt: skip

@@ -53,14 +53,14 @@ def run_cosim(cfg: BridgeConfig, duration: float, out: Path, policy=None, progre
                 break
             t = bridge.sim.time
             states = bridge.sim.states()
-            for s in states:  # each taken-over pedestrian's body and path, once, as run's bag has them
-                if s.pid not in announced:
-                    announced.add(s.pid)
-                    ped = bridge.sim.pedestrians[s.pid]
+            for pid in states.pids:  # each taken-over pedestrian's body and path, once, as run's bag has them
+                if pid not in announced:
+                    announced.add(pid)
+                    ped = bridge.sim.pedestrians[pid]
                     if ped.body not in urdfs:
                         urdfs[ped.body] = build_humanoid(ped.body.height, ped.body.mass, ped.body.sex).urdf()
                     pts = ped.trajectory.points
-                    rec.add_pedestrian(s.pid, t, urdfs[ped.body], pts, bridge.sim.terrain.height_at(pts))
+                    rec.add_pedestrian(pid, t, urdfs[ped.body], pts, bridge.sim.terrain.height_at(pts))
             rec.write_frame(t, states)
             rec.write_raw("/sumo/markers", "visualization_msgs/msg/MarkerArray", t, agent_markers_cdr(bridge, t))
             done = k + 1

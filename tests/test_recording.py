@@ -179,6 +179,48 @@ def test_batched_frames_are_the_bytes_rosbags_writes(tmp_path, monkeypatch):
     assert meta[0] == meta[1] and meta[0]["rosbag2_bagfile_information"]["message_count"] > 50 * 4
 
 
+def _mcap_contents(path: Path) -> dict:
+    """Schemas, channels (their metadata's YAML loaded), messages and metadata records of an MCAP file."""
+    from mcap.reader import make_reader
+
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        channels = {c.id: (c.topic, c.schema_id, c.message_encoding, dict(c.metadata))
+                    for c in summary.channels.values()}  # fmt: skip
+        schemas = {s.id: (s.name, s.encoding, s.data) for s in summary.schemas.values()}
+        messages = [(m.channel_id, m.log_time, m.publish_time, m.data) for _, _, m in reader.iter_messages()]
+        meta = [(r.name, {k: yaml.safe_load(v) for k, v in r.metadata.items()}) for r in reader.iter_metadata()]
+    return {"channels": channels, "schemas": schemas, "messages": messages, "metadata": meta}
+
+
+def test_the_libyaml_emitter_writes_what_rosbags_own_writes(tmp_path, monkeypatch):
+    """QoS profiles and metadata dumped by libyaml (``chunks.libyaml_emitter``): the same schemas,
+    channels, QoS text and messages as with rosbags' ruamel emitter, and metadata that loads to the
+    same document (libyaml keeps a long scalar on its key's line where ruamel folds it)."""
+    from pacer_plus_core.recording import bag as bag_mod
+
+    def record(out):
+        with BagRecorder(out) as rec:
+            rec.add_static()
+            for i in range(3):
+                rec.add_pedestrian(f"p{i}", 0.0, "<robot name='p'/>", np.array([[0.0, 0.0], [1.0, 2.0]]))
+            for k in range(40):
+                rec.write_frame(k / 30, _batch(3 + k % 2, k / 30, seed=k))
+
+    record(tmp_path / "libyaml" / "bag")
+    monkeypatch.setattr(bag_mod, "libyaml_emitter", contextlib.nullcontext)
+    record(tmp_path / "ruamel" / "bag")
+    fast, own = (_mcap_contents(tmp_path / d / "bag" / "bag.mcap") for d in ("libyaml", "ruamel"))
+    assert fast == own and len(own["messages"]) > 40 * 4 and own["metadata"][0][0] == "rosbag2"
+    qos = [c[3]["offered_qos_profiles"] for c in own["channels"].values()]
+    assert qos == [c[3]["offered_qos_profiles"] for c in fast["channels"].values()] and "transient_local" in qos[0]
+    meta = [yaml.safe_load((tmp_path / d / "bag" / "metadata.yaml").read_text()) for d in ("libyaml", "ruamel")]
+    topics = meta[0]["rosbag2_bagfile_information"]["topics_with_message_count"]
+    # /tf_static, three pedestrians' latched pair, four joint states, /tf, markers, states
+    assert meta[0] == meta[1] and len(topics) == 1 + 2 * 3 + 4 + 3
+
+
 def test_a_block_of_messages_is_written_as_the_same_messages_one_by_one(tmp_path):
     """``append_messages`` with an ``(N, L)`` array: rosbags' records and chunks, across 1 MiB chunk ends."""
     from rosbags.rosbag2 import StoragePlugin, Writer

@@ -43,6 +43,9 @@ GROUP_WEIGHTS = {"traj_pos": 1.0, "traj_dir": 1.5, "feet_pos": 0.75, "feet_vel":
 _GROUP_SIZES = {"traj_pos": 2 * len(HORIZONS), "traj_dir": 2 * len(HORIZONS), "feet_pos": 6, "feet_vel": 6,
                 "hip_vel": 3}  # fmt: skip
 _FEET = (cv.BODY_INDEX["L_Ankle"], cv.BODY_INDEX["R_Ankle"])
+
+QUICK_K = 8
+"""``MotionDatabase.query_within`` asks for this many neighbours before it asks for all ``k``."""
 MIN_LOOP_SECONDS = 6.0
 
 
@@ -126,8 +129,23 @@ class MotionDatabase:
         """Like ``query``, among the ``k`` nearest frames whose ``future_dist`` lies in ``[lo, hi]`` (per horizon).
 
         When none of the ``k`` does, the one that misses the band by the fewest metres.
+
+        The ``QUICK_K`` nearest are asked first: the pick is the first in distance order that
+        misses least, so when one of them lies inside the band, nearer than the ``QUICK_K``-th and
+        at a distance no other of them has, it is the pick among the ``k`` too (exact ties, as
+        between frames of a held pose, come back in an order that depends on ``k``; those ask for
+        all ``k``). A query for 8 neighbours costs half of one for 64.
         """
-        dist, rows = self.tree.query(feature / self.scale, k=min(k, len(self.tree_index)))
+        scaled = feature / self.scale
+        if k > QUICK_K and len(self.tree_index) > QUICK_K:
+            dist, rows = self.tree.query(scaled, k=QUICK_K)
+            frames = self.tree_index[rows]
+            inside = np.flatnonzero(self._pace_miss(frames, lo, hi) <= 0.0)
+            if len(inside):
+                p = int(inside[0])
+                if p + 1 < QUICK_K and dist[p] < dist[p + 1] and (p == 0 or dist[p - 1] < dist[p]):
+                    return int(frames[p]), float(dist[p])
+        dist, rows = self.tree.query(scaled, k=min(k, len(self.tree_index)))
         frames = self.tree_index[np.atleast_1d(rows)]
         dist = np.atleast_1d(dist)
         miss = self._pace_miss(frames, lo, hi)

@@ -37,7 +37,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from pacer_plus_core import conventions as cv
-from pacer_plus_core.recording.chunks import append_messages, close_chunk
+from pacer_plus_core.recording.chunks import append_messages, close_chunk, libyaml_emitter
 from pacer_plus_core.runtime.pedestrian import StateBatch
 
 _PREFIXES = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(":") if p]
@@ -63,6 +63,14 @@ def typestore():
 
 
 _TS = typestore()
+
+
+@functools.cache
+def _definition(msgtype: str) -> tuple[str, str]:
+    """A message type's definition text and RIHS01 hash (the same for every topic of the type)."""
+    return _TS.generate_msgdef(msgtype, ros_version=2)[0], _TS.hash_rihs01(msgtype)
+
+
 T = _TS.types
 STATE_ARRAY = "pacer_plus/msg/PedestrianStateArray"
 STATE_NUMBERS = 20
@@ -392,8 +400,10 @@ class BagRecorder:
     # -- low level --------------------------------------------------------------------------------
     def _conn(self, topic: str, msgtype: str):
         if topic not in self._conns:
-            self._conns[topic] = self.writer.add_connection(topic, msgtype, typestore=_TS,
-                                                            offered_qos_profiles=[topic_qos(topic)])  # fmt: skip
+            msgdef, rihs01 = _definition(msgtype)
+            with libyaml_emitter():
+                self._conns[topic] = self.writer.add_connection(topic, msgtype, msgdef=msgdef, rihs01=rihs01,
+                                                                offered_qos_profiles=[topic_qos(topic)])  # fmt: skip
             self.counts[topic] = 0
         return self._conns[topic]
 
@@ -463,7 +473,8 @@ class BagRecorder:
         if not self._closed:
             self._closed = True
             try:
-                self.writer.close()
+                with libyaml_emitter():
+                    self.writer.close()
             except OSError:  # e.g. a full disk: release the file anyway, the chunks written stay readable
                 storage = self.writer.storage
                 bio = getattr(storage, "bio", None)

@@ -7,18 +7,28 @@ message index with numpy. Both keep rosbags' bookkeeping (chunk index, channel s
 time range) as rosbags keeps it, so the file is the one rosbags writes, byte for byte
 (``tests/test_recording.py``); they use rosbags' internals (the pinned version's ``McapWriter``),
 and that test fails loudly if an upgrade changes them.
+
+rosbags also writes each connection's QoS profiles and, at the end, ``metadata.yaml`` (twice: the
+file and the MCAP's own copy) with ruamel's pure-Python YAML emitter: 1.7 s for the connections of
+1,000 pedestrians and 3.9 s for their metadata. ``libyaml`` (PyYAML's C emitter) writes the same
+text for these documents (plain mappings, lists, strings and integers) in a small part of that;
+``libyaml_emitter`` lends it to rosbags' writer for such calls (the bytes are compared in
+``tests/test_recording.py``).
 """
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import struct
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from io import BytesIO
 
 import numpy as np
+import yaml
 from rosbags.rosbag2 import Writer
+from rosbags.rosbag2 import writer as rosbags_writer
 from rosbags.rosbag2.storage_mcap import PendingChunk
 
 _MESSAGE_HEAD = struct.Struct("<BQHIQQ")
@@ -27,6 +37,35 @@ _MESSAGE_OPCODE, _MESSAGE_FIXED = 0x05, 22  # the record's bytes besides the dat
 _RECORD_FIELDS = [("op", "u1"), ("length", "<u8"), ("cid", "<u2"), ("seq", "<u4"), ("log", "<u8"), ("pub", "<u8")]
 CHUNK_BYTES = 2**20
 """A pending chunk is closed once it passes this size (rosbags' own threshold)."""
+
+
+class _LibyamlSafe:
+    """The part of ruamel's ``YAML(typ="safe")`` that rosbags' writer uses, on libyaml's emitter."""
+
+    def __init__(self, typ: str = "safe") -> None:
+        if typ != "safe":
+            raise ValueError(f"only the safe dumper is lent to rosbags, not {typ!r}")
+        self.default_flow_style: bool | None = False
+
+    def dump(self, data, stream) -> None:
+        yaml.dump(data, stream, Dumper=yaml.CSafeDumper, default_flow_style=self.default_flow_style)
+
+
+@contextlib.contextmanager
+def libyaml_emitter() -> Iterator[None]:
+    """Within the block rosbags' ``Writer`` dumps its YAML (QoS profiles, metadata) with libyaml.
+
+    Not re-entrant across threads: the recorder calls it from the thread that writes the bag.
+    """
+    if not yaml.__with_libyaml__:  # PyYAML built without libyaml: rosbags' own emitter
+        yield
+        return
+    kept = rosbags_writer.YAML
+    rosbags_writer.YAML = _LibyamlSafe
+    try:
+        yield
+    finally:
+        rosbags_writer.YAML = kept
 
 
 def append_messages(writer: Writer, conn_ids: Sequence[int], timestamp: int,

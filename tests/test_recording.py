@@ -1,6 +1,7 @@
 """The bag: three independent readers, byte-exact fast serialisation, Ctrl-C and crash safety."""
 
 import contextlib
+import io
 import json
 import os
 import signal
@@ -342,3 +343,43 @@ def test_a_full_disk_gives_one_clear_line_and_the_frames_before_stay_readable(tm
         assert subprocess.run(["umount", str(disk)]).returncode == 0  # no file left open on it
     finally:
         subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+def test_write_behind_writes_every_byte_in_order_and_reports_a_failed_write(tmp_path):
+    """``WriteBehind``: the file's bytes and ``tell()`` are those of direct writes; a write the disk
+    refuses is raised by the next flush and by close, and the file is closed all the same."""
+    from pacer_plus_core.recording.writebehind import WriteBehind
+
+    rng = np.random.default_rng(3)
+    parts = [rng.integers(0, 256, size=int(n), dtype=np.uint8).tobytes() for n in rng.integers(1, 300_000, 200)]
+    with open(tmp_path / "direct", "wb") as f:
+        for b in parts:
+            f.write(b)
+    raw = open(tmp_path / "behind", "wb")  # noqa: SIM115 (the wrapper closes it)
+    out = WriteBehind(raw)
+    for k, b in enumerate(parts):
+        out.write(memoryview(b) if k % 2 else b)
+        if k == 100:
+            out.flush()
+            assert (tmp_path / "behind").stat().st_size == sum(map(len, parts[:101]))
+    assert out.tell() == sum(map(len, parts))
+    out.close()
+    assert raw.closed and (tmp_path / "behind").read_bytes() == (tmp_path / "direct").read_bytes()
+
+    class Full(io.BytesIO):  # a disk that takes 1 kB
+        def write(self, b):
+            if self.tell() + len(b) > 1024:
+                raise OSError(28, "No space left on device")
+            return super().write(b)
+
+    full = Full()
+    out = WriteBehind(full)
+    out.write(b"x" * 1000)
+    out.write(b"y" * 100)  # refused
+    with pytest.raises(OSError, match="No space"):
+        out.flush()
+    with pytest.raises(OSError, match="No space"):
+        out.write(b"z")
+    with pytest.raises(OSError, match="No space"):
+        out.close()
+    assert full.closed

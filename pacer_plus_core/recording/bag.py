@@ -15,10 +15,13 @@ A frame's messages are then appended to the pending MCAP chunk in one write (``c
 rosbags' ``Writer.write`` checks each message's connection against a list of all of them and builds
 each record in its own buffer, ~60 µs a message at 1,000 pedestrians (the 1,000 joint states of a
 frame took 60 ms); the batch writes the same records (the MCAP ``Message`` layout, byte-exact to
-rosbags' own, tested) and keeps rosbags' counts and chunk index.
+rosbags' own, tested) and keeps rosbags' counts and chunk index. The file's bytes reach the disk on
+a thread of their own (``writebehind.WriteBehind``: ~3 MB a frame at 1,000 pedestrians). rosbags'
+YAML (QoS profiles, ``metadata.yaml``) is dumped with libyaml (``chunks.libyaml_emitter``).
 
 **Crash safety.** Every ``flush_s`` of simulated time the pending MCAP chunk is closed and the file
-flushed (rosbags would otherwise buffer up to 1 MiB), so a killed process loses at most that much;
+flushed (rosbags would otherwise buffer up to 1 MiB; the flush waits for the writer thread), so a
+killed process loses at most that much;
 ``close()`` (also on Ctrl-C, through the callers' ``finally``) writes the summary and
 ``metadata.yaml``. ``repair()`` rebuilds a readable bag from the chunks of a crashed recording.
 """
@@ -38,6 +41,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core.recording.chunks import append_messages, close_chunk, libyaml_emitter
+from pacer_plus_core.recording.writebehind import WriteBehind
 from pacer_plus_core.runtime.pedestrian import StateBatch
 
 _PREFIXES = [p for p in os.environ.get("AMENT_PREFIX_PATH", "").split(":") if p]
@@ -391,6 +395,7 @@ class BagRecorder:
         self.flush_s = flush_s
         self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
+        self.writer.storage.bio = WriteBehind(self.writer.storage.bio)  # the disk's part on its own thread
         self._conns: dict[str, object] = {}
         self.counts: dict[str, int] = {}
         self.encoder = FrameEncoder(frame_id)

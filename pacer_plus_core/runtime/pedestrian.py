@@ -113,6 +113,7 @@ class Pedestrian:
     recovered_at: float | None = None
     falls: int = 0
     blend: tuple[np.ndarray, np.ndarray, np.ndarray, int] | None = None  # offsets (pos, rot, hinge), start tick
+    shown: tuple[ReferencePool, int] | None = None  # the pool and frame ``pos`` is exactly (None: other poses)
     assist_force: float = 0.0
     assist_torque: float = 0.0
     assist_peak: float = 0.0
@@ -151,6 +152,7 @@ def step_kinematic(p: Pedestrian, f: int, tick: int) -> None:
         else:
             pos, quat, hinge = apply_blend(pos, quat, hinge, offsets, blend_keep(tick - start))
     p.pos, p.rot, p.hinge = pos, quat, hinge  # views of the plan (read-only use) unless blended
+    p.shown = (p.pool, f) if p.blend is None else None
     p.assist_force = p.assist_torque = 0.0
 
 
@@ -180,6 +182,7 @@ def read_poses(peds: list[Pedestrian]) -> np.ndarray:
         d = p.data
         p.prev_pos, p.prev_rot = p.pos, p.rot
         p.pos, p.rot = d.xpos[1 : 1 + cv.NUM_BODIES].copy(), d.xquat[1 : 1 + cv.NUM_BODIES].copy()
+        p.shown = None
         p.hinge, p.hinge_vel = d.qpos[7:].copy(), d.qvel[6:].copy()
     return np.array([p.pos for p in peds])
 
@@ -286,13 +289,17 @@ def read_states(peds: list[Pedestrian], frames: list[int], physics: list[bool], 
     pos, rot_all = np.array([p.pos for p in peds]), np.array([p.rot for p in peds])
     prev_root, prev_rot = np.array([p.prev_pos[0] for p in peds]), np.array([p.prev_rot[0] for p in peds])
     hinge, hinge_vel = np.array([p.hinge for p in peds]), np.array([p.hinge_vel for p in peds])
-    ref_pos = np.array([p.pool.body.pos[f] for p, f in zip(peds, frames, strict=True)])
     traj_now = np.array([p.pool.traj_now[f] for p, f in zip(peds, frames, strict=True)])
     vel = (pos[:, 0] - prev_root) / cv.CONTROL_DT
     angvel = rot.angular_velocity(prev_rot, rot_all[:, 0], cv.CONTROL_DT)
     numbers = np.zeros((len(peds), len(StateBatch.NUMBERS)))
     numbers[:, 0] = np.linalg.norm(pos[:, 0, :2] - traj_now, axis=-1)
-    numbers[:, 1] = np.linalg.norm(pos - ref_pos, axis=-1).mean(axis=1)
+    # the tracking error; 0 where the pose shown is the reference frame itself (a kinematic pedestrian)
+    off = [i for i, (p, f) in enumerate(zip(peds, frames, strict=True))
+           if p.shown is None or p.shown[0] is not p.pool or p.shown[1] != f]  # fmt: skip
+    if off:
+        ref_pos = np.array([peds[i].pool.body.pos[frames[i]] for i in off])
+        numbers[off, 1] = np.linalg.norm(pos[off] - ref_pos, axis=-1).mean(axis=1)
     modes, flags, warnings = [], [], []
     for i, p in enumerate(peds):
         phys = physics[i]

@@ -21,7 +21,7 @@ _EPS = 1e-9
 
 def _as(x: ArrayLike) -> Array:
     arr = np.asarray(x)
-    return arr if np.issubdtype(arr.dtype, np.floating) else arr.astype(np.float64)
+    return arr if arr.dtype.kind == "f" else arr.astype(np.float64)  # (np.issubdtype costs ~3 µs a call)
 
 
 def quat_identity(shape: tuple[int, ...] = ()) -> Array:

@@ -300,15 +300,16 @@ def read_states(peds: list[Pedestrian], frames: list[int], physics: list[bool], 
     if off:
         ref_pos = np.array([peds[i].pool.body.pos[frames[i]] for i in off])
         numbers[off, 1] = np.linalg.norm(pos[off] - ref_pos, axis=-1).mean(axis=1)
-    modes, flags, warnings = [], [], []
-    for i, p in enumerate(peds):
-        phys = physics[i]
-        modes.append(Mode.PHYSICS if phys else Mode.KINEMATIC)
-        flags.append((p.fallen_at is not None, p.recovered_at is not None, p.falls, p.released_at is not None,
-                      p.vehicle_contact))  # fmt: skip
-        warnings.append(tuple(p.warnings) + ((NO_POLICY,) if p.mode is Mode.PHYSICS and no_policy else ()))
-        numbers[i, 5:] = (p.assist_peak, p.assist_busy / max(p.assist_frames, 1))  # kept after a switch to kinematic
-        if phys:
-            numbers[i, 2:5] = (p.assist_force, p.assist_torque, p.assist_force / weights[i])
+    modes = [Mode.PHYSICS if phys else Mode.KINEMATIC for phys in physics]
+    flags = [(p.fallen_at is not None, p.recovered_at is not None, p.falls, p.released_at is not None,
+              p.vehicle_contact) for p in peds]  # fmt: skip
+    no_policy_warning = (NO_POLICY,) if no_policy else ()
+    warnings = [tuple(p.warnings) + no_policy_warning if p.mode is Mode.PHYSICS else tuple(p.warnings) for p in peds]
+    # kept after a switch to kinematic
+    numbers[:, 5:] = [(p.assist_peak, p.assist_busy / max(p.assist_frames, 1)) for p in peds]
+    if any(physics):
+        rows = [i for i, phys in enumerate(physics) if phys]
+        numbers[rows, 2:5] = [(peds[i].assist_force, peds[i].assist_torque, peds[i].assist_force / weights[i])
+                              for i in rows]  # fmt: skip
     return StateBatch([p.pid for p in peds], modes, pos, rot_all, hinge, hinge_vel, vel, angvel, numbers, flags,
                       warnings)  # fmt: skip

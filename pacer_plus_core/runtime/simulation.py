@@ -360,17 +360,22 @@ class Simulation(PlanRequests):
         self.tick += 1
         if self.tick % memory.TRIM_EVERY_TICKS == 0:  # long runs hand freed heap back (runtime.memory)
             memory.trim()
+        now = self.time + 1e-9
         for p in self.pedestrians.values():
-            if not p.active and p.start_time <= self.time + 1e-9:
+            if not p.active and p.start_time <= now:
                 self._activate(p)
         active = [p for p in self.pedestrians.values() if p.active]
-        phys = [p for p in active if self._physics(p)]
+        if self.policy is None:  # every pedestrian is kinematic
+            phys, kin = [], active
+        else:
+            phys = [p for p in active if p.mode is Mode.PHYSICS]
+            kin = [p for p in active if p.mode is not Mode.PHYSICS] if phys else active
         if phys:
             self._step_physics(phys)
         t0 = _time.perf_counter()
-        for p in active:
-            if not self._physics(p):
-                step_kinematic(p, self._frame(p), self.tick)
+        tick = self.tick
+        for p in kin:  # ``_frame`` inlined: a thousand calls a frame
+            step_kinematic(p, min(max(tick - p.plan_start_tick, 0), len(p.pool.hinge) - 2), tick)
         self.timing["kinematic"] += _time.perf_counter() - t0
 
     def _step_physics(self, peds: list[Pedestrian]) -> None:
@@ -445,9 +450,14 @@ class Simulation(PlanRequests):
         peds = [p for p in self.pedestrians.values() if p.active]
         if not peds:
             return StateBatch.empty()
-        physics = [self._physics(p) for p in peds]
-        weights = [self.worlds.weight(p.body) if ph else 1.0 for p, ph in zip(peds, physics, strict=True)]  # N
-        return read_states(peds, [self._frame(p) for p in peds], physics, weights, self.policy is None)
+        if self.policy is None:
+            physics, weights = [False] * len(peds), [1.0] * len(peds)
+        else:
+            physics = [p.mode is Mode.PHYSICS for p in peds]
+            weights = [self.worlds.weight(p.body) if ph else 1.0 for p, ph in zip(peds, physics, strict=True)]  # N
+        tick = self.tick
+        frames = [min(max(tick - p.plan_start_tick, 0), len(p.pool.hinge) - 2) for p in peds]  # ``_frame``
+        return read_states(peds, frames, physics, weights, self.policy is None)
 
     def close(self) -> None:
         """Stop the worker threads and the planner's process (a background plan still running is dropped)."""

@@ -94,6 +94,24 @@ def test_templates_are_byte_exact():
             assert tpl.serialize_many(np.stack([v, v]), t) == [expected, expected]
 
 
+@pytest.mark.parametrize("bodies", [cv.BODY_NAMES, cv.BODY_NAMES[:1]])
+def test_the_tf_template_put_together_per_pedestrian_is_rosbags_message(bodies):
+    """``tf_template`` (per-pedestrian blocks, ids written into layouts of their byte length) serialises
+    to rosbags' own bytes: ids of one to 13 bytes, multi-byte UTF-8, one pedestrian and 40."""
+    from pacer_plus_core.recording.bag import tf_template
+
+    rng = np.random.default_rng(8)
+    for pids in [("0",), ("a", "bb", "ccc", "7", "pedé", "x" * 13, "ü"), tuple(str(i) for i in range(40))]:
+        size = len(pids) * len(bodies) * 7
+        build = _tf_builder(pids, "world", bodies)
+        tpl = tf_template(pids, "world", bodies)
+        for t in (0.0, 98.7654321):
+            v = rng.normal(size=size)
+            sec = int(np.floor(t))
+            assert tpl.serialize(v, t) == _TS.serialize_cdr(build(v, sec, round((t - sec) * 1e9) % 10**9),
+                                                            "tf2_msgs/msg/TFMessage")  # fmt: skip
+
+
 def test_state_array_template_matches_rosbags():
     from pacer_plus_core.recording.bag import STATE_NUMBERS, _states_builder
 

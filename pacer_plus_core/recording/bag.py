@@ -127,24 +127,43 @@ class CdrTemplate:
 
     _SEC, _NSEC = 0x5EC5EC5E, 0x2ABCDE7F  # sentinel stamp (nanosec < 1e9)
 
-    def __init__(self, build: Callable, size: int, msgtype: str) -> None:
+    def __init__(self, build: Callable | None, size: int, msgtype: str) -> None:
         self.build, self.size, self.msgtype = build, size, msgtype
+        if build is not None:
+            raw, offsets, stamps = self.layout(build, size, msgtype)
+            self._set(raw, offsets, stamps)
+
+    @classmethod
+    def layout(cls, build: Callable, size: int, msgtype: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``build``'s message serialised by rosbags with sentinels in its numbers.
+
+        Returns its bytes, the byte offset of each of the ``size`` float64 values, and the offsets of its stamps.
+        """
         rng = np.random.default_rng(12345)
         sentinels = rng.uniform(1.0, 2.0, size) * 1e-200  # byte patterns that occur nowhere else
-        raw = np.frombuffer(_TS.serialize_cdr(build(sentinels, self._SEC, self._NSEC), msgtype), dtype=np.uint8)
+        raw = np.frombuffer(_TS.serialize_cdr(build(sentinels, cls._SEC, cls._NSEC), msgtype), dtype=np.uint8)
         data = raw.tobytes()
-        offsets = self._locate(raw, sentinels, msgtype)
-        stamp_bytes = np.array([self._SEC, self._NSEC], dtype="<u4").tobytes()
+        offsets = cls._locate(raw, sentinels, msgtype)
+        stamp_bytes = np.array([cls._SEC, cls._NSEC], dtype="<u4").tobytes()
         stamps, start = [], 0
         while (pos := data.find(stamp_bytes, start)) >= 0:
             stamps.append(pos)
             start = pos + 8
+        return raw, offsets, np.asarray(stamps, dtype=np.int64)
+
+    @classmethod
+    def of_layout(cls, raw: np.ndarray, offsets: np.ndarray, stamps: np.ndarray, msgtype: str) -> CdrTemplate:
+        """A template from a layout made elsewhere (``layout``'s three arrays; ``tf_template``)."""
+        tpl = cls(None, len(offsets), msgtype)
+        tpl._set(raw, offsets, stamps)
+        return tpl
+
+    def _set(self, raw: np.ndarray, offsets: np.ndarray, stamps: np.ndarray) -> None:
         self.template = raw.copy()
         # CDR aligns float64 fields to 8 bytes and stamps to 4 from one origin: they are written
         # through float64 / uint32 views of the bytes
         self._f8 = self._view_index(offsets, 8)
-        stamp_words = np.asarray(stamps, dtype=np.int64)
-        self._u4 = self._view_index(np.stack([stamp_words, stamp_words + 4], axis=1).ravel(), 4)
+        self._u4 = self._view_index(np.stack([stamps, stamps + 4], axis=1).ravel(), 4)
 
     def _view_index(self, offsets: np.ndarray, size: int) -> tuple[int, int, np.ndarray] | None:
         """``(start, count, item indices)`` of byte ``offsets`` in a ``size``-byte view (None: no offsets)."""
@@ -213,6 +232,62 @@ def _tf_builder(pids: tuple[str, ...], frame_id: str, bodies: tuple[str, ...] = 
         return T["tf2_msgs/msg/TFMessage"](transforms=out)
 
     return build
+
+
+_TF_STAND_IN = 0x7E  # "~": the stand-in id's bytes in a TF layout
+
+
+@functools.lru_cache(maxsize=256)
+def _tf_block(id_bytes: int, frame_id: str, bodies: tuple[str, ...]) -> tuple[np.ndarray, ...]:
+    """Byte layouts of one pedestrian's transforms in a ``TFMessage``, for ids of ``id_bytes`` UTF-8 bytes.
+
+    A ``TransformStamped`` starts with 4-byte fields and ends with float64s, so every pedestrian's
+    block after the first starts 8-aligned, and the first starts after the 4-byte sequence length:
+    rosbags serialises two pedestrians with a stand-in id and the two halves are the layouts
+    ``(first bytes, first offsets, first stamps, first id positions, then ...)``: the float64 and
+    stamp offsets and where the id's bytes go, relative to the block.
+    """
+    stand_in = chr(_TF_STAND_IN) * id_bytes
+    raw, offsets, stamps = CdrTemplate.layout(_tf_builder((stand_in, stand_in), frame_id, bodies),
+                                              2 * len(bodies) * 7, "tf2_msgs/msg/TFMessage")  # fmt: skip
+    data = raw.tobytes()
+    heads = []  # the start of the id in each transform's child_frame_id ("ped_<id>/<body>")
+    for name in bodies * 2:
+        heads.append(data.index(f"ped_{stand_in}/{name}\0".encode(), heads[-1] + 1 if heads else 0) + 4)
+    per = len(bodies)
+    cut = int(offsets[: per * 7].max()) + 8  # the first block ends with its last float64
+    start = 8  # after the encapsulation header and the sequence length
+    ids = np.add.outer(np.asarray(heads), np.arange(id_bytes))
+    first = (raw[start:cut], offsets[: per * 7] - start, stamps[stamps < cut] - start, ids[:per].ravel() - start)
+    then = (raw[cut:], offsets[per * 7 :] - cut, stamps[stamps >= cut] - cut, ids[per:].ravel() - cut)
+    return (*first, *then)
+
+
+def tf_template(pids: tuple[str, ...], frame_id: str, bodies: tuple[str, ...] = cv.BODY_NAMES) -> CdrTemplate:
+    """The ``CdrTemplate`` of ``_tf_builder(pids, frame_id, bodies)``, put together from per-pedestrian blocks.
+
+    The blocks' layouts depend only on the ids' byte lengths (``_tf_block``, made by rosbags once
+    per length); each pedestrian's block is the layout with its id written in. At 1,000 pedestrians
+    this takes milliseconds where serialising the message takes ~0.5 s, and a pedestrian coming or
+    going rebuilds the message's template (byte-exact with rosbags', ``tests/test_recording.py``).
+    """
+    head = np.frombuffer(_TS.serialize_cdr(T["tf2_msgs/msg/TFMessage"](transforms=[]), "tf2_msgs/msg/TFMessage"),
+                         dtype=np.uint8)[:4]  # the encapsulation header  # fmt: skip
+    count = np.frombuffer(np.array([len(pids) * len(bodies)], "<u4").tobytes(), dtype=np.uint8)
+    parts, offsets, stamps, at = [head, count], [], [], 8
+    for k, pid in enumerate(pids):
+        encoded = pid.encode()
+        block = _tf_block(len(encoded), frame_id, bodies)
+        raw, f8, st, ids = block[:4] if k == 0 else block[4:]
+        raw = raw.copy()
+        raw[ids] = np.tile(np.frombuffer(encoded, dtype=np.uint8), len(bodies))
+        parts.append(raw)
+        offsets.append(f8 + at)
+        stamps.append(st + at)
+        at += len(raw)
+    empty = np.zeros(0, dtype=np.int64)
+    return CdrTemplate.of_layout(np.concatenate(parts), np.concatenate(offsets) if offsets else empty,
+                                 np.concatenate(stamps) if stamps else empty, "tf2_msgs/msg/TFMessage")  # fmt: skip
 
 
 def marker(st, frame_id: str, ns: str, mid: int, mtype: int, position=(0.0, 0.0, 0.0), quat=(1.0, 0.0, 0.0, 0.0),
@@ -311,11 +386,12 @@ class FrameEncoder:
         self._index: dict[str, int] = {}
         self.marker_ids = (0, 1)
 
-    def _template(self, key: tuple, build: Callable, size: int, msgtype: str) -> CdrTemplate:
+    def _template(self, key: tuple, build: Callable, size: int | None, msgtype: str) -> CdrTemplate:
+        """The template under ``key``: ``build()`` where ``size`` is None, else ``CdrTemplate(build, size, ...)``."""
         if key not in self._templates:
             if len(self._templates) >= self.MAX_TEMPLATES:  # pedestrians come and go: forget old layouts
                 self._templates.clear()
-            self._templates[key] = CdrTemplate(build, size, msgtype)
+            self._templates[key] = build() if size is None else CdrTemplate(build, size, msgtype)
         return self._templates[key]
 
     def marker_id(self, pid: str) -> int:
@@ -355,7 +431,7 @@ class FrameEncoder:
         n = len(pids)
         bodies = cv.BODY_NAMES if self.body_tf else cv.BODY_NAMES[:1]
         nb = len(bodies)
-        tf = self._template(("tf", pids, nb), _tf_builder(pids, self.frame_id, bodies), n * nb * 7,
+        tf = self._template(("tf", pids, nb), lambda: tf_template(pids, self.frame_id, bodies), None,
                             "tf2_msgs/msg/TFMessage")  # fmt: skip
         out = [("/tf", tf.msgtype, tf.serialize(np.concatenate([pos[:, :nb], rot[:, :nb]], axis=-1), t))]
         mk = self._template(("markers", pids), _markers_builder(pids, self.frame_id, indices), n * cv.NUM_BODIES * 3,

@@ -112,6 +112,22 @@ def test_the_tf_template_put_together_per_pedestrian_is_rosbags_message(bodies):
                                                             "tf2_msgs/msg/TFMessage")  # fmt: skip
 
 
+def test_the_markers_template_put_together_per_pedestrian_is_rosbags_message():
+    """``markers_template`` (per-pedestrian blocks at both 8-byte phases, each with its id, marker id
+    and colour written in) serialises to rosbags' own bytes."""
+    from pacer_plus_core.recording.bag import markers_template
+
+    rng = np.random.default_rng(9)
+    for pids in [("0",), ("a", "bb", "ccc", "7", "pedé", "x" * 13, "ü", "1234", "12345"),
+                 tuple(f"p{i}" for i in range(40))]:  # fmt: skip
+        indices = tuple(int(i) for i in rng.integers(0, 5000, len(pids)))
+        build = _markers_builder(pids, "world", indices)
+        tpl = markers_template(pids, "world", indices)
+        v = rng.normal(size=len(pids) * 24 * 3)
+        expected = _TS.serialize_cdr(build(v, 3, 500_000_000), "visualization_msgs/msg/MarkerArray")
+        assert tpl.serialize(v, 3.5) == expected
+
+
 def test_state_array_template_matches_rosbags():
     from pacer_plus_core.recording.bag import STATE_NUMBERS, _states_builder
 

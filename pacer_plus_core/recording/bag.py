@@ -313,12 +313,89 @@ def marker(st, frame_id: str, ns: str, mid: int, mtype: int, position=(0.0, 0.0,
     )  # fmt: skip
 
 
-def _marker(pid: str, points: list, st, frame_id: str, index: int):
-    """A pedestrian's sphere list (one sphere per body) in a distinct, stable colour."""
+def _marker_color(index: int) -> tuple[float, float, float, float]:
+    """A pedestrian marker's distinct, stable colour (RGBA)."""
     hue = (index * 0.618034) % 1.0
-    rgb = tuple(float(0.55 + 0.4 * np.cos(2 * np.pi * (hue + k / 3))) for k in range(3))
-    return marker(st, frame_id, "pedestrians", index, 7, scale=(0.09, 0.09, 0.09), color=(*rgb, 1.0), points=points,
+    return (*(float(0.55 + 0.4 * np.cos(2 * np.pi * (hue + k / 3))) for k in range(3)), 1.0)
+
+
+def _marker(pid: str, points: list, st, frame_id: str, index: int, color: tuple | None = None):
+    """A pedestrian's sphere list (one sphere per body), in ``_marker_color(index)`` unless ``color`` is given."""
+    return marker(st, frame_id, "pedestrians", index, 7, scale=(0.09, 0.09, 0.09),
+                  color=_marker_color(index) if color is None else color, points=points,
                   text=f"ped_{pid}")  # fmt: skip
+
+
+_MARKER_ID = 0x3C5A7E19  # a stand-in marker id and colour whose bytes occur nowhere else in a layout
+_MARKER_RGBA = (1.2345e-30, 2.3456e-31, 3.4567e-32, 4.5678e-33)
+
+
+@functools.lru_cache(maxsize=512)
+def _marker_block(id_bytes: int, frame_id: str, phase: int) -> tuple[np.ndarray, ...]:
+    """Byte layout of one pedestrian's marker in a ``MarkerArray`` (an id of ``id_bytes`` UTF-8 bytes).
+
+    The marker starts ``phase`` (0 or 4) bytes past an 8-byte boundary of the CDR origin. Made by
+    rosbags: the marker alone starts at phase 4 (after the sequence length); behind a filler marker
+    with an id of one to eight bytes it starts at phase 0 for one of them. Returns ``(bytes, float64
+    offsets, stamp offsets, marker-id offset, colour offset, id byte positions)`` relative to the
+    block's start.
+    """
+    stand_in = chr(_TF_STAND_IN) * id_bytes
+    per = cv.NUM_BODIES * 3
+    for filler in [None] if phase == 4 else range(1, 9):
+        pids = (stand_in,) if filler is None else ("!" * filler, stand_in)
+
+        def build(values, sec, nsec, pids=pids):
+            v = values.reshape(len(pids), cv.NUM_BODIES, 3)
+            st = T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec)
+            return T["visualization_msgs/msg/MarkerArray"](markers=[
+                _marker(pid, [T["geometry_msgs/msg/Point"](x=p[0], y=p[1], z=p[2]) for p in v[i]], st, frame_id,
+                        _MARKER_ID, _MARKER_RGBA) for i, pid in enumerate(pids)])  # fmt: skip
+
+        raw, offsets, stamps = CdrTemplate.layout(build, len(pids) * per, "visualization_msgs/msg/MarkerArray")
+        start = int(np.sort(stamps)[2 * (len(pids) - 1)])  # a marker starts with its header's stamp
+        if (start - 4) % 8 == phase:
+            break
+    else:
+        raise RuntimeError(f"no filler puts a marker at phase {phase}")  # CDR's alignment makes one
+    data = raw.tobytes()
+    mid = data.index(np.array([_MARKER_ID], "<i4").tobytes(), start) - start
+    rgba = data.index(np.array(_MARKER_RGBA, "<f4").tobytes(), start) - start
+    text = data.index(f"ped_{stand_in}\0".encode(), start) + 4 - start
+    return (raw[start:], offsets[-per:] - start, stamps[stamps >= start] - start, mid, rgba,
+            text + np.arange(id_bytes))  # fmt: skip
+
+
+def markers_template(pids: tuple[str, ...], frame_id: str, indices: tuple[int, ...]) -> CdrTemplate:
+    """The ``CdrTemplate`` of ``_markers_builder(pids, frame_id, indices)``, from per-pedestrian blocks.
+
+    As ``tf_template``: each marker's layout depends on its id's byte length and on where it starts
+    (markers end with a bool, so CDR pads the next one to 4 bytes and its float64s to 8);
+    ``_marker_block`` makes each once, and each pedestrian's block gets its id, marker id and colour.
+    """
+    head = np.frombuffer(_TS.serialize_cdr(T["visualization_msgs/msg/MarkerArray"](markers=[]),
+                                           "visualization_msgs/msg/MarkerArray"), dtype=np.uint8)[:4]  # fmt: skip
+    count = np.frombuffer(np.array([len(pids)], "<u4").tobytes(), dtype=np.uint8)
+    parts, offsets, stamps, at = [head, count], [], [], 8
+    for pid, index in zip(pids, indices, strict=True):
+        pad = -(at - 4) % 4
+        if pad:
+            parts.append(np.zeros(pad, dtype=np.uint8))
+            at += pad
+        encoded = pid.encode()
+        raw, f8, st, mid, rgba, ids = _marker_block(len(encoded), frame_id, (at - 4) % 8)
+        raw = raw.copy()
+        raw[mid : mid + 4] = np.frombuffer(np.array([index], "<i4").tobytes(), dtype=np.uint8)
+        raw[rgba : rgba + 16] = np.frombuffer(np.array(_marker_color(index), "<f4").tobytes(), dtype=np.uint8)
+        raw[ids] = np.frombuffer(encoded, dtype=np.uint8)
+        parts.append(raw)
+        offsets.append(f8 + at)
+        stamps.append(st + at)
+        at += len(raw)
+    empty = np.zeros(0, dtype=np.int64)
+    return CdrTemplate.of_layout(np.concatenate(parts), np.concatenate(offsets) if offsets else empty,
+                                 np.concatenate(stamps) if stamps else empty,
+                                 "visualization_msgs/msg/MarkerArray")  # fmt: skip
 
 
 def _markers_builder(pids: tuple[str, ...], frame_id: str, indices: tuple[int, ...]):
@@ -428,13 +505,12 @@ class FrameEncoder:
             hinge, hinge_vel = np.array([s.hinge for s in states]), np.array([s.hinge_vel for s in states])
         pids = tuple(pids)
         indices = tuple(self.marker_id(p) for p in pids)
-        n = len(pids)
         bodies = cv.BODY_NAMES if self.body_tf else cv.BODY_NAMES[:1]
         nb = len(bodies)
         tf = self._template(("tf", pids, nb), lambda: tf_template(pids, self.frame_id, bodies), None,
                             "tf2_msgs/msg/TFMessage")  # fmt: skip
         out = [("/tf", tf.msgtype, tf.serialize(np.concatenate([pos[:, :nb], rot[:, :nb]], axis=-1), t))]
-        mk = self._template(("markers", pids), _markers_builder(pids, self.frame_id, indices), n * cv.NUM_BODIES * 3,
+        mk = self._template(("markers", pids), lambda: markers_template(pids, self.frame_id, indices), None,
                             "visualization_msgs/msg/MarkerArray")  # fmt: skip
         out.append((f"{self.prefix}/markers", mk.msgtype, mk.serialize(pos, t)))
         js = self._template(("joint_states",), _joint_state_build, 2 * cv.NUM_DOF, "sensor_msgs/msg/JointState")

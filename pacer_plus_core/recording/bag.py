@@ -461,6 +461,7 @@ class FrameEncoder:
         self.frame_id, self.prefix, self.body_tf = frame_id, "/" + prefix.strip("/"), body_tf
         self._templates: dict[tuple, CdrTemplate] = {}
         self._index: dict[str, int] = {}
+        self._named: tuple = ((), (), [])  # the last frame's pedestrian ids, marker ids, joint-state topics
         self.marker_ids = (0, 1)
 
     def _template(self, key: tuple, build: Callable, size: int | None, msgtype: str) -> CdrTemplate:
@@ -504,7 +505,10 @@ class FrameEncoder:
             pos, rot = np.array([s.pos for s in states]), np.array([s.rot for s in states])
             hinge, hinge_vel = np.array([s.hinge for s in states]), np.array([s.hinge_vel for s in states])
         pids = tuple(pids)
-        indices = tuple(self.marker_id(p) for p in pids)
+        if self._named[0] != pids:  # the same pedestrians as the frame before: their ids and topics
+            self._named = (pids, tuple(self.marker_id(p) for p in pids),
+                           [f"{self.prefix}/{pid}/joint_states" for pid in pids])  # fmt: skip
+        _, indices, joint_topics = self._named
         bodies = cv.BODY_NAMES if self.body_tf else cv.BODY_NAMES[:1]
         nb = len(bodies)
         tf = self._template(("tf", pids, nb), lambda: tf_template(pids, self.frame_id, bodies), None,
@@ -515,7 +519,7 @@ class FrameEncoder:
         out.append((f"{self.prefix}/markers", mk.msgtype, mk.serialize(pos, t)))
         js = self._template(("joint_states",), _joint_state_build, 2 * cv.NUM_DOF, "sensor_msgs/msg/JointState")
         q = np.concatenate([hinge, hinge_vel], axis=1)
-        out.append(([f"{self.prefix}/{pid}/joint_states" for pid in pids], js.msgtype, js.serialize_block(q, t)))
+        out.append((joint_topics, js.msgtype, js.serialize_block(q, t)))
         if full:
             out.append((f"{self.prefix}/states", STATE_ARRAY, self._states(t, states)))
         return out
@@ -549,7 +553,8 @@ class BagRecorder:
         self.writer.open()
         self.writer.storage.bio = WriteBehind(self.writer.storage.bio)  # the disk's part on its own thread
         self._conns: dict[str, object] = {}
-        self.counts: dict[str, int] = {}
+        self._counts: dict[str, int] = {}
+        self._batches: dict[tuple[str, ...], list] = {}  # topics written together: [connection ids, frames]
         self.encoder = FrameEncoder(frame_id)
         self._last_flush = 0.0
         self._closed = False
@@ -561,13 +566,27 @@ class BagRecorder:
             with libyaml_emitter():
                 self._conns[topic] = self.writer.add_connection(topic, msgtype, msgdef=msgdef, rihs01=rihs01,
                                                                 offered_qos_profiles=[topic_qos(topic)])  # fmt: skip
-            self.counts[topic] = 0
+            self._counts[topic] = 0
         return self._conns[topic]
+
+    @property
+    def counts(self) -> dict[str, int]:
+        """Messages written so far, per topic."""
+        self._settle_counts()
+        return self._counts
+
+    def _settle_counts(self) -> None:
+        """Add the frames counted per batch of topics to the topics' counts."""
+        for topics, batch in self._batches.items():
+            if batch[1]:
+                for tp in topics:
+                    self._counts[tp] += batch[1]
+                batch[1] = 0
 
     def write_raw(self, topic: str, msgtype: str, t: float, data: bytes) -> None:
         """Write already serialised CDR bytes."""
         self.writer.write(self._conn(topic, msgtype), round(t * 1e9), data)
-        self.counts[topic] += 1
+        self._counts[topic] += 1
 
     def write(self, topic: str, msgtype: str, t: float, msg) -> None:
         """Serialise and write one message (any Jazzy or ``pacer_plus`` type)."""
@@ -611,9 +630,15 @@ class BagRecorder:
         for topics, msgtype, data in self.encoder.encode_parts(t, states):
             if not isinstance(data, np.ndarray):  # one message (the joint states come as one block)
                 topics, data = [topics], [data]
-            append_messages(self.writer, [self._conn(tp, msgtype).id for tp in topics], stamp_ns, data)
-            for tp in topics:
-                self.counts[tp] += 1
+            key = tuple(topics)
+            batch = self._batches.get(key)
+            if batch is None:  # a new set of topics (pedestrians came or went): its connections once
+                if len(self._batches) >= 64:  # pedestrians come and go: forget old sets
+                    self._settle_counts()
+                    self._batches.clear()
+                batch = self._batches[key] = [[self._conn(tp, msgtype).id for tp in topics], 0]
+            append_messages(self.writer, batch[0], stamp_ns, data)
+            batch[1] += 1  # counted per batch: a frame of 1,000 joint states is one count
         if t - self._last_flush >= self.flush_s:
             self.flush()
             self._last_flush = t

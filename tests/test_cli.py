@@ -157,8 +157,10 @@ def test_eval_json_keys(tmp_path, capsys):
 
 
 def test_bench_runtime_json(capsys):
-    assert main(["bench", "runtime", "--pedestrians", "1,2", "--kinematic", "3", "--seconds", "0.5", "--json"]) == 0
+    assert main(["bench", "runtime", "--pedestrians", "1,2", "--kinematic", "3", "--seconds", "0.5", "--seed", "7",
+                 "--json"]) == 0  # fmt: skip
     out = json.loads(capsys.readouterr().out)
+    assert out["seed"] == 7
     assert [(r["mode"], r["pedestrians"]) for r in out["results"]] == [("physics", 1), ("physics", 2), ("kinematic", 3)]
     assert all(r["realtime_factor"] > 0 and {"physics", "inference", "planner", "io"} <= set(r["seconds"])
                for r in out["results"])  # fmt: skip

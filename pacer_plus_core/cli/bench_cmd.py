@@ -44,6 +44,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                     help="side of the curb terrain (m, default 20); long runs need room for their random paths")
     rt.add_argument("--policy", type=Path,
                     help="policy file (default: the shipped one, else the newest in training/runs)")
+    rt.add_argument("--seed", type=integer(0, 2**31 - 1), default=0,
+                    help="seed of the random paths (default 0; the physics is deterministic, so only another "
+                    "seed gives other walks)")  # fmt: skip
     rt.add_argument("--json", action="store_true", help="print JSON")
     rt.set_defaults(run=_runtime)
     rel = bsub.add_parser("reliability", help="bad input, faults and long runs: fuzzed channels, SIGKILL while "
@@ -133,7 +136,7 @@ def _runtime(args: argparse.Namespace) -> int:
     terrain = make_terrain("curb", seed=0, size=args.terrain_size)
     results = []
     for mode, n in [("physics", c) for c in phys_counts] + [("kinematic", c) for c in kin_counts]:
-        rng = np.random.default_rng(0)
+        rng = np.random.default_rng(args.seed)
         chosen = policy if mode == "physics" else None
         if args.processes > 1:
             sim = ShardedSimulation(terrain, policy=chosen, processes=args.processes, threads=args.threads)
@@ -178,7 +181,7 @@ def _runtime(args: argparse.Namespace) -> int:
                         "wall": round(wall, 3)},
         })  # fmt: skip
     report = {"results": results, "sim_seconds": args.seconds, "policy": name, "threads": args.threads,
-              "processes": args.processes, "recording": bool(args.record)}  # fmt: skip
+              "processes": args.processes, "recording": bool(args.record), "seed": args.seed}  # fmt: skip
     if args.json:
         print(json.dumps(report, indent=2))
     else:

@@ -6,14 +6,18 @@ ground speed and heading rate over the second before it, the seconds since that 
 began, how far the pelvis is from the curb's edge and the terrain height step under it, the pelvis
 height beside the reference's and the assist force.
 
-    python training/lab/probes/long_run_falls.py [POLICY] [--seed 1] [--seconds 300]
+    python training/lab/probes/long_run_falls.py [POLICY] [--seed 1] [--seconds 300] [--planner FIELD=VALUE ...]
+
+``--planner`` plans every path with other ``PlannerConfig`` fields (e.g. ``max_yaw_rate=2.0``).
 """
 
 import argparse
+import dataclasses
 
 import numpy as np
 
 from pacer_plus_core import conventions as cv
+from pacer_plus_core import planner
 from pacer_plus_core.policy import SHIPPED_POLICY, Policy
 from pacer_plus_core.runtime import Simulation
 from pacer_plus_core.terrain import make_terrain
@@ -28,7 +32,14 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=300.0)
     ap.add_argument("--path-seconds", type=float, default=20.0)
     ap.add_argument("--pedestrians", type=int, default=20)
+    ap.add_argument("--planner", nargs="*", default=[], help="PlannerConfig fields, FIELD=VALUE")
     args = ap.parse_args()
+    if args.planner:  # plan()'s default config, before the planning workers fork
+        fields = {k: float(v) for k, v in (item.split("=") for item in args.planner)}
+        defaults = list(planner.plan.__defaults__)
+        at = next(i for i, d in enumerate(defaults) if isinstance(d, planner.PlannerConfig))
+        defaults[at] = dataclasses.replace(defaults[at], **fields)
+        planner.plan.__defaults__ = tuple(defaults)
     terrain = make_terrain("curb", seed=0, size=20.0)
     rng = np.random.default_rng(args.seed)
     cfg = SamplerConfig(duration=args.path_seconds)

@@ -412,3 +412,32 @@ def test_the_database_cache_gives_the_database_it_was_built_from(tmp_path, monke
     assert np.array_equal(again.features, built.features) and dbm._load(path) is not None
     monkeypatch.setenv(dbm.CACHE_ENV, "off")
     assert dbm._cache_path(styles) is None
+
+
+CROWD_CONFIGS = [PlannerConfig(), PlannerConfig(speed_gate=0.0, root_inertia=False), PlannerConfig(max_yaw_rate=2.0)]
+
+
+@pytest.mark.parametrize("config", CROWD_CONFIGS, ids=["default", "no_gate", "yaw_cap"])
+def test_a_crowd_planned_at_once_gets_the_plans_of_one_by_one(db, config):
+    """``plan_many`` (one matching loop for all paths) makes exactly the plans ``plan`` makes one by one:
+    paths of different lengths, one that stands still, one starting late, on the curb terrain."""
+    from pacer_plus_core.planner import plan_many
+    from pacer_plus_core.terrain import make_terrain
+    from pacer_plus_core.trajectory import sample_trajectory_on
+
+    terrain = make_terrain("curb", seed=0, size=20.0)
+    rng = np.random.default_rng(5)
+    trajs = [sample_trajectory_on(rng, terrain, SamplerConfig(duration=d)) for d in (12.0, 4.0, 9.0, 2.5, 12.0, 7.0)]
+    trajs.append(Trajectory(np.array([0.0]), np.array([[2.0, 1.0]])))
+    late = sample_trajectory_on(rng, terrain, SamplerConfig(duration=6.0))
+    trajs.append(Trajectory(late.times + 3.7, late.points))
+    many = plan_many(trajs, height_fn=terrain, config=config, database=db)
+    for traj, got in zip(trajs, many, strict=True):
+        want = plan(traj, height_fn=terrain, config=config, database=db)
+        assert got.start_time == want.start_time
+        for name in ("index", "root_xy", "yaw", "since", "offset_id", "offsets", "z_offsets"):
+            np.testing.assert_array_equal(getattr(got.playback, name), getattr(want.playback, name), err_msg=name)
+        np.testing.assert_array_equal(got.reference.local_rot, want.reference.local_rot)
+        np.testing.assert_array_equal(got.reference.root_pos, want.reference.root_pos)
+        np.testing.assert_array_equal(got.content_mask, want.content_mask)
+    assert plan_many([], height_fn=terrain, database=db) == []

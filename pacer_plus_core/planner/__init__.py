@@ -1,7 +1,8 @@
 """Kinematic locomotion planner: trajectory → full-body reference, with masked content composited in.
 
-``plan`` is the entry point: motion matching over the shipped locomotion (``planner.py``), foot
-locking and terrain placement (``footlock.py``), content compositing (``composite.py``).
+``plan`` is the entry point (``plan_many``: a crowd's paths at once): motion matching over the
+shipped locomotion (``planner.py``), foot locking and terrain placement (``footlock.py``), content
+compositing (``composite.py``).
 """
 
 from __future__ import annotations
@@ -19,10 +20,10 @@ from pacer_plus_core.motion.clip import MotionClip
 from pacer_plus_core.motion.skeleton import forward_kinematics, sole_positions
 from pacer_plus_core.planner.composite import composite
 from pacer_plus_core.planner.database import MotionDatabase, default_database
-from pacer_plus_core.planner.planner import HeightFn, PlannerConfig, Playback, plan_locomotion
+from pacer_plus_core.planner.planner import HeightFn, PlannerConfig, Playback, plan_locomotion, plan_locomotion_many
 from pacer_plus_core.trajectory import Trajectory
 
-__all__ = ["PlanResult", "PlannerConfig", "evaluate_plan", "plan"]
+__all__ = ["PlanResult", "PlannerConfig", "evaluate_plan", "plan", "plan_many"]
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,30 @@ def plan(
             lifted[:, 2] += np.asarray(height_fn(lifted[:, :2]))
             aligned = type(aligned)(aligned.clip.replace(root_pos=lifted), aligned.start_time, aligned.weight)
         local, root, content_mask, weight = composite(local, root, start, aligned, part_mask)
+    return _result(trajectory, start, local, root, play, height_fn, content, content_mask, weight)
+
+
+def plan_many(trajectories: list[Trajectory], height_fn: HeightFn | None = None,
+              config: PlannerConfig = PlannerConfig(),
+              database: MotionDatabase | None = None) -> list[PlanResult]:  # fmt: skip
+    """``plan`` of each trajectory without content, all matched at once (a crowd: ``plan_locomotion_many``).
+
+    The same plans as ``plan(trajectory, height_fn=height_fn, config=config)`` one by one.
+    """
+    db = database or default_database(config.styles)
+    out = []
+    for traj, (local, root, play) in zip(trajectories, plan_locomotion_many(trajectories, config, db, height_fn),
+                                         strict=True):  # fmt: skip
+        out.append(_result(traj, float(traj.times[0]), local, root, play, height_fn))
+    return out
+
+
+def _result(trajectory: Trajectory, start: float, local: np.ndarray, root: np.ndarray, play: Playback,
+            height_fn: HeightFn | None, content: MotionClip | None = None, content_mask: np.ndarray | None = None,
+            weight: np.ndarray | None = None) -> PlanResult:  # fmt: skip
+    t = local.shape[0]
+    if content_mask is None:
+        content_mask, weight = np.zeros((t, cv.NUM_BODIES), dtype=bool), np.zeros(t)
     reference = MotionClip(
         name="plan", fps=float(cv.CONTROL_HZ), root_pos=root, local_rot=local,
         mask=content_mask if content is not None else None, category="plan",

@@ -152,10 +152,46 @@ class MotionDatabase:
         pick = int(np.argmin(miss))  # the nearest of those that miss least (argmin takes the first)
         return int(frames[pick]), float(dist[pick])
 
+    def query_many(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``query`` of each row of ``features`` ``(R, D)``: frames ``(R,)`` and distances ``(R,)``."""
+        dist, rows = self.tree.query(features / self.scale)
+        return self.tree_index[rows], dist
+
+    def query_within_many(self, features: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                          k: int = 64) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+        """``query_within`` of each row of ``features`` ``(R, D)`` with its band ``lo``, ``hi`` ``(R, P)``.
+
+        The same picks as row-by-row calls (one tree search for all rows, then one for the rows the
+        ``QUICK_K`` nearest do not settle). Returns frames ``(R,)`` and distances ``(R,)``.
+        """
+        scaled = features / self.scale
+        frames_out = np.zeros(len(scaled), dtype=np.int64)
+        dist_out = np.zeros(len(scaled))
+        todo = np.arange(len(scaled))
+        if k > QUICK_K and len(self.tree_index) > QUICK_K and len(scaled):
+            dist, rows = self.tree.query(scaled, k=QUICK_K)
+            frames = self.tree_index[rows]
+            inside = self._pace_miss(frames, lo[:, None], hi[:, None]) <= 0.0
+            p = np.argmax(inside, axis=1)  # the first inside (0 where none is)
+            r = np.arange(len(scaled))
+            nxt = np.minimum(p + 1, QUICK_K - 1)
+            ok = inside[r, p] & (p + 1 < QUICK_K) & (dist[r, p] < dist[r, nxt])
+            ok &= (p == 0) | (dist[r, np.maximum(p - 1, 0)] < dist[r, p])
+            frames_out[ok], dist_out[ok] = frames[r, p][ok], dist[r, p][ok]
+            todo = np.flatnonzero(~ok)
+        if len(todo):
+            dist, rows = self.tree.query(scaled[todo], k=min(k, len(self.tree_index)))
+            dist, rows = dist.reshape(len(todo), -1), rows.reshape(len(todo), -1)
+            frames = self.tree_index[rows]
+            pick = np.argmin(self._pace_miss(frames, lo[todo, None], hi[todo, None]), axis=1)
+            r = np.arange(len(todo))
+            frames_out[todo], dist_out[todo] = frames[r, pick], dist[r, pick]
+        return frames_out, dist_out
+
     def _pace_miss(self, frames: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """Metres by which each frame's ``future_dist`` misses ``[lo, hi]``, summed over the horizons."""
         fd = self.future_dist[frames]
-        return (np.maximum(lo - fd, 0.0) + np.maximum(fd - hi, 0.0)).sum(axis=1)
+        return (np.maximum(lo - fd, 0.0) + np.maximum(fd - hi, 0.0)).sum(axis=-1)
 
     def query_start(self, feature: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> int:
         """A first frame for a plan, nearest on the path part of the features only.

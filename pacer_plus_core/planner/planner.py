@@ -220,7 +220,9 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
                 for h in horizons]  # fmt: skip
 
     def pace_band(f: int, want: list[float]) -> tuple[np.ndarray, np.ndarray]:
-        """``(lo, hi)`` per pace horizon at frame ``f``."""
+        """``(lo, hi)`` per pace horizon at frame ``f`` (any pace with the gate off)."""
+        if gate <= 0:
+            return np.full(len(PACE_HORIZONS), -np.inf), np.full(len(PACE_HORIZONS), np.inf)
         w = np.array(want)
         return gate * w - slack_a, w / gate + (still_slack_a if still[f] else slack_a)
 
@@ -320,6 +322,205 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
                     np.array(offset_id, dtype=np.int64), np.stack(offsets), np.array(z_offsets))  # fmt: skip
 
 
+def _each(fn: Callable[..., float], *arrays: np.ndarray) -> np.ndarray:
+    """``fn`` (a ``math`` function) of each element: the very numbers of the per-pedestrian loop's floats.
+
+    numpy's ``exp``, ``hypot`` and ``arctan2`` differ from ``math``'s in the last bit for a few
+    per cent of inputs, and a last bit can change a search's pick further on.
+    """
+    shape = np.shape(arrays[0])
+    return np.array(list(map(fn, *(np.ravel(a).tolist() for a in arrays))), dtype=np.float64).reshape(shape)
+
+
+def _wrap_many(a: np.ndarray) -> np.ndarray:
+    return (a + math.pi) % (2 * math.pi) - math.pi  # the same numbers as ``_wrap`` (float % and numpy's agree)
+
+
+def run_matching_many(trajs: list[Trajectory], db: MotionDatabase, cfg: PlannerConfig, n_frames: list[int],
+                      start_times: list[float]) -> list[Playback]:  # fmt: skip
+    """``run_matching`` of many paths at once: the same loop, one step of every path per array operation.
+
+    A crowd's plans (``planner.plan_many``): the per-frame bookkeeping of ``run_matching`` costs
+    ~40 µs of Python per frame and path; here each frame of N paths is some fifty numpy calls on
+    ``(N,)`` arrays, and the searches of a frame are one tree query. The decisions and numbers are
+    those of ``run_matching`` path by path, exactly (``math`` where it uses ``math``; tested).
+    """
+    n = len(trajs)
+    if n == 0:
+        return []
+    dt = 1.0 / cv.CONTROL_HZ
+    total = max(n_frames)
+    paths = []
+    for traj, frames, start in zip(trajs, n_frames, start_times, strict=True):
+        end = start + frames * dt + max(cfg.lookahead, HORIZONS[-1] * dt, PACE_HORIZONS[-1] * dt) + 1.0
+        followed = traj.smoothed(cfg.path_smoothing, span=(start - 1.0, end))
+        paths.append(_PathSamples.of(followed, start + np.arange(frames) * dt, cfg.lookahead))
+
+    def stacked(name: str) -> np.ndarray:  # (N, total, ...): each path held at its last frame
+        out = []
+        for path, frames in zip(paths, n_frames, strict=True):
+            a = getattr(path, name)
+            out.append(np.concatenate([a, np.repeat(a[-1:], total - frames, axis=0)]) if frames < total else a)
+        return np.stack(out)
+
+    now, ahead, heading, future = stacked("now"), stacked("ahead"), stacked("heading"), stacked("future")
+    future_heading, pace = stacked("future_heading"), stacked("pace")
+    starts = np.array(start_times, dtype=np.float64)
+    frames_of = np.array(n_frames)
+    slack_a = cfg.speed_gate_slack * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]
+    still_slack_a = STILL_SLACK * np.array(PACE_HORIZONS) / PACE_HORIZONS[-1]
+    catch_up = np.array([min(h / HORIZONS[0], 1.0) for h in PACE_HORIZONS])
+    still = np.linalg.norm(pace[:, :, -1] - now, axis=2) < STILL_PATH  # (N, total)
+    gate = cfg.speed_gate
+    keep = gate * cfg.speed_gate_keep
+    has_next, segment, future_dist = db.has_next, db.segment, db.future_dist
+    root_x, root_y, root_z, db_yaw = db.root_pos[:, 0], db.root_pos[:, 1], db.root_pos[:, 2], db.yaw
+    standing = np.array(db.rows.standing)
+    last_frame = db.num_frames - 1
+
+    def pace_want(f: int, px: np.ndarray, py: np.ndarray) -> np.ndarray:  # (N, P), as ``run_matching``'s
+        nx, ny = now[:, f, 0:1], now[:, f, 1:2]
+        pf = pace[:, f]
+        return _each(math.hypot, pf[..., 0] - nx + catch_up * (nx - px[:, None]),
+                     pf[..., 1] - ny + catch_up * (ny - py[:, None]))  # fmt: skip
+
+    def pace_band(f: int, rows: np.ndarray, want: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if gate <= 0:
+            return np.full((len(rows), len(PACE_HORIZONS)), -np.inf), np.full((len(rows), len(PACE_HORIZONS)), np.inf)
+        w = want[rows]
+        return gate * w - slack_a, w / gate + np.where(still[rows, f, None], still_slack_a, slack_a)
+
+    def query(rows: np.ndarray, frames: np.ndarray, f: int, px: np.ndarray, py: np.ndarray,
+              theta: np.ndarray) -> np.ndarray:  # fmt: skip
+        out = db.features[frames] * db.scale
+        c, s = _each(math.cos, -theta[rows]), _each(math.sin, -theta[rows])
+        d = future[rows, f] - np.stack([px[rows], py[rows]], axis=1)[:, None]
+        h = len(HORIZONS)
+        out[:, 0 : 2 * h : 2] = c[:, None] * d[..., 0] - s[:, None] * d[..., 1]
+        out[:, 1 : 2 * h : 2] = s[:, None] * d[..., 0] + c[:, None] * d[..., 1]
+        yaw_d = future_heading[rows, f] - theta[rows, None]
+        out[:, 2 * h : 4 * h : 2] = np.cos(yaw_d)
+        out[:, 2 * h + 1 : 4 * h : 2] = np.sin(yaw_d)
+        return out
+
+    px, py = now[:, 0, 0].copy(), now[:, 0, 1].copy()
+    theta = heading[:, 0].copy()
+    everyone = np.arange(n)
+    i = np.zeros(n, dtype=np.int64)
+    q0 = query(everyone, np.full(n, int(db.tree_index[0])), 0, px, py, theta)
+    want0 = pace_want(0, px, py)
+    for k in range(n):  # the first frame, path by path (once per plan)
+        if still[k, 0]:
+            lo, hi = pace_band(0, np.array([k]), want0)
+            i[k] = db.query_start(q0[k], lo[0], hi[0])
+        else:
+            i[k] = db.query(q0[k])[0]
+    index = np.zeros((n, total), dtype=np.int64)
+    root_xy = np.zeros((n, total, 2))
+    yaw = np.zeros((n, total))
+    since = np.zeros((n, total))
+    offset_id = np.zeros((n, total), dtype=np.int64)
+    ident = rot.quat_identity((cv.NUM_BODIES,))
+    offsets: list[list[np.ndarray]] = [[ident] for _ in range(n)]
+    z_offsets: list[list[float]] = [[0.0] for _ in range(n)]
+    last_offset = np.broadcast_to(ident, (n, cv.NUM_BODIES, 4)).copy()
+    last_z = np.zeros(n)
+    n_offsets = np.ones(n, dtype=np.int64)
+    last_jump, last_jump_f = np.zeros(n), np.zeros(n, dtype=np.int64)
+    step_x, step_y = np.zeros(n), np.zeros(n)
+    off_x, off_y = np.zeros(n), np.zeros(n)
+    max_turn = cfg.max_turn_rate * dt
+    max_yaw = cfg.max_yaw_rate * dt
+    decay, decay_np = -math.log(2.0), -np.log(2.0)  # as ``run_matching`` and ``_decay`` write them
+    for f in range(total):
+        t = starts + f * dt
+        if f > 0:
+            step_ok = has_next[i]
+            nxt_i = np.minimum(i + 1, last_frame)
+            off_pace = np.zeros(n, dtype=bool)
+            want = None
+            if gate > 0:
+                want = pace_want(f, px, py)
+                check = step_ok & (f - last_jump_f >= cfg.min_jump)
+                nxt = future_dist[nxt_i]
+                inside = ((keep * want - slack_a <= nxt) & (nxt <= want / keep + slack_a)).all(axis=1)
+                off_pace = check & ~inside
+            jumped = np.zeros(n, dtype=bool)
+            search = ~step_ok | off_pace if f % cfg.search_every else everyone >= 0
+            rows = np.flatnonzero(search & (f < frames_of))  # a path past its last frame is only carried along
+            if len(rows):
+                shown_i = np.where(step_ok[rows], nxt_i[rows], i[rows])
+                q = query(rows, shown_i, f, px, py, theta)
+                if gate > 0:
+                    j, best = db.query_within_many(q, *pace_band(f, rows, want))
+                else:
+                    j, best = db.query_many(q)
+                i_r = i[rows]
+                same = (segment[j] == segment[i_r]) & (np.abs(j - (i_r + 1)) < cfg.min_jump)
+                worth = ~step_ok[rows] | off_pace[rows]
+                for r in np.flatnonzero(~worth):  # ``db.distance``'s own norm, row by row (the same sums)
+                    worth[r] = best[r] < db.distance(q[r], int(i_r[r]) + 1) - cfg.switch_margin
+                go = worth & ~same
+                if go.any():
+                    g = rows[go]
+                    j_g, i_g = j[go], i[g]
+                    w = np.exp(decay_np * np.repeat(since[g, f - 1, None], cv.NUM_BODIES, 1) / cfg.blend_halflife)
+                    shown = _pose_with_offset(last_offset[g], _detilt(db, i_g), w)
+                    new = rot.quat_mul(shown, rot.quat_conjugate(_detilt(db, j_g)))
+                    z_new = root_z[i_g] + last_z[g] * w[:, 0] - root_z[j_g]
+                    for k, ped in enumerate(g.tolist()):
+                        offsets[ped].append(new[k])
+                        z_offsets[ped].append(float(z_new[k]))
+                    last_offset[g], last_z[g] = new, z_new
+                    n_offsets[g] += 1
+                    last_jump[g], last_jump_f[g] = t[g], f
+                    i[g] = j_g
+                    jumped[g] = True
+            i = np.where(jumped, i, np.minimum(i + 1, last_frame))  # (the last frame: only a finished path's)
+            # root motion of the clip, in the character's heading frame
+            before = i - 1
+            prev = np.where(has_next[before] & (segment[before] == segment[i]), before, i)
+            dx, dy = root_x[i] - root_x[prev], root_y[i] - root_y[prev]
+            rel = theta - db_yaw[prev]
+            c, s = _each(math.cos, rel), _each(math.sin, rel)
+            sx, sy = c * dx - s * dy, s * dx + c * dy
+            if cfg.root_inertia:
+                cl, sl = _each(math.cos, theta), _each(math.sin, theta)
+                lx, ly = cl * sx + sl * sy, -sl * sx + cl * sy
+                off_x = np.where(jumped, step_x - lx, off_x)
+                off_y = np.where(jumped, step_y - ly, off_y)
+                k = _each(math.exp, decay * (t - last_jump) / cfg.blend_halflife)
+                lx, ly = lx + off_x * k, ly + off_y * k
+                step_x, step_y = lx, ly
+                sx, sy = cl * lx - sl * ly, sl * lx + cl * ly
+            theta_before = theta
+            theta = theta + _wrap_many(db_yaw[i] - db_yaw[prev])
+            px = px + sx
+            py = py + sy
+            ex, ey = cfg.correction_gain * (now[:, f, 0] - px), cfg.correction_gain * (now[:, f, 1] - py)
+            allowed = cfg.correction_fraction * _each(math.hypot, sx, sy) + np.where(standing[i], 0.0,
+                                                                                    cfg.correction_floor)  # fmt: skip
+            norm = _each(math.hypot, ex, ey)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                k = np.where(norm <= allowed, 1.0, allowed / norm)
+            px = px + ex * k
+            py = py + ey * k
+            ax, ay = ahead[:, f, 0] - px, ahead[:, f, 1] - py
+            target = np.where(_each(math.hypot, ax, ay) > 0.25, _each(math.atan2, ay, ax), heading[:, f])
+            turn = np.minimum(np.maximum(cfg.heading_gain * _wrap_many(target - theta), -max_turn), max_turn)
+            theta = _wrap_many(theta + turn)
+            if cfg.max_yaw_rate > 0:
+                turned = _wrap_many(theta - theta_before)
+                theta = _wrap_many(theta_before + np.minimum(np.maximum(turned, -max_yaw), max_yaw))
+        index[:, f] = i
+        root_xy[:, f, 0], root_xy[:, f, 1] = px, py
+        yaw[:, f] = theta
+        since[:, f] = t - last_jump
+        offset_id[:, f] = n_offsets - 1
+    return [Playback(index[k, :m], root_xy[k, :m], yaw[k, :m], since[k, :m], offset_id[k, :m], np.stack(offsets[k]),
+                     np.array(z_offsets[k])) for k, m in enumerate(n_frames)]  # fmt: skip
+
+
 def assemble(db: MotionDatabase, play: Playback, cfg: PlannerConfig) -> tuple[np.ndarray, np.ndarray]:
     """Local rotations ``(T, 24, 4)`` and root positions ``(T, 3)`` from the playback decisions."""
     i = play.index
@@ -357,6 +558,28 @@ def plan_locomotion(
     total = traj.duration + 1.0 if duration is None else float(duration)
     n = max(round(total * cv.CONTROL_HZ) + 1, 2)
     play = run_matching(traj, db, config, n, t0)
+    return (*_posed(db, play, config, height_fn), play)
+
+
+def plan_locomotion_many(trajs: list[Trajectory], config: PlannerConfig = PlannerConfig(),
+                         database: MotionDatabase | None = None,
+                         height_fn: HeightFn | None = None,
+                         ) -> list[tuple[np.ndarray, np.ndarray, Playback]]:  # fmt: skip
+    """``plan_locomotion`` of each of ``trajs`` (default duration and start), matched all at once.
+
+    The same plans as one call each (``run_matching_many``), at less than half the matching's cost
+    from a few dozen paths on.
+    """
+    db = database or default_database(tuple(config.styles))
+    starts = [float(t.times[0]) for t in trajs]
+    frames = [max(round((t.duration + 1.0) * cv.CONTROL_HZ) + 1, 2) for t in trajs]
+    plays = run_matching_many(trajs, db, config, frames, starts)
+    return [(*_posed(db, play, config, height_fn), play) for play in plays]
+
+
+def _posed(db: MotionDatabase, play: Playback, config: PlannerConfig,
+           height_fn: HeightFn | None) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The poses of a playback (``assemble``), feet pinned and put on the terrain (``place_feet``)."""
     local, root = assemble(db, play, config)
     if config.foot_lock:
         clearance = db.sole_clearance[play.index]
@@ -364,4 +587,4 @@ def plan_locomotion(
         local, root = place_feet(local, root, db.contacts[play.index], height_fn, lock, clearance=clearance)
     elif height_fn is not None:
         local, root = place_feet(local, root, None, height_fn, FootLockConfig(footprint=config.footprint_support))
-    return local, root, play
+    return local, root

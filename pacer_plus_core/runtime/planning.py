@@ -13,7 +13,7 @@ import numpy as np
 from pacer_plus_core.env.references import ReferencePool, pool_from_plans
 from pacer_plus_core.motion.clip import HingeTrack, MotionClip
 from pacer_plus_core.motion.io import resolve_content
-from pacer_plus_core.planner import PlanResult, plan
+from pacer_plus_core.planner import PlanResult, plan, plan_many
 from pacer_plus_core.terrain import Terrain
 from pacer_plus_core.trajectory import Trajectory
 
@@ -39,23 +39,38 @@ def plan_plain(traj: Trajectory, parts, terrain: Terrain) -> tuple[PlanResult, l
     return result, [warning] if warning else []
 
 
+PLAN_BATCH = 48
+"""Paths a worker of ``plan_in_processes`` matches at once (``planner.plan_many``); each batch's
+plans and pools (~3.6 MB a 20 s plan) come back in one message."""
+
+
 def plan_in_processes(trajectories: list[Trajectory], parts: list, terrain: Terrain,
                       processes: int) -> list[tuple[PlanResult, list[str], ReferencePool]]:  # fmt: skip
     """``plan_plain`` of each trajectory, with its reference pool, in ``processes`` forked workers.
 
-    Planning is Python: threads would share a core.
+    Planning is Python: threads would share a core. Each worker plans batches of up to
+    ``PLAN_BATCH`` paths with ``planner.plan_many`` (the same plans as one by one).
 
     Fork: the workers inherit the loaded modules (a fresh interpreter would import torch again).
     """
+    del parts  # a plan without content has no body part to drive
+    size = max(1, min(PLAN_BATCH, -(-len(trajectories) // (2 * processes))))
+    batches = [trajectories[k : k + size] for k in range(0, len(trajectories), size)]
     with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("fork")) as pool:
-        return list(pool.map(_plan_plain_pooled, trajectories, parts, [terrain] * len(trajectories),
-                             chunksize=max(1, len(trajectories) // (4 * processes))))  # fmt: skip
+        done = pool.map(_plan_batch_pooled, batches, [terrain] * len(batches))
+        return [row for batch in done for row in batch]
 
 
-def _plan_plain_pooled(traj: Trajectory, parts, terrain: Terrain) -> tuple[PlanResult, list[str], ReferencePool]:
-    """``plan_plain`` and the plan's reference pool (a worker's job: the pool costs ~20 ms a plan too)."""
-    result, warnings = plan_plain(traj, parts, terrain)
-    return result, warnings, pool_from_plans([result])
+def _plan_batch_pooled(trajs: list[Trajectory], terrain: Terrain) -> list[tuple[PlanResult, list[str], ReferencePool]]:
+    """``plan_plain`` of each of ``trajs`` (matched at once) and each plan's reference pool.
+
+    A worker's job: the pool costs ~10 ms a plan too.
+    """
+    out = []
+    for traj, result in zip(trajs, plan_many(trajs, height_fn=terrain), strict=True):
+        warning = off_terrain_warning(terrain, traj)
+        out.append((result, [warning] if warning else [], pool_from_plans([result])))
+    return out
 
 
 def same_path(a: Trajectory, b: Trajectory) -> bool:

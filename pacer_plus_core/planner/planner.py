@@ -341,7 +341,7 @@ def run_matching_many(trajs: list[Trajectory], db: MotionDatabase, cfg: PlannerC
     """``run_matching`` of many paths at once: the same loop, one step of every path per array operation.
 
     A crowd's plans (``planner.plan_many``): the per-frame bookkeeping of ``run_matching`` costs
-    ~40 µs of Python per frame and path; here each frame of N paths is some fifty numpy calls on
+    ~30-50 µs of Python per frame and path; here each frame of N paths is some fifty numpy calls on
     ``(N,)`` arrays, and the searches of a frame are one tree query. The decisions and numbers are
     those of ``run_matching`` path by path, exactly (``math`` where it uses ``math``; tested).
     """

@@ -162,7 +162,7 @@ def test_bench_runtime_json(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["seed"] == 7
     assert [(r["mode"], r["pedestrians"]) for r in out["results"]] == [("physics", 1), ("physics", 2), ("kinematic", 3)]
-    assert all(r["realtime_factor"] > 0 and {"physics", "inference", "planner", "io"} <= set(r["seconds"])
+    assert all(r["realtime_factor"] > 0 and {"physics", "inference", "planner", "paths", "io"} <= set(r["seconds"])
                for r in out["results"])  # fmt: skip
 
 

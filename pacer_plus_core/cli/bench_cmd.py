@@ -146,6 +146,8 @@ def _runtime(args: argparse.Namespace) -> int:
         path_s = args.seconds + 2.0 if args.path_seconds is None else args.path_seconds
         # paths that stay on the terrain: a body beyond its border falls into the void
         trajs = [sample_trajectory_on(rng, terrain, SamplerConfig(duration=path_s)) for _ in range(n)]
+        t_paths = time.perf_counter() - t0  # the bench's own input (~20 ms a path), not the product's planning
+        t0 = time.perf_counter()
         sim.add_many([{"pid": str(i), "trajectory": traj, "mode": mode} for i, traj in enumerate(trajs)])
         ends = {str(i): float(traj.times[-1]) for i, traj in enumerate(trajs)}
         t_plan = time.perf_counter() - t0
@@ -177,8 +179,8 @@ def _runtime(args: argparse.Namespace) -> int:
             "mode": mode, "pedestrians": n, "realtime_factor": round(args.seconds / wall, 3),
             "realtime_factor_with_planning": round(args.seconds / (wall + t_plan), 3), "falls": int(falls),
             **assist,
-            "seconds": {"planner": round(t_plan, 3), **stages, "recording": round(t_io, 3), "io": round(t_io, 3),
-                        "wall": round(wall, 3)},
+            "seconds": {"paths": round(t_paths, 3), "planner": round(t_plan, 3), **stages, "recording": round(t_io, 3),
+                        "io": round(t_io, 3), "wall": round(wall, 3)},
         })  # fmt: skip
     report = {"results": results, "sim_seconds": args.seconds, "policy": name, "threads": args.threads,
               "processes": args.processes, "recording": bool(args.record), "seed": args.seed}  # fmt: skip

@@ -54,8 +54,10 @@ def plan_in_processes(trajectories: list[Trajectory], parts: list, terrain: Terr
     Fork: the workers inherit the loaded modules (a fresh interpreter would import torch again).
     """
     del parts  # a plan without content has no body part to drive
-    size = max(1, min(PLAN_BATCH, -(-len(trajectories) // (2 * processes))))
-    batches = [trajectories[k : k + size] for k in range(0, len(trajectories), size)]
+    n = len(trajectories)
+    count = processes * max(1, -(-n // (processes * PLAN_BATCH)))  # a multiple of the workers: even shares
+    size = max(1, -(-n // count))
+    batches = [trajectories[k : k + size] for k in range(0, n, size)]
     with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("fork")) as pool:
         done = pool.map(_plan_batch_pooled, batches, [terrain] * len(batches))
         return [row for batch in done for row in batch]

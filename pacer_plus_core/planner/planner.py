@@ -193,7 +193,9 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
     """The motion-matching loop over ``n_frames`` frames from ``start_time``.
 
     The per-frame bookkeeping runs on Python floats and lists (``MotionDatabase.rows``): on arrays of
-    two to four numbers numpy's call overhead was most of a plan's time.
+    two to four numbers numpy's call overhead was most of a plan's time. ``run_matching_many`` is
+    this loop over many paths at once; a change here is made there too (``tests/test_planner.py``
+    checks that the two make the same plans).
     """
     dt = 1.0 / cv.CONTROL_HZ
     end = start_time + n_frames * dt + max(cfg.lookahead, HORIZONS[-1] * dt, PACE_HORIZONS[-1] * dt) + 1.0

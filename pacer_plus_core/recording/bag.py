@@ -152,10 +152,17 @@ class CdrTemplate:
         return raw, offsets, np.asarray(stamps, dtype=np.int64)
 
     @classmethod
-    def of_layout(cls, raw: np.ndarray, offsets: np.ndarray, stamps: np.ndarray, msgtype: str) -> CdrTemplate:
-        """A template from a layout made elsewhere (``layout``'s three arrays; ``tf_template``)."""
+    def of_layout(cls, raw: list[np.ndarray], offsets: list[np.ndarray], stamps: list[np.ndarray],
+                  msgtype: str) -> CdrTemplate:  # fmt: skip
+        """A template from a layout put together elsewhere from blocks (``tf_template``, ``markers_template``).
+
+        ``raw``: the message's bytes in pieces; ``offsets`` and ``stamps``: the pieces' float64 and
+        stamp byte offsets, already counted from the message's start (``layout``'s arrays, in pieces).
+        """
+        empty = np.zeros(0, dtype=np.int64)
+        offsets = np.concatenate(offsets) if offsets else empty
         tpl = cls(None, len(offsets), msgtype)
-        tpl._set(raw, offsets, stamps)
+        tpl._set(np.concatenate(raw), offsets, np.concatenate(stamps) if stamps else empty)
         return tpl
 
     def _set(self, raw: np.ndarray, offsets: np.ndarray, stamps: np.ndarray) -> None:
@@ -285,9 +292,7 @@ def tf_template(pids: tuple[str, ...], frame_id: str, bodies: tuple[str, ...] = 
         offsets.append(f8 + at)
         stamps.append(st + at)
         at += len(raw)
-    empty = np.zeros(0, dtype=np.int64)
-    return CdrTemplate.of_layout(np.concatenate(parts), np.concatenate(offsets) if offsets else empty,
-                                 np.concatenate(stamps) if stamps else empty, "tf2_msgs/msg/TFMessage")  # fmt: skip
+    return CdrTemplate.of_layout(parts, offsets, stamps, "tf2_msgs/msg/TFMessage")
 
 
 def marker(st, frame_id: str, ns: str, mid: int, mtype: int, position=(0.0, 0.0, 0.0), quat=(1.0, 0.0, 0.0, 0.0),
@@ -392,10 +397,7 @@ def markers_template(pids: tuple[str, ...], frame_id: str, indices: tuple[int, .
         offsets.append(f8 + at)
         stamps.append(st + at)
         at += len(raw)
-    empty = np.zeros(0, dtype=np.int64)
-    return CdrTemplate.of_layout(np.concatenate(parts), np.concatenate(offsets) if offsets else empty,
-                                 np.concatenate(stamps) if stamps else empty,
-                                 "visualization_msgs/msg/MarkerArray")  # fmt: skip
+    return CdrTemplate.of_layout(parts, offsets, stamps, "visualization_msgs/msg/MarkerArray")
 
 
 def _markers_builder(pids: tuple[str, ...], frame_id: str, indices: tuple[int, ...]):

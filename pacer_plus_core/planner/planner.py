@@ -135,6 +135,17 @@ class _PathSamples:
         return _PathSamples(traj.position(times), traj.position(times + lookahead), traj.heading(times),
                             traj.position(horizons), traj.heading(horizons), traj.position(pace))  # fmt: skip
 
+    @staticmethod
+    def followed(traj: Trajectory, cfg: PlannerConfig, n_frames: int, start_time: float) -> _PathSamples:
+        """The samples of ``n_frames`` frames from ``start_time`` along the path the planner follows.
+
+        That is ``traj`` smoothed over ``cfg.path_smoothing``, far enough past the last frame for every look-ahead.
+        """
+        dt = 1.0 / cv.CONTROL_HZ
+        end = start_time + n_frames * dt + max(cfg.lookahead, HORIZONS[-1] * dt, PACE_HORIZONS[-1] * dt) + 1.0
+        followed = traj.smoothed(cfg.path_smoothing, span=(start_time - 1.0, end))
+        return _PathSamples.of(followed, start_time + np.arange(n_frames) * dt, cfg.lookahead)
+
 
 def _query(db: MotionDatabase, i: int, path: _PathSamples, f: int, p: np.ndarray, theta: float) -> np.ndarray:
     out = db.features[i] * db.scale  # the current pose part comes from the frame being played
@@ -198,9 +209,7 @@ def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_fra
     checks that the two make the same plans).
     """
     dt = 1.0 / cv.CONTROL_HZ
-    end = start_time + n_frames * dt + max(cfg.lookahead, HORIZONS[-1] * dt, PACE_HORIZONS[-1] * dt) + 1.0
-    followed = traj.smoothed(cfg.path_smoothing, span=(start_time - 1.0, end))
-    path = _PathSamples.of(followed, start_time + np.arange(n_frames) * dt, cfg.lookahead)
+    path = _PathSamples.followed(traj, cfg, n_frames, start_time)
     rows = db.rows
     p = path.now[0].copy()
     theta = float(path.heading[0])
@@ -354,9 +363,7 @@ def run_matching_many(trajs: list[Trajectory], db: MotionDatabase, cfg: PlannerC
     total = max(n_frames)
     paths = []
     for traj, frames, start in zip(trajs, n_frames, start_times, strict=True):
-        end = start + frames * dt + max(cfg.lookahead, HORIZONS[-1] * dt, PACE_HORIZONS[-1] * dt) + 1.0
-        followed = traj.smoothed(cfg.path_smoothing, span=(start - 1.0, end))
-        paths.append(_PathSamples.of(followed, start + np.arange(frames) * dt, cfg.lookahead))
+        paths.append(_PathSamples.followed(traj, cfg, frames, start))
 
     def stacked(name: str) -> np.ndarray:  # (N, total, ...): each path held at its last frame
         out = []
@@ -448,7 +455,7 @@ def run_matching_many(trajs: list[Trajectory], db: MotionDatabase, cfg: PlannerC
                 inside = ((keep * want - slack_a <= nxt) & (nxt <= want / keep + slack_a)).all(axis=1)
                 off_pace = check & ~inside
             jumped = np.zeros(n, dtype=bool)
-            search = ~step_ok | off_pace if f % cfg.search_every else everyone >= 0
+            search = ~step_ok | off_pace if f % cfg.search_every else np.ones(n, dtype=bool)
             rows = np.flatnonzero(search & (f < frames_of))  # a path past its last frame is only carried along
             if len(rows):
                 shown_i = np.where(step_ok[rows], nxt_i[rows], i[rows])

@@ -44,7 +44,7 @@ PLAN_BATCH = 48
 plans and pools (~3.6 MB a 20 s plan) come back in one message."""
 
 
-def plan_in_processes(trajectories: list[Trajectory], parts: list, terrain: Terrain,
+def plan_in_processes(trajectories: list[Trajectory], terrain: Terrain,
                       processes: int) -> list[tuple[PlanResult, list[str], ReferencePool]]:  # fmt: skip
     """``plan_plain`` of each trajectory, with its reference pool, in ``processes`` forked workers.
 
@@ -53,7 +53,6 @@ def plan_in_processes(trajectories: list[Trajectory], parts: list, terrain: Terr
 
     Fork: the workers inherit the loaded modules (a fresh interpreter would import torch again).
     """
-    del parts  # a plan without content has no body part to drive
     n = len(trajectories)
     count = processes * max(1, -(-n // (processes * PLAN_BATCH)))  # a multiple of the workers: even shares
     size = max(1, -(-n // count))

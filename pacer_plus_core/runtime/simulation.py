@@ -203,8 +203,7 @@ class Simulation(PlanRequests):
                 self.add(**e)
             return
         t0 = _time.perf_counter()
-        plans = planning.plan_in_processes([e["trajectory"] for e in plain], [e.get("parts") for e in plain],
-                                           self.terrain, procs)  # fmt: skip
+        plans = planning.plan_in_processes([e["trajectory"] for e in plain], self.terrain, procs)
         self.timing["planner"] += _time.perf_counter() - t0
         ready = {id(e): r for e, r in zip(plain, plans, strict=True)}
         for e in entries:
@@ -320,12 +319,22 @@ class Simulation(PlanRequests):
         p.warnings.append(msg)
 
     def _frame(self, p: Pedestrian, tick: int | None = None) -> int:
-        k = (self.tick if tick is None else tick) - p.plan_start_tick
-        return min(max(k, 0), len(p.pool.hinge) - 2)
+        return self._frames([p], tick)[0]
+
+    def _frames(self, peds: list[Pedestrian], tick: int | None = None) -> list[int]:
+        """The plan frame each of ``peds`` is at ``tick`` (default now): one call a frame for a crowd."""
+        tick = self.tick if tick is None else tick
+        return [min(max(tick - p.plan_start_tick, 0), len(p.pool.hinge) - 2) for p in peds]
 
     # -- activation, modes, recovery ----------------------------------------------------------------
     def _physics(self, p: Pedestrian) -> bool:
-        return p.mode is Mode.PHYSICS and self.policy is not None
+        return self._physics_flags([p])[0]
+
+    def _physics_flags(self, peds: list[Pedestrian]) -> list[bool]:
+        """Whether each of ``peds`` is run by the policy (none is without one)."""
+        if self.policy is None:
+            return [False] * len(peds)
+        return [p.mode is Mode.PHYSICS for p in peds]
 
     def _activate(self, p: Pedestrian) -> None:
         p.active = True
@@ -365,24 +374,21 @@ class Simulation(PlanRequests):
             if not p.active and p.start_time <= now:
                 self._activate(p)
         active = [p for p in self.pedestrians.values() if p.active]
-        if self.policy is None:  # every pedestrian is kinematic
-            phys, kin = [], active
-        else:
-            phys = [p for p in active if p.mode is Mode.PHYSICS]
-            kin = [p for p in active if p.mode is not Mode.PHYSICS] if phys else active
+        flags = self._physics_flags(active)
+        phys = [p for p, ph in zip(active, flags, strict=True) if ph]
+        kin = [p for p, ph in zip(active, flags, strict=True) if not ph] if phys else active
         if phys:
             self._step_physics(phys)
         t0 = _time.perf_counter()
-        tick = self.tick
-        for p in kin:  # ``_frame`` inlined: a thousand calls a frame
-            step_kinematic(p, min(max(tick - p.plan_start_tick, 0), len(p.pool.hinge) - 2), tick)
+        for p, f in zip(kin, self._frames(kin), strict=True):
+            step_kinematic(p, f, self.tick)
         self.timing["kinematic"] += _time.perf_counter() - t0
 
     def _step_physics(self, peds: list[Pedestrian]) -> None:
         t0 = _time.perf_counter()
         cfg = self.env_cfg
-        frames = [self._frame(p, self.tick - 1) for p in peds]  # the frame each pedestrian is at
-        goals = [self._frame(p, self.tick - 1 + cfg.goal_lookahead) for p in peds]  # the motion goal observed
+        frames = self._frames(peds, self.tick - 1)  # the frame each pedestrian is at
+        goals = self._frames(peds, self.tick - 1 + cfg.goal_lookahead)  # the motion goal observed
         obs = observe(peds, frames, goals, cfg, self.terrain, self.policy.with_prior)
         t1 = _time.perf_counter()
         actions = np.clip(self.policy(obs), -1.0, 1.0)
@@ -450,14 +456,9 @@ class Simulation(PlanRequests):
         peds = [p for p in self.pedestrians.values() if p.active]
         if not peds:
             return StateBatch.empty()
-        if self.policy is None:
-            physics, weights = [False] * len(peds), [1.0] * len(peds)
-        else:
-            physics = [p.mode is Mode.PHYSICS for p in peds]
-            weights = [self.worlds.weight(p.body) if ph else 1.0 for p, ph in zip(peds, physics, strict=True)]  # N
-        tick = self.tick
-        frames = [min(max(tick - p.plan_start_tick, 0), len(p.pool.hinge) - 2) for p in peds]  # ``_frame``
-        return read_states(peds, frames, physics, weights, self.policy is None)
+        physics = self._physics_flags(peds)
+        weights = [self.worlds.weight(p.body) if ph else 1.0 for p, ph in zip(peds, physics, strict=True)]  # N
+        return read_states(peds, self._frames(peds), physics, weights, self.policy is None)
 
     def close(self) -> None:
         """Stop the worker threads and the planner's process (a background plan still running is dropped)."""

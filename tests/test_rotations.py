@@ -146,3 +146,25 @@ def test_torch_versions_match_numpy(rng):
     np.testing.assert_allclose(
         trot.to_heading_frame(ta[:, None], tv24).numpy(), rot.to_heading_frame(qa[:, None], tv24.numpy()), atol=1e-10
     )
+
+
+def test_the_compiled_one_element_rotations_are_the_numpy_ones():
+    from pacer_plus_core import rotations_jit as rj
+
+    rng = np.random.default_rng(7)
+    qs = rot.quat_normalize(rng.normal(size=(200, 4)))
+    ps = rot.quat_normalize(rng.normal(size=(200, 4)))
+    vs = rng.normal(size=(200, 3))
+    ts = rng.uniform(0.0, 1.0, 200)
+    qs[0], ps[0] = [1.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]  # the small-angle branches
+    qs[1] = rot.quat_from_euler_xyz(np.array([0.3, np.pi / 2, 0.2]))  # gimbal lock
+    for k in range(200):
+        q, p, v = tuple(qs[k]), tuple(ps[k]), tuple(vs[k])
+        # products and sums: the same bits
+        assert rj.quat_mul(q, p) == tuple(rot.quat_mul(qs[k], ps[k]))
+        assert rj.quat_apply(q, v) == tuple(rot.quat_apply(qs[k], vs[k]))
+        # trigonometry: the C library's, within rounding of numpy's
+        np.testing.assert_allclose(rj.quat_slerp(q, p, ts[k]), rot.quat_slerp(qs[k], ps[k], ts[k]), atol=1e-14)
+        np.testing.assert_allclose(rj.quat_to_axis_angle(q), rot.quat_to_axis_angle(qs[k]), atol=1e-14)
+        np.testing.assert_allclose(rj.quat_from_axis_angle(v), rot.quat_from_axis_angle(vs[k]), atol=1e-14)
+        np.testing.assert_allclose(rj.quat_to_euler_xyz(q), rot.quat_to_euler_xyz(qs[k]), atol=1e-12)

@@ -522,7 +522,15 @@ def test_add_many_plans_in_worker_processes_the_same_plans_as_add():
     assert list(one.pedestrians) == list(many.pedestrians)
     for pid, p in one.pedestrians.items():
         q = many.pedestrians[pid]
-        assert np.array_equal(p.pool.body.pos, q.pool.body.pos) and p.plan_start_tick == q.plan_start_tick, pid
+        assert p.plan_start_tick == q.plan_start_tick, pid
+        theirs = q.pool.frame_arrays()  # (the workers' pools come back through shared memory)
+        for name, mine in p.pool.frame_arrays().items():
+            assert np.array_equal(mine, theirs[name]), (pid, name)
+    for _ in range(60):  # and they run (all have started after 2 s)
+        one.step()
+        many.step()
+    for mine, theirs in zip(one.states(), many.states(), strict=True):
+        assert mine.pid == theirs.pid and np.array_equal(mine.pos, theirs.pos)
 
 
 @pytest.mark.parametrize("count", [120, pytest.param(1000, marks=pytest.mark.slow)])

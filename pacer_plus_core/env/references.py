@@ -119,6 +119,33 @@ class ReferencePool:
         b = self.body
         return BodyState(b.pos[frames], b.rot[frames], b.vel[frames], b.angvel[frames])
 
+    def frame_arrays(self) -> dict[str, np.ndarray]:
+        """The per-frame arrays by name (``FRAME_LAYOUT``'s), the body state's as ``body.pos`` … ``body.angvel``."""
+        b = self.body
+        return {"body.pos": b.pos, "body.rot": b.rot, "body.vel": b.vel, "body.angvel": b.angvel,
+                "hinge": self.hinge, "hinge_vel": self.hinge_vel, "root_vel": self.root_vel,
+                "root_angvel_local": self.root_angvel_local, "content_mask": self.content_mask,
+                "traj_now": self.traj_now, "traj_future": self.traj_future}  # fmt: skip
+
+    @staticmethod
+    def of_frame_arrays(arrays: dict[str, np.ndarray], starts: np.ndarray,
+                        segments: np.ndarray | None = None) -> ReferencePool:  # fmt: skip
+        """The pool of ``frame_arrays``-named arrays (views are kept, not copied)."""
+        body = BodyState(arrays["body.pos"], arrays["body.rot"], arrays["body.vel"], arrays["body.angvel"])
+        return ReferencePool(body, arrays["hinge"], arrays["hinge_vel"], arrays["root_vel"],
+                             arrays["root_angvel_local"], arrays["content_mask"], arrays["traj_now"],
+                             arrays["traj_future"], np.asarray(starts), segments)  # fmt: skip
+
+
+FRAME_LAYOUT: dict[str, tuple[tuple[int, ...], type]] = {
+    "body.pos": ((cv.NUM_BODIES, 3), np.float64), "body.rot": ((cv.NUM_BODIES, 4), np.float64),
+    "body.vel": ((cv.NUM_BODIES, 3), np.float64), "body.angvel": ((cv.NUM_BODIES, 3), np.float64),
+    "hinge": ((cv.NUM_DOF,), np.float64), "hinge_vel": ((cv.NUM_DOF,), np.float64), "root_vel": ((3,), np.float64),
+    "root_angvel_local": ((3,), np.float64), "content_mask": ((cv.NUM_BODIES,), np.bool_),
+    "traj_now": ((2,), np.float64), "traj_future": ((NUM_TRAJ_POINTS, 2), np.float64),
+}  # fmt: skip
+"""Each per-frame array of a ``ReferencePool``: its shape after the frame axis and its type."""
+
 
 def pool_from_plans(results, blend: tuple | None = None) -> ReferencePool:
     """A pool from already planned references (``planner.PlanResult``s), e.g. evaluation cases.

@@ -11,10 +11,12 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
+from pacer_plus_core import rotations_jit as rj
 from pacer_plus_core.metrics import foot as foot_metrics
 from pacer_plus_core.motion.skeleton import Skeleton, default_skeleton, forward_kinematics, sole_positions
 
@@ -166,8 +168,21 @@ def angular_velocity(rotations: np.ndarray, fps: float) -> np.ndarray:
     """
     if rotations.shape[0] < 2:
         return np.zeros((*rotations.shape[:-1], 3))
-    w = rot.angular_velocity(rotations[:-1], rotations[1:], 1.0 / fps)
-    return np.concatenate([w, w[-1:]], axis=0)
+    q = np.ascontiguousarray(rotations, dtype=np.float64)
+    out = np.empty((*q.shape[:-1], 3))
+    _angular_velocity_kernel(q.reshape(len(q), -1, 4), float(fps), out.reshape(len(q), -1, 3))
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _angular_velocity_kernel(q, fps, out):  # pragma: no cover - compiled
+    """``rotations.angular_velocity`` of consecutive frames of ``(T, J, 4)`` into ``out`` (the last repeated)."""
+    dt = 1.0 / fps
+    for t in range(len(q) - 1):
+        for j in range(q.shape[1]):
+            w = rj.quat_to_axis_angle(rj.quat_mul(rj.quat(q[t + 1], j), rj.quat_conjugate(rj.quat(q[t], j))))
+            out[t, j] = (w[0] / dt, w[1] / dt, w[2] / dt)
+    out[-1] = out[-2]
 
 
 def foot_contacts(
@@ -192,7 +207,18 @@ def hinge_angles(clip: MotionClip) -> np.ndarray:
 
 def hinges_of(local_rot: np.ndarray) -> np.ndarray:
     """``(T, 69)`` hinge angles of ``(T, 24, 4)`` local rotations (``hinge_angles`` without a clip)."""
-    return rot.quat_to_euler_xyz(local_rot[:, 1:]).reshape(len(local_rot), cv.NUM_DOF)
+    q = np.ascontiguousarray(local_rot, dtype=np.float64)
+    out = np.empty((len(q), cv.NUM_JOINTS, 3))
+    _hinges_kernel(q, out)
+    return out.reshape(len(q), cv.NUM_DOF)
+
+
+@numba.njit(cache=True, nogil=True)
+def _hinges_kernel(local_rot, out):  # pragma: no cover - compiled
+    """``rotations.quat_to_euler_xyz`` of every joint (rows 1 on) of ``(T, 24, 4)`` rotations into ``out``."""
+    for t in range(len(local_rot)):
+        for j in range(out.shape[1]):
+            out[t, j] = rj.quat_to_euler_xyz(rj.quat(local_rot[t], j + 1))
 
 
 def local_rot_from_hinges(angles: np.ndarray) -> np.ndarray:

@@ -8,27 +8,37 @@ about its flexion hinge (local y), so the result stays inside the knee's anatomi
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
 from pacer_plus_core import conventions as cv
-from pacer_plus_core import rotations as rot
+from pacer_plus_core import rotations_jit as rj
 from pacer_plus_core.motion.skeleton import LEG_BODIES, Skeleton, default_skeleton, forward_kinematics
 
 LEGS = (("L_Hip", "L_Knee", "L_Ankle"), ("R_Hip", "R_Knee", "R_Ankle"))
 _REACH = 0.999  # never ask for a fully straight knee: the solution is singular there
 
 
-def _rotation_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Shortest-arc quaternions ``(T, 4)`` turning directions ``a`` onto ``b`` (``(T, 3)``)."""
-    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
-    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
-    axis = np.cross(a, b)
-    s = np.linalg.norm(axis, axis=-1, keepdims=True)
-    angle = np.arctan2(s, np.sum(a * b, axis=-1, keepdims=True))
-    return rot.quat_from_axis_angle(np.where(s > 1e-9, axis / np.maximum(s, 1e-12) * angle, 0.0))
+_LEG_PARENTS = np.array(cv.PARENTS[:LEG_BODIES], dtype=np.int64)
 
 
-def _knee_flexion_for_distance(hip, knee, ankle, axis, target_dist, flexion):
+@numba.njit(cache=True, nogil=True)
+def _rotation_between(a, b):  # pragma: no cover - compiled
+    """The shortest-arc quaternion turning direction ``a`` onto ``b``."""
+    a, b = rj.unit(a), rj.unit(b)
+    axis = rj.cross(a, b)
+    s = rj.norm(axis)
+    angle = math.atan2(s, rj.dot(a, b))
+    if s > 1e-9:
+        m = max(s, 1e-12)
+        return rj.quat_from_axis_angle((axis[0] / m * angle, axis[1] / m * angle, axis[2] / m * angle))
+    return (1.0, 0.0, 0.0, 0.0)
+
+
+@numba.njit(cache=True, nogil=True)
+def _knee_flexion_for_distance(hip, knee, ankle, axis, target_dist, flexion):  # pragma: no cover - compiled
     """Extra rotation of the shank about the knee's flexion ``axis`` giving |hip - ankle| = target.
 
     Searched over total flexion in [0, 0.95 pi] (``flexion`` is the current value), where the
@@ -40,26 +50,64 @@ def _knee_flexion_for_distance(hip, knee, ankle, axis, target_dist, flexion):
     """
     lo = -flexion  # total flexion 0
     hi = np.pi * 0.95 - flexion
-    u = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
-    s = ankle - knee
-    s_par = np.sum(s * u, axis=-1, keepdims=True) * u
-    s_perp = s - s_par
-    w = np.cross(u, s_perp)
-    base = knee - hip + s_par
-    a = np.sum(base**2, axis=-1) + np.sum(s_perp**2, axis=-1)
-    b = 2.0 * np.sum(base * s_perp, axis=-1)
-    c = 2.0 * np.sum(base * w, axis=-1)
-
-    def dist2(d):
-        return a + b * np.cos(d) + c * np.sin(d)
-
-    r, phi = np.hypot(b, c), np.arctan2(c, b)
-    turn = np.arccos(np.clip((target_dist**2 - a) / np.maximum(r, 1e-12), -1.0, 1.0))
-    cands = np.stack([phi + turn, phi - turn], axis=-1)
-    cands = lo[..., None] + np.mod(cands - lo[..., None], 2.0 * np.pi)  # into [lo, lo + 2 pi)
-    inside = np.where(cands <= hi[..., None], cands, np.inf).min(axis=-1)
+    u = rj.unit(axis)
+    s = rj.sub(ankle, knee)
+    s_par = rj.scaled(u, rj.dot(s, u))
+    s_perp = rj.sub(s, s_par)
+    w = rj.cross(u, s_perp)
+    base = rj.add(rj.sub(knee, hip), s_par)
+    a = rj.dot(base, base) + rj.dot(s_perp, s_perp)
+    b = 2.0 * rj.dot(base, s_perp)
+    c = 2.0 * rj.dot(base, w)
+    r, phi = math.hypot(b, c), math.atan2(c, b)
+    turn = math.acos(min(max((target_dist**2 - a) / max(r, 1e-12), -1.0), 1.0))
+    inside = math.inf
+    for cand in (phi + turn, phi - turn):
+        cand = lo + (cand - lo) % (2.0 * np.pi)  # into [lo, lo + 2 pi)
+        if cand <= hi:
+            inside = min(inside, cand)
     t2 = target_dist**2
-    return np.where(t2 >= dist2(lo), lo, np.where(t2 <= dist2(hi), hi, np.where(np.isfinite(inside), inside, hi)))
+    if t2 >= a + b * math.cos(lo) + c * math.sin(lo):
+        return lo
+    if t2 <= a + b * math.cos(hi) + c * math.sin(hi):
+        return hi
+    return inside if math.isfinite(inside) else hi
+
+
+@numba.njit(cache=True, nogil=True)
+def _leg_ik_kernel(pos, glob, targets, feet, use_feet, joints, lengths, parents, out):  # pragma: no cover
+    """Both legs of every frame: ``leg_ik``'s solution into ``out`` (``(T, 24, 4)``, a copy of the input)."""
+    for t in range(pos.shape[0]):
+        for side in range(2):
+            h, k, a, toe = joints[side, 0], joints[side, 1], joints[side, 2], joints[side, 3]
+            thigh, shank = lengths[side, 0], lengths[side, 1]
+            target = rj.vec(targets[t], side)
+            p_h, p_k, p_a = rj.vec(pos[t], h), rj.vec(pos[t], k), rj.vec(pos[t], a)
+            g_h, g_k = rj.quat(glob[t], h), rj.quat(glob[t], k)
+            to_target = rj.sub(target, p_h)
+            dist = min(max(rj.norm(to_target), abs(thigh - shank) + 1e-3), _REACH * (thigh + shank))
+            axis = rj.quat_apply(g_k, (0.0, 1.0, 0.0))  # the knee's flexion hinge
+            flexion = rj.quat_to_euler_xyz(rj.quat_mul(rj.quat_conjugate(g_h), g_k))[1]
+            delta = _knee_flexion_for_distance(p_h, p_k, p_a, axis, dist, flexion)
+            q_knee = rj.quat_from_axis_angle(rj.scaled(axis, delta))
+            ankle_new = rj.add(p_k, rj.quat_apply(q_knee, rj.sub(p_a, p_k)))
+            q_hip = _rotation_between(rj.sub(ankle_new, p_h), to_target)
+            g_h = rj.quat_mul(q_hip, g_h)
+            g_k = rj.quat_mul(q_hip, rj.quat_mul(q_knee, g_k))
+            if use_feet:
+                foot = rj.quat(feet[t], side)
+                extra = rj.quat_mul(foot, rj.quat_conjugate(rj.quat(glob[t], a)))
+                line = rj.unit(to_target)
+                # the vertical part of the foot's extra turn, about the hip-target line
+                q_twist = rj.quat_from_axis_angle(rj.scaled(line, rj.quat_to_axis_angle(extra)[2] * line[2]))
+                g_h = rj.quat_mul(q_twist, g_h)
+                g_k = rj.quat_mul(q_twist, g_k)
+                glob[t, toe] = rj.quat_mul(extra, rj.quat(glob[t], toe))
+                glob[t, a] = foot
+            # otherwise glob[t, a] (the foot) keeps its animated world orientation
+            glob[t, h], glob[t, k] = g_h, g_k
+        for j in range(1, glob.shape[1]):
+            out[t, j] = rj.quat_mul(rj.quat_conjugate(rj.quat(glob[t], parents[j])), rj.quat(glob[t], j))
 
 
 def leg_ik(
@@ -86,37 +134,11 @@ def leg_ik(
     """
     skel = skeleton or default_skeleton()
     pos, glob = forward_kinematics(local_rot, root_pos, skel, bodies=LEG_BODIES)  # only the legs change
-    h, k, a, toe = (np.array([cv.BODY_INDEX[n.replace("Ankle", part)] for n in (LEGS[0][2], LEGS[1][2])])
-                    for part in ("Hip", "Knee", "Ankle", "Toe"))  # fmt: skip
-    # both legs at once: (T, 2, ...) arrays, side second
-    thigh, shank = np.linalg.norm(skel.offsets[k], axis=-1), np.linalg.norm(skel.offsets[a], axis=-1)
-    target = ankle_targets
-    p_h, p_k, p_a = pos[:, h], pos[:, k], pos[:, a]
-    g_h, g_k = glob[:, h], glob[:, k]
-    dist = np.clip(np.linalg.norm(target - p_h, axis=-1), abs(thigh - shank) + 1e-3, _REACH * (thigh + shank))
-    axis = rot.quat_apply(g_k, np.array([0.0, 1.0, 0.0]))  # the knee's flexion hinge
-    flexion = rot.quat_to_euler_xyz(rot.quat_mul(rot.quat_conjugate(g_h), g_k))[..., 1]
-    delta = _knee_flexion_for_distance(p_h, p_k, p_a, axis, dist, flexion)
-    q_knee = rot.quat_from_axis_angle(axis * delta[..., None])
-    ankle_new = p_k + rot.quat_apply(q_knee, p_a - p_k)
-    q_hip = _rotation_between(ankle_new - p_h, target - p_h)
-    g_h = rot.quat_mul(q_hip, g_h)
-    g_k = rot.quat_mul(q_hip, rot.quat_mul(q_knee, g_k))
-    if foot_rotations is not None:
-        extra = rot.quat_mul(foot_rotations, rot.quat_conjugate(glob[:, a]))
-        line = target - p_h
-        line /= np.linalg.norm(line, axis=-1, keepdims=True)
-        # the vertical part of the foot's extra turn, about the hip-target line
-        twist = rot.quat_to_axis_angle(extra)[..., 2:3] * line[..., 2:3] * line
-        q_twist = rot.quat_from_axis_angle(twist)
-        g_h = rot.quat_mul(q_twist, g_h)
-        g_k = rot.quat_mul(q_twist, g_k)
-        glob[:, toe] = rot.quat_mul(extra, glob[:, toe])
-        glob[:, a] = foot_rotations
-    # otherwise glob[:, a] (the foot) keeps its animated world orientation
-    glob[:, h], glob[:, k] = g_h, g_k
-    out = local_rot.copy()
-    legs = np.arange(1, LEG_BODIES)
-    parents = np.array(cv.PARENTS)[legs]
-    out[:, legs] = rot.quat_mul(rot.quat_conjugate(glob[:, parents]), glob[:, legs])
+    joints = np.array([[cv.BODY_INDEX[f"{side}_{part}"] for part in ("Hip", "Knee", "Ankle", "Toe")] for side in "LR"])
+    lengths = np.linalg.norm(skel.offsets[joints[:, 1:3]], axis=-1)  # (2, (thigh, shank))
+    out = np.array(local_rot, dtype=np.float64, copy=True)
+    targets = np.ascontiguousarray(ankle_targets, dtype=np.float64)
+    use_feet = foot_rotations is not None
+    feet = np.ascontiguousarray(foot_rotations, dtype=np.float64) if use_feet else np.zeros((0, 2, 4))
+    _leg_ik_kernel(pos, glob, targets, feet, use_feet, joints, lengths, _LEG_PARENTS, out)
     return out

@@ -10,10 +10,12 @@ import itertools
 from dataclasses import dataclass
 from functools import cache
 
+import numba
 import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
+from pacer_plus_core import rotations_jit as rj
 from pacer_plus_core.humanoid.body import BodyParams, BodySpec, design_body
 
 
@@ -82,28 +84,30 @@ def forward_kinematics(
         ``(positions (T, bodies, 3), rotations (T, bodies, 4))`` in the world frame.
     """
     skel = skeleton or default_skeleton()
-    t = local_rot.shape[0]
-    pos = np.empty((t, bodies, 3))
-    grot = np.empty((t, bodies, 4))
-    pos[:, 0] = root_pos
-    grot[:, 0] = local_rot[:, 0]
-    for joints, parents in _depth_levels(bodies):  # all joints of one depth at once (8 steps, not 23)
-        pos[:, joints] = pos[:, parents] + rot.quat_apply(grot[:, parents], skel.offsets[joints])
-        grot[:, joints] = rot.quat_mul(grot[:, parents], local_rot[:, joints])
+    local = np.ascontiguousarray(local_rot, dtype=np.float64)
+    lead = local.shape[:-2]
+    root = np.ascontiguousarray(np.broadcast_to(root_pos, (*lead, 3)), dtype=np.float64)
+    pos = np.empty((*lead, bodies, 3))
+    grot = np.empty((*lead, bodies, 4))
+    _fk_kernel(local.reshape(-1, local.shape[-2], 4), root.reshape(-1, 3), skel.offsets, _PARENTS, bodies,
+               pos.reshape(-1, bodies, 3), grot.reshape(-1, bodies, 4))  # fmt: skip
     return pos, grot
 
 
-@cache
-def _depth_levels(bodies: int) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
-    """``(joints, their parents)`` for each depth of the tree below the root (bodies below ``bodies``)."""
-    depth = [0] * bodies
-    for j in range(1, bodies):
-        depth[j] = depth[cv.PARENTS[j]] + 1
-    levels = []
-    for d in range(1, max(depth, default=0) + 1):
-        joints = np.array([j for j in range(bodies) if depth[j] == d])
-        levels.append((joints, np.array([cv.PARENTS[j] for j in joints])))
-    return tuple(levels)
+_PARENTS = np.array(cv.PARENTS, dtype=np.int64)
+
+
+@numba.njit(cache=True, nogil=True)
+def _fk_kernel(local, root, offsets, parents, bodies, pos, grot) -> None:  # pragma: no cover - compiled
+    """Forward kinematics of ``(M, 24, 4)`` rotations into ``pos`` / ``grot`` (the numpy formulas, per frame)."""
+    for t in range(local.shape[0]):
+        pos[t, 0] = root[t]
+        grot[t, 0] = local[t, 0]
+        for j in range(1, bodies):
+            p = parents[j]
+            g = rj.quat(grot[t], p)
+            pos[t, j] = rj.add(rj.vec(pos[t], p), rj.quat_apply(g, rj.vec(offsets, j)))
+            grot[t, j] = rj.quat_mul(g, rj.quat(local[t], j))
 
 
 def global_to_local(global_rot: np.ndarray) -> np.ndarray:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from pacer_plus_core import conventions as cv
@@ -91,36 +92,47 @@ def lock_targets(
         contacts: ``(T, 2, 2)`` [frame, foot, (ankle, toe)] planted.
         cfg: settings.
     """
-    out = ankles.copy()
-    shown_ankles, shown_toes, planted = ankles.tolist(), toes.tolist(), contacts.tolist()  # one frame at a time:
-    for foot in (0, 1):  # Python floats (numpy's overhead on 3-vectors was most of a plan's foot lock)
-        pin = None  # (kind, position)
+    out = np.array(ankles, dtype=np.float64, copy=True)
+    _lock_kernel(out, np.ascontiguousarray(toes, dtype=np.float64), np.ascontiguousarray(contacts, dtype=np.bool_),
+                 cfg.release_frames, cfg.max_drift)  # fmt: skip
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _lock_kernel(out, toes, planted, release_frames, max_drift):  # pragma: no cover - compiled
+    """``lock_targets`` frame by frame: ``out`` holds the animated ankles and becomes the targets."""
+    for foot in range(2):
+        pin_kind = 0  # 0: no pin, 1: the ankle's, 2: the toe's
+        pin = (0.0, 0.0, 0.0)
         release = 0
         offset = (0.0, 0.0, 0.0)  # target - animation at the last pinned frame
-        for t in range(len(shown_ankles)):
-            a, toe = shown_ankles[t][foot], shown_toes[t][foot]
-            kind = "ankle" if planted[t][foot][0] else "toe" if planted[t][foot][1] else None
-            if kind is None:
-                pin = None
+        for t in range(out.shape[0]):
+            a = (out[t, foot, 0], out[t, foot, 1], out[t, foot, 2])
+            toe = (toes[t, foot, 0], toes[t, foot, 1], toes[t, foot, 2])
+            kind = 1 if planted[t, foot, 0] else 2 if planted[t, foot, 1] else 0
+            if kind == 0:
+                pin_kind = 0
                 if release > 0:
-                    e = _ease(release, cfg.release_frames)
+                    e = _ease(release, release_frames)
                     out[t, foot] = (a[0] + offset[0] * e, a[1] + offset[1] * e, a[2] + offset[2] * e)
                     release -= 1
                 continue
-            joint = a if kind == "ankle" else toe
-            if pin is None or pin[0] != kind or math.hypot(joint[0] - pin[1][0], joint[1] - pin[1][1]) > cfg.max_drift:
+            joint = a if kind == 1 else toe
+            if pin_kind != kind or math.hypot(joint[0] - pin[0], joint[1] - pin[1]) > max_drift:
                 # a new pin starts where the (possibly already pinned) foot is now shown
-                o = offset if release or pin is not None else (0.0, 0.0, 0.0)
-                shown = [a[k] + o[k] for k in range(3)]
-                pin = (kind, shown if kind == "ankle" else [shown[k] + (toe[k] - a[k]) for k in range(3)])
-            target = pin[1] if kind == "ankle" else [pin[1][k] + (a[k] - toe[k]) for k in range(3)]
+                o = offset if release or pin_kind != 0 else (0.0, 0.0, 0.0)
+                shown = (a[0] + o[0], a[1] + o[1], a[2] + o[2])
+                pin = shown if kind == 1 else (shown[0] + (toe[0] - a[0]), shown[1] + (toe[1] - a[1]),
+                                               shown[2] + (toe[2] - a[2]))  # fmt: skip
+                pin_kind = kind
+            target = pin if kind == 1 else (pin[0] + (a[0] - toe[0]), pin[1] + (a[1] - toe[1]),
+                                            pin[2] + (a[2] - toe[2]))  # fmt: skip
             # never above the animated foot: a pin made while a blend still held the foot in the air
             # (walk -> idle) kept a standing foot up to 7 cm above the ground (2026-12-18)
             target = (target[0], target[1], min(target[2], a[2]))
             out[t, foot] = target
             offset = (target[0] - a[0], target[1] - a[1], target[2] - a[2])
-            release = cfg.release_frames
-    return out
+            release = release_frames
 
 
 def _smoothstep(u):
@@ -128,9 +140,11 @@ def _smoothstep(u):
     return u * u * (3 - 2 * u)
 
 
+@numba.njit(cache=True)
 def _ease(release: int, frames: int) -> float:
-    """Weight left of a released offset, ``release`` frames before it is gone (smoothstep)."""
-    return 1.0 - _smoothstep(1.0 - release / (frames + 1))
+    """Weight left of a released offset, ``release`` frames before it is gone (``_smoothstep``)."""
+    u = 1.0 - release / (frames + 1)
+    return 1.0 - u * u * (3 - 2 * u)
 
 
 def lock_yaws(yaws: np.ndarray, planted: np.ndarray, cfg: FootLockConfig = FootLockConfig()) -> np.ndarray:

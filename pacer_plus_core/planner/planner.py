@@ -18,10 +18,12 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations as rot
+from pacer_plus_core import rotations_jit as rj
 from pacer_plus_core.planner.database import HORIZONS, PACE_HORIZONS, MotionDatabase, default_database
 from pacer_plus_core.planner.footlock import FootLockConfig, place_feet
 from pacer_plus_core.trajectory import Trajectory
@@ -195,8 +197,19 @@ def _decay(halflife: float, since: np.ndarray) -> np.ndarray:
 
 
 def _pose_with_offset(offset: np.ndarray, base: np.ndarray, weight: np.ndarray) -> np.ndarray:
-    ident = rot.quat_identity(offset.shape[:-1])
-    return rot.quat_mul(rot.quat_slerp(ident, offset, weight), base)
+    """``base`` rotations ``(..., 4)`` turned by ``weight`` ``(...)`` of ``offset``: slerp(1, offset, weight) * base."""
+    out = np.empty(base.shape)
+    rows = [np.ascontiguousarray(a, dtype=np.float64).reshape(-1, *tail) for a, tail in ((offset, (4,)),
+            (np.broadcast_to(weight, base.shape[:-1]), ()), (base, (4,)))]  # fmt: skip
+    _pose_with_offset_kernel(*rows, out.reshape(-1, 4))
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _pose_with_offset_kernel(offset, weight, base, out):  # pragma: no cover - compiled
+    for m in range(len(out)):
+        turn = rj.quat_slerp((1.0, 0.0, 0.0, 0.0), rj.quat(offset, m), weight[m])
+        out[m] = rj.quat_mul(turn, rj.quat(base, m))
 
 
 def run_matching(traj: Trajectory, db: MotionDatabase, cfg: PlannerConfig, n_frames: int,
@@ -541,6 +554,12 @@ def assemble(db: MotionDatabase, play: Playback, cfg: PlannerConfig) -> tuple[np
     return local, np.concatenate([play.root_xy, z[:, None]], axis=1)
 
 
+def plan_frames(length: Trajectory | float) -> int:
+    """Frames of a plan ``length`` seconds long, or of a path's plan of the default length (its duration + 1 s)."""
+    seconds = length.duration + 1.0 if isinstance(length, Trajectory) else float(length)
+    return max(round(seconds * cv.CONTROL_HZ) + 1, 2)
+
+
 def plan_locomotion(
     traj: Trajectory,
     duration: float | None = None,
@@ -564,8 +583,7 @@ def plan_locomotion(
     """
     db = database or default_database(tuple(config.styles))
     t0 = float(traj.times[0]) if start_time is None else float(start_time)
-    total = traj.duration + 1.0 if duration is None else float(duration)
-    n = max(round(total * cv.CONTROL_HZ) + 1, 2)
+    n = plan_frames(traj if duration is None else float(duration))
     play = run_matching(traj, db, config, n, t0)
     return (*_posed(db, play, config, height_fn), play)
 
@@ -581,7 +599,7 @@ def plan_locomotion_many(trajs: list[Trajectory], config: PlannerConfig = Planne
     """
     db = database or default_database(tuple(config.styles))
     starts = [float(t.times[0]) for t in trajs]
-    frames = [max(round((t.duration + 1.0) * cv.CONTROL_HZ) + 1, 2) for t in trajs]
+    frames = [plan_frames(t) for t in trajs]
     plays = run_matching_many(trajs, db, config, frames, starts)
     return [(*_posed(db, play, config, height_fn), play) for play in plays]
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mmap
 import multiprocessing
 import os
 import time
@@ -10,10 +11,11 @@ from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 
-from pacer_plus_core.env.references import ReferencePool, pool_from_plans
+from pacer_plus_core.env.references import FRAME_LAYOUT, ReferencePool, pool_from_plans
 from pacer_plus_core.motion.clip import HingeTrack, MotionClip
 from pacer_plus_core.motion.io import resolve_content
 from pacer_plus_core.planner import PlanResult, plan, plan_many
+from pacer_plus_core.planner.planner import plan_frames
 from pacer_plus_core.terrain import Terrain
 from pacer_plus_core.trajectory import Trajectory
 
@@ -40,8 +42,50 @@ def plan_plain(traj: Trajectory, parts, terrain: Terrain) -> tuple[PlanResult, l
 
 
 PLAN_BATCH = 48
-"""Paths a worker of ``plan_in_processes`` matches at once (``planner.plan_many``); each batch's
-plans and pools (~3.6 MB a 20 s plan) come back in one message."""
+"""Paths a worker of ``plan_in_processes`` matches at once (``planner.plan_many``)."""
+
+
+class PoolArena:
+    """Shared memory that a batch's reference pools are written into by a forked worker.
+
+    One anonymous shared mapping (``mmap``, inherited by workers forked after it is made) holds the
+    ``FRAME_LAYOUT`` arrays of every pool of the batch, one after the other; a worker copies each
+    plan's pool into its rows (``put``) and the parent takes views of them (``pool``), so the
+    ~2.6 MB of a 20 s plan's pool is never pickled, piped and unpickled (which cost the parent a
+    third of a worker's time for the plan). The mapping lives as long as a view of it does.
+    """
+
+    def __init__(self, frames: list[int]) -> None:
+        self.starts = np.concatenate([[0], np.cumsum(frames)]).astype(np.int64)
+        total = int(self.starts[-1])
+        sizes = {name: total * int(np.prod(shape)) * np.dtype(dtype).itemsize
+                 for name, (shape, dtype) in FRAME_LAYOUT.items()}  # fmt: skip
+        self._buf = mmap.mmap(-1, max(sum(sizes.values()), 1))  # MAP_SHARED | MAP_ANONYMOUS
+        self.arrays: dict[str, np.ndarray] = {}
+        at = 0
+        for name, (shape, dtype) in FRAME_LAYOUT.items():
+            count = total * int(np.prod(shape))
+            self.arrays[name] = np.frombuffer(self._buf, dtype, count, at).reshape(total, *shape)
+            at += sizes[name]
+
+    def put(self, k: int, pool: ReferencePool) -> bool:
+        """Copy plan ``k``'s one-plan ``pool`` into its rows; False if its length is not the one reserved."""
+        a, b = self.starts[k], self.starts[k + 1]
+        arrays = pool.frame_arrays()
+        if len(arrays["hinge"]) != b - a:
+            return False
+        for name, arr in arrays.items():
+            self.arrays[name][a:b] = arr
+        return True
+
+    def pool(self, k: int) -> ReferencePool:
+        """Plan ``k``'s pool: views of its rows."""
+        a, b = self.starts[k], self.starts[k + 1]
+        return ReferencePool.of_frame_arrays({name: arr[a:b] for name, arr in self.arrays.items()},
+                                             np.array([0, b - a]))  # fmt: skip
+
+
+_arenas: list[PoolArena] = []  # plan_in_processes's batches' arenas, inherited by its forked workers
 
 
 def plan_in_processes(trajectories: list[Trajectory], terrain: Terrain,
@@ -49,28 +93,42 @@ def plan_in_processes(trajectories: list[Trajectory], terrain: Terrain,
     """``plan_plain`` of each trajectory, with its reference pool, in ``processes`` forked workers.
 
     Planning is Python: threads would share a core. Each worker plans batches of up to
-    ``PLAN_BATCH`` paths with ``planner.plan_many`` (the same plans as one by one).
+    ``PLAN_BATCH`` paths with ``planner.plan_many`` (the same plans as one by one) and writes their
+    pools into the batch's ``PoolArena``.
 
-    Fork: the workers inherit the loaded modules (a fresh interpreter would import torch again).
+    Fork: the workers inherit the loaded modules (a fresh interpreter would import torch again)
+    and the arenas.
     """
     n = len(trajectories)
     count = processes * max(1, -(-n // (processes * PLAN_BATCH)))  # a multiple of the workers: even shares
     size = max(1, -(-n // count))
     batches = [trajectories[k : k + size] for k in range(0, n, size)]
-    with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("fork")) as pool:
-        done = pool.map(_plan_batch_pooled, batches, [terrain] * len(batches))
-        return [row for batch in done for row in batch]
+    _arenas[:] = [PoolArena([plan_frames(t) for t in batch]) for batch in batches]
+    try:
+        with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("fork")) as pool:
+            done = list(pool.map(_plan_batch_pooled, batches, [terrain] * len(batches), range(len(batches))))
+        rows = []
+        for arena, batch in zip(_arenas, done, strict=True):
+            rows += [(result, warnings, pool if pool is not None else arena.pool(k))
+                     for k, (result, warnings, pool) in enumerate(batch)]  # fmt: skip
+        return rows
+    finally:
+        _arenas.clear()  # (each pool keeps its arena alive)
 
 
-def _plan_batch_pooled(trajs: list[Trajectory], terrain: Terrain) -> list[tuple[PlanResult, list[str], ReferencePool]]:
-    """``plan_plain`` of each of ``trajs`` (matched at once) and each plan's reference pool.
+def _plan_batch_pooled(trajs: list[Trajectory], terrain: Terrain,
+                       batch: int) -> list[tuple[PlanResult, list[str], ReferencePool | None]]:  # fmt: skip
+    """``plan_plain`` of each of ``trajs`` (matched at once), each plan's pool in ``_arenas[batch]``.
 
-    A worker's job: the pool costs ~10 ms a plan too.
+    A worker's job: the pool costs ~10 ms a plan too. A pool comes back as None when it is in the
+    arena (a plan of another length than reserved comes back whole).
     """
     out = []
-    for traj, result in zip(trajs, plan_many(trajs, height_fn=terrain), strict=True):
+    arena = _arenas[batch]
+    for k, (traj, result) in enumerate(zip(trajs, plan_many(trajs, height_fn=terrain), strict=True)):
         warning = off_terrain_warning(terrain, traj)
-        out.append((result, [warning] if warning else [], pool_from_plans([result])))
+        pool = pool_from_plans([result])
+        out.append((result, [warning] if warning else [], None if arena.put(k, pool) else pool))
     return out
 
 

@@ -356,6 +356,40 @@ def _each(fn: Callable[..., float], *arrays: np.ndarray) -> np.ndarray:
     return np.array(list(map(fn, *(np.ravel(a).tolist() for a in arrays))), dtype=np.float64).reshape(shape)
 
 
+@numba.njit(cache=True, nogil=True)
+def _libm(op: int, a: np.ndarray, b: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """cos, sin, exp (``op`` 0-2) of ``a`` or atan2 (3) of ``a``, ``b``, element by element: the C library's.
+
+    Python's ``math.cos``, ``sin``, ``exp`` and ``atan2`` are the C library's too (the same bits,
+    tested); its ``hypot`` is its own, and goes through ``_each``.
+    """
+    out = np.empty(a.shape)
+    for k in range(a.size):
+        x = a.flat[k]
+        out.flat[k] = math.cos(x) if op == 0 else math.sin(x) if op == 1 else math.exp(x) if op == 2 else \
+            math.atan2(x, b.flat[k])
+    return out
+
+
+def _cos(a: np.ndarray) -> np.ndarray:
+    return _libm(0, np.asarray(a, dtype=np.float64), _NONE)
+
+
+def _sin(a: np.ndarray) -> np.ndarray:
+    return _libm(1, np.asarray(a, dtype=np.float64), _NONE)
+
+
+def _exp(a: np.ndarray) -> np.ndarray:
+    return _libm(2, np.asarray(a, dtype=np.float64), _NONE)
+
+
+def _atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    return _libm(3, np.asarray(y, dtype=np.float64), np.asarray(x, dtype=np.float64))
+
+
+_NONE = np.zeros(0)
+
+
 def _wrap_many(a: np.ndarray) -> np.ndarray:
     return (a + math.pi) % (2 * math.pi) - math.pi  # the same numbers as ``_wrap`` (float % and numpy's agree)
 
@@ -415,7 +449,7 @@ def run_matching_many(trajs: list[Trajectory], db: MotionDatabase, cfg: PlannerC
     def query(rows: np.ndarray, frames: np.ndarray, f: int, px: np.ndarray, py: np.ndarray,
               theta: np.ndarray) -> np.ndarray:  # fmt: skip
         out = db.features[frames] * db.scale
-        c, s = _each(math.cos, -theta[rows]), _each(math.sin, -theta[rows])
+        c, s = _cos(-theta[rows]), _sin(-theta[rows])
         d = future[rows, f] - np.stack([px[rows], py[rows]], axis=1)[:, None]
         h = len(HORIZONS)
         out[:, 0 : 2 * h : 2] = c[:, None] * d[..., 0] - s[:, None] * d[..., 1]
@@ -504,14 +538,14 @@ def run_matching_many(trajs: list[Trajectory], db: MotionDatabase, cfg: PlannerC
             prev = np.where(has_next[before] & (segment[before] == segment[i]), before, i)
             dx, dy = root_x[i] - root_x[prev], root_y[i] - root_y[prev]
             rel = theta - db_yaw[prev]
-            c, s = _each(math.cos, rel), _each(math.sin, rel)
+            c, s = _cos(rel), _sin(rel)
             sx, sy = c * dx - s * dy, s * dx + c * dy
             if cfg.root_inertia:
-                cl, sl = _each(math.cos, theta), _each(math.sin, theta)
+                cl, sl = _cos(theta), _sin(theta)
                 lx, ly = cl * sx + sl * sy, -sl * sx + cl * sy
                 off_x = np.where(jumped, step_x - lx, off_x)
                 off_y = np.where(jumped, step_y - ly, off_y)
-                k = _each(math.exp, decay * (t - last_jump) / cfg.blend_halflife)
+                k = _exp(decay * (t - last_jump) / cfg.blend_halflife)
                 lx, ly = lx + off_x * k, ly + off_y * k
                 step_x, step_y = lx, ly
                 sx, sy = cl * lx - sl * ly, sl * lx + cl * ly
@@ -528,7 +562,7 @@ def run_matching_many(trajs: list[Trajectory], db: MotionDatabase, cfg: PlannerC
             px = px + ex * k
             py = py + ey * k
             ax, ay = ahead[:, f, 0] - px, ahead[:, f, 1] - py
-            target = np.where(_each(math.hypot, ax, ay) > 0.25, _each(math.atan2, ay, ax), heading[:, f])
+            target = np.where(_each(math.hypot, ax, ay) > 0.25, _atan2(ay, ax), heading[:, f])
             turn = np.minimum(np.maximum(cfg.heading_gain * _wrap_many(target - theta), -max_turn), max_turn)
             theta = _wrap_many(theta + turn)
             if cfg.max_yaw_rate > 0:

@@ -41,8 +41,10 @@ def plan_plain(traj: Trajectory, parts, terrain: Terrain) -> tuple[PlanResult, l
     return result, [warning] if warning else []
 
 
-PLAN_BATCH = 48
-"""Paths a worker of ``plan_in_processes`` matches at once (``planner.plan_many``)."""
+PLAN_BATCH = 256
+"""Paths a worker of ``plan_in_processes`` matches at once (``planner.plan_many``): the matching
+loop's per-frame cost is shared by the batch (a 20 s plan's matching ~21 ms in batches of 48,
+~15 ms in batches of 250)."""
 
 
 class PoolArena:

@@ -147,19 +147,21 @@ FRAME_LAYOUT: dict[str, tuple[tuple[int, ...], type]] = {
 """Each per-frame array of a ``ReferencePool``: its shape after the frame axis and its type."""
 
 
-def pool_from_plans(results, blend: tuple | None = None) -> ReferencePool:
+def pool_from_plans(results, blend: tuple | None = None, out: dict[str, np.ndarray] | None = None) -> ReferencePool:
     """A pool from already planned references (``planner.PlanResult``s), e.g. evaluation cases.
 
     Args:
         blend: ``(shown, frame)``: blend the first plan in from the ``shown`` (pos, rot, hinge)
             pose from its frame ``frame`` on (a runtime re-path; the frames before it are the plan's).
+        out: arrays to write the pool into, by ``FRAME_LAYOUT`` name, of the plans' total length
+            (a ``runtime.planning.PoolArena``'s rows).
     """
     fields: dict[str, list[np.ndarray]] = {k: [] for k in _FIELDS}
     starts = [0]
     for i, result in enumerate(results):
         _append(fields, result, blend=blend if i == 0 else None)
         starts.append(starts[-1] + result.reference.num_frames)
-    return _finish(fields, starts)
+    return _finish(fields, starts, out=out)
 
 
 def blend_pool(pool: ReferencePool, result, shown: tuple, frame: int) -> ReferencePool:
@@ -308,20 +310,23 @@ def plan_pose(result, frame: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return pos[0], grot[0], mc.hinges_of(ref.local_rot[f : f + 1])[0]
 
 
-def _finish(fields: dict[str, list[np.ndarray]], starts: list[int],
-            segments: list[int] | None = None) -> ReferencePool:  # fmt: skip
-    pos, grot = np.concatenate(fields["pos"]), np.concatenate(fields["rot"])
-    hinge = np.concatenate(fields["hinge"])
+def _finish(fields: dict[str, list[np.ndarray]], starts: list[int], segments: list[int] | None = None,
+            out: dict[str, np.ndarray] | None = None) -> ReferencePool:  # fmt: skip
+    """The pool of ``_append``'s fields, its arrays written into ``out`` (``FRAME_LAYOUT``-named) if given."""
+    total = starts[-1]
+    arrays = out if out is not None else {name: np.empty((total, *shape), dtype)
+                                          for name, (shape, dtype) in FRAME_LAYOUT.items()}  # fmt: skip
+    for name, field in (("body.pos", "pos"), ("body.rot", "rot"), ("hinge", "hinge"), ("content_mask", "cmask"),
+                        ("traj_now", "now"), ("traj_future", "future")):  # fmt: skip
+        np.concatenate(fields[field], out=arrays[name])
+    pos, grot, hinge = arrays["body.pos"], arrays["body.rot"], arrays["hinge"]
+    vel, angvel, hinge_vel = arrays["body.vel"], arrays["body.angvel"], arrays["hinge_vel"]
     fps = float(cv.CONTROL_HZ)
-    vel, angvel, hinge_vel = np.empty_like(pos), np.empty_like(pos), np.empty_like(hinge)
     for a, b in itertools.pairwise(starts if segments is None else segments):  # differences never cross a switch
         vel[a:b] = mc.linear_velocity(pos[a:b], fps)
         angvel[a:b] = mc.angular_velocity(grot[a:b], fps)
         hinge_vel[a:b] = np.gradient(np.unwrap(hinge[a:b], axis=0), 1.0 / fps, axis=0)
-    root_angvel_local = rot.quat_apply(rot.quat_conjugate(grot[:, 0]), angvel[:, 0])
-    return ReferencePool(
-        body=BodyState(pos, grot, vel, angvel), hinge=hinge, hinge_vel=hinge_vel, root_vel=vel[:, 0].copy(),
-        root_angvel_local=root_angvel_local, content_mask=np.concatenate(fields["cmask"]),
-        traj_now=np.concatenate(fields["now"]), traj_future=np.concatenate(fields["future"]),
-        starts=np.array(starts), segments=None if segments is None or segments == starts else np.array(segments),
-    )  # fmt: skip
+    arrays["root_vel"][:] = vel[:, 0]
+    arrays["root_angvel_local"][:] = rot.quat_apply(rot.quat_conjugate(grot[:, 0]), angvel[:, 0])
+    segs = None if segments is None or segments == starts else np.array(segments)
+    return ReferencePool.of_frame_arrays(arrays, np.array(starts), segs)

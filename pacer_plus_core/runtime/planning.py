@@ -51,8 +51,8 @@ class PoolArena:
     """Shared memory that a batch's reference pools are written into by a forked worker.
 
     One anonymous shared mapping (``mmap``, inherited by workers forked after it is made) holds the
-    ``FRAME_LAYOUT`` arrays of every pool of the batch, one after the other; a worker copies each
-    plan's pool into its rows (``put``) and the parent takes views of them (``pool``), so the
+    ``FRAME_LAYOUT`` arrays of every pool of the batch, one after the other; a worker makes each
+    plan's pool in its rows (``rows``) and the parent takes views of them (``pool``), so the
     ~2.6 MB of a 20 s plan's pool is never pickled, piped and unpickled (which cost the parent a
     third of a worker's time for the plan). The mapping lives as long as a view of it does.
     """
@@ -70,21 +70,14 @@ class PoolArena:
             self.arrays[name] = np.frombuffer(self._buf, dtype, count, at).reshape(total, *shape)
             at += sizes[name]
 
-    def put(self, k: int, pool: ReferencePool) -> bool:
-        """Copy plan ``k``'s one-plan ``pool`` into its rows; False if its length is not the one reserved."""
+    def rows(self, k: int) -> dict[str, np.ndarray]:
+        """Plan ``k``'s rows of every array (views), for ``pool_from_plans(..., out=)``."""
         a, b = self.starts[k], self.starts[k + 1]
-        arrays = pool.frame_arrays()
-        if len(arrays["hinge"]) != b - a:
-            return False
-        for name, arr in arrays.items():
-            self.arrays[name][a:b] = arr
-        return True
+        return {name: arr[a:b] for name, arr in self.arrays.items()}
 
     def pool(self, k: int) -> ReferencePool:
         """Plan ``k``'s pool: views of its rows."""
-        a, b = self.starts[k], self.starts[k + 1]
-        return ReferencePool.of_frame_arrays({name: arr[a:b] for name, arr in self.arrays.items()},
-                                             np.array([0, b - a]))  # fmt: skip
+        return ReferencePool.of_frame_arrays(self.rows(k), np.array([0, self.starts[k + 1] - self.starts[k]]))
 
 
 _arenas: list[PoolArena] = []  # plan_in_processes's batches' arenas, inherited by its forked workers
@@ -129,8 +122,9 @@ def _plan_batch_pooled(trajs: list[Trajectory], terrain: Terrain,
     arena = _arenas[batch]
     for k, (traj, result) in enumerate(zip(trajs, plan_many(trajs, height_fn=terrain), strict=True)):
         warning = off_terrain_warning(terrain, traj)
-        pool = pool_from_plans([result])
-        out.append((result, [warning] if warning else [], None if arena.put(k, pool) else pool))
+        reserved = arena.starts[k + 1] - arena.starts[k] == result.reference.num_frames
+        pool = pool_from_plans([result], out=arena.rows(k)) if reserved else pool_from_plans([result])
+        out.append((result, [warning] if warning else [], None if reserved else pool))
     return out
 
 

@@ -23,7 +23,8 @@ from pacer_plus_core.trajectory import SamplerConfig, sample_trajectory
 
 def run(seeds: int, config: PlannerConfig = PlannerConfig(), first_seed: int = 0) -> dict[str, float]:
     db = default_database(config.styles)
-    rows, cost, frames = [], 0.0, 0
+    plan(sample_trajectory(np.random.default_rng(first_seed), SamplerConfig(duration=2.0)), config=config, database=db)
+    rows, cost, frames = [], 0.0, 0  # (after a first plan: the compiled kernels load once per process)
     for seed in range(first_seed, first_seed + seeds):
         traj = sample_trajectory(np.random.default_rng(seed), SamplerConfig(duration=20.0))
         t0 = time.perf_counter()

@@ -10,6 +10,8 @@ $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip==26.3
 	$(PY) -m pip install --quiet -e .
+	# compile the planner's numba kernels once (~10 s; cached in __pycache__, loaded in ~0.3 s after)
+	$(PY) -c "from pacer_plus_core.runtime.planning import warm_kernels; warm_kernels()"
 	touch $@
 
 $(VENV)/.installed-dev: $(VENV)/.installed

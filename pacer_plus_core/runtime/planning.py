@@ -11,7 +11,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 import numpy as np
 
-from pacer_plus_core.env.references import FRAME_LAYOUT, ReferencePool, pool_from_plans
+from pacer_plus_core.env.references import FRAME_LAYOUT, ReferencePool, blend_pool, plan_pose, pool_from_plans
 from pacer_plus_core.motion.clip import HingeTrack, MotionClip
 from pacer_plus_core.motion.io import resolve_content
 from pacer_plus_core.planner import PlanResult, plan, plan_many
@@ -126,6 +126,20 @@ def _plan_batch_pooled(trajs: list[Trajectory], terrain: Terrain,
         pool = pool_from_plans([result], out=arena.rows(k)) if reserved else pool_from_plans([result])
         out.append((result, [warning] if warning else [], None if reserved else pool))
     return out
+
+
+def warm_kernels() -> None:
+    """Compile the planner's and the pools' numba kernels, or load them from their on-disk cache.
+
+    The first run in a checkout compiles them (~10 s, cached in ``__pycache__``); later processes
+    load them in ~0.3 s on their first plan. ``BackgroundPlanner.warm`` runs this in its worker, and
+    ``make`` once after installing, so that no first plan waits for a compiler.
+    """
+    paths = [Trajectory.from_waypoints(np.array([[0.0, 0.0], [1.5, 0.0], [1.5, 1.0]]), speed=1.2),
+             Trajectory.from_waypoints(np.array([[0.0, 1.0], [1.0, 1.0]]), speed=0.8)]  # fmt: skip
+    results = [*plan_many(paths), plan(paths[0])]
+    for result in results:
+        blend_pool(pool_from_plans([result]), result, plan_pose(result, 5), 3)
 
 
 def same_path(a: Trajectory, b: Trajectory) -> bool:
@@ -256,7 +270,9 @@ class BackgroundPlanner:
             return self._pool.submit(_plan_in_worker, traj, content, parts, content_start)
 
     def warm(self) -> None:
-        """Start the worker now, with the motion database built (a first plan otherwise waits ~2 s for both).
+        """Start the worker now, with the motion database built and its kernels loaded (``warm_kernels``).
+
+        A first plan otherwise waits ~2 s for the worker and the database.
 
         The database is built here, before the fork, so that the worker inherits it and a caller
         that plans in its own process (``Simulation.add``) finds it too.
@@ -266,7 +282,7 @@ class BackgroundPlanner:
 
             default_database()
             self._pool = self._start()
-            self._pool.submit(time.perf_counter)
+            self._pool.submit(warm_kernels)
 
     def close(self) -> None:
         """Stop the worker (a plan still running is waited for and dropped)."""

@@ -148,3 +148,12 @@ def test_the_shipped_walk_has_no_trunk_pop():
     trunk = [cv.BODY_INDEX[n] for n in mc.TRUNK]
     w = np.linalg.norm(mc.angular_velocity(grot[:, trunk], walk.fps), axis=-1)
     assert w.max() < 2.5  # 7.2 rad/s at the source's mid-cycle seam before smooth_pops
+
+
+def test_hinge_velocity_is_numpys_unwrapped_gradient():
+    rng = np.random.default_rng(2)
+    wrapped = rng.uniform(-np.pi, np.pi, (300, 69))  # every step a candidate for unwrapping
+    walk = (np.cumsum(rng.normal(0.0, 0.8, (300, 69)), axis=0) + np.pi) % (2 * np.pi) - np.pi
+    for hinges in (wrapped, walk, walk[:2], walk[:3]):
+        expect = np.gradient(np.unwrap(hinges, axis=0), 1.0 / 30.0, axis=0)
+        assert np.array_equal(mc.hinge_velocity(hinges, 30.0), expect)

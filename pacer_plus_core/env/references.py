@@ -325,7 +325,7 @@ def _finish(fields: dict[str, list[np.ndarray]], starts: list[int], segments: li
     for a, b in itertools.pairwise(starts if segments is None else segments):  # differences never cross a switch
         vel[a:b] = mc.linear_velocity(pos[a:b], fps)
         angvel[a:b] = mc.angular_velocity(grot[a:b], fps)
-        hinge_vel[a:b] = np.gradient(np.unwrap(hinge[a:b], axis=0), 1.0 / fps, axis=0)
+        hinge_vel[a:b] = mc.hinge_velocity(hinge[a:b], fps)
     arrays["root_vel"][:] = vel[:, 0]
     arrays["root_angvel_local"][:] = rot.quat_apply(rot.quat_conjugate(grot[:, 0]), angvel[:, 0])
     segs = None if segments is None or segments == starts else np.array(segments)

@@ -185,6 +185,45 @@ def _angular_velocity_kernel(q, fps, out):  # pragma: no cover - compiled
     out[-1] = out[-2]
 
 
+def hinge_velocity(hinges: np.ndarray, fps: float) -> np.ndarray:
+    """Rates (rad/s) of ``(T, D)`` hinge angles: ``np.gradient`` of ``np.unwrap`` along time, compiled.
+
+    The same numbers as the numpy expression (each column unwrapped and differenced in the same
+    order; tested).
+    """
+    h = np.ascontiguousarray(hinges, dtype=np.float64)
+    out = np.empty_like(h)
+    if len(h) < 2:
+        out[:] = 0.0
+        return out
+    _hinge_velocity_kernel(h, float(fps), out)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _hinge_velocity_kernel(h, fps, out):  # pragma: no cover - compiled
+    dx = 1.0 / fps
+    t, n = h.shape
+    up = np.empty_like(h)
+    up[0] = h[0]
+    correct = np.zeros(n)
+    for k in range(1, t):  # np.unwrap: period 2 pi, discontinuity pi
+        for d in range(n):
+            dd = h[k, d] - h[k - 1, d]
+            if abs(dd) >= np.pi:  # (a smaller step is not corrected)
+                ddmod = (dd + np.pi) % (2.0 * np.pi) - np.pi
+                if ddmod == -np.pi and dd > 0:
+                    ddmod = np.pi
+                correct[d] += ddmod - dd
+            up[k, d] = h[k, d] + correct[d]
+    for d in range(n):  # np.gradient: one-sided at the ends, central inside
+        out[0, d] = (up[1, d] - up[0, d]) / dx
+        out[t - 1, d] = (up[t - 1, d] - up[t - 2, d]) / dx
+    for k in range(1, t - 1):
+        for d in range(n):
+            out[k, d] = (up[k + 1, d] - up[k - 1, d]) / (2.0 * dx)
+
+
 def foot_contacts(
     clip: MotionClip, skeleton: Skeleton | None = None, height: float = 0.03, speed: float = 0.3
 ) -> np.ndarray:

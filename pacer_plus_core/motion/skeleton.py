@@ -122,4 +122,15 @@ def global_to_local(global_rot: np.ndarray) -> np.ndarray:
 def sole_positions(positions: np.ndarray, rotations: np.ndarray, skeleton: Skeleton | None = None) -> np.ndarray:
     """World positions ``(T, K, 3)`` of the sole points, from FK output."""
     skel = skeleton or default_skeleton()
-    return positions[:, skel.sole_bodies] + rot.quat_apply(rotations[:, skel.sole_bodies], skel.sole_local)
+    pos = np.ascontiguousarray(positions, dtype=np.float64)
+    out = np.empty((len(pos), len(skel.sole_bodies), 3))
+    _soles_kernel(pos, np.ascontiguousarray(rotations, dtype=np.float64), skel.sole_bodies, skel.sole_local, out)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _soles_kernel(pos, grot, bodies, local, out):  # pragma: no cover - compiled
+    for t in range(len(pos)):
+        for k in range(len(bodies)):
+            b = bodies[k]
+            out[t, k] = rj.add(rj.vec(pos[t], b), rj.quat_apply(rj.quat(grot[t], b), rj.vec(local, k)))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import mmap
 import multiprocessing
 import os
+import threading
 import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -81,6 +82,7 @@ class PoolArena:
 
 
 _arenas: list[PoolArena] = []  # plan_in_processes's batches' arenas, inherited by its forked workers
+_arenas_lock = threading.Lock()  # one plan_in_processes at a time owns them (two threads' calls take turns)
 
 
 def plan_in_processes(trajectories: list[Trajectory], terrain: Terrain,
@@ -98,17 +100,18 @@ def plan_in_processes(trajectories: list[Trajectory], terrain: Terrain,
     count = processes * max(1, -(-n // (processes * PLAN_BATCH)))  # a multiple of the workers: even shares
     size = max(1, -(-n // count))
     batches = [trajectories[k : k + size] for k in range(0, n, size)]
-    _arenas[:] = [PoolArena([plan_frames(t) for t in batch]) for batch in batches]
-    try:
-        with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("fork")) as pool:
-            done = list(pool.map(_plan_batch_pooled, batches, [terrain] * len(batches), range(len(batches))))
-        rows = []
-        for arena, batch in zip(_arenas, done, strict=True):
-            rows += [(result, warnings, pool if pool is not None else arena.pool(k))
-                     for k, (result, warnings, pool) in enumerate(batch)]  # fmt: skip
-        return rows
-    finally:
-        _arenas.clear()  # (each pool keeps its arena alive)
+    with _arenas_lock:
+        _arenas[:] = [PoolArena([plan_frames(t) for t in batch]) for batch in batches]
+        try:
+            with ProcessPoolExecutor(processes, mp_context=multiprocessing.get_context("fork")) as pool:
+                done = list(pool.map(_plan_batch_pooled, batches, [terrain] * len(batches), range(len(batches))))
+            rows = []
+            for arena, batch in zip(_arenas, done, strict=True):
+                rows += [(result, warnings, pool if pool is not None else arena.pool(k))
+                         for k, (result, warnings, pool) in enumerate(batch)]  # fmt: skip
+            return rows
+        finally:
+            _arenas.clear()  # (each pool keeps its arena alive)
 
 
 def _plan_batch_pooled(trajs: list[Trajectory], terrain: Terrain,

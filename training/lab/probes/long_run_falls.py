@@ -34,12 +34,13 @@ def main() -> None:
     ap.add_argument("--pedestrians", type=int, default=20)
     ap.add_argument("--planner", nargs="*", default=[], help="PlannerConfig fields, FIELD=VALUE")
     args = ap.parse_args()
-    if args.planner:  # plan()'s default config, before the planning workers fork
+    if args.planner:  # plan()'s and plan_many()'s default config, before the planning workers fork
         fields = {k: float(v) for k, v in (item.split("=") for item in args.planner)}
-        defaults = list(planner.plan.__defaults__)
-        at = next(i for i, d in enumerate(defaults) if isinstance(d, planner.PlannerConfig))
-        defaults[at] = dataclasses.replace(defaults[at], **fields)
-        planner.plan.__defaults__ = tuple(defaults)
+        for fn in (planner.plan, planner.plan_many):  # one by one, and a crowd's (add_many) at once
+            defaults = list(fn.__defaults__)
+            at = next(i for i, d in enumerate(defaults) if isinstance(d, planner.PlannerConfig))
+            defaults[at] = dataclasses.replace(defaults[at], **fields)
+            fn.__defaults__ = tuple(defaults)
     terrain = make_terrain("curb", seed=0, size=20.0)
     rng = np.random.default_rng(args.seed)
     cfg = SamplerConfig(duration=args.path_seconds)
@@ -74,7 +75,8 @@ def main() -> None:
                       f"{heights.max() - heights.min():10.3f} {p.pos[0, 2] - p.pool.body.pos[f, 0, 2]:8.3f} "
                       f"{p.assist_force:8.1f}")  # fmt: skip
             down[pid] = fell
-    print(f"falls {sim.falls}")
+    figures = sim.assist_figures()
+    print(f"falls {sim.falls}  assist_force_n {figures.get('assist_force_n')}")
     sim.close()
 
 

@@ -17,11 +17,13 @@ from pacer_plus_core import conventions as cv
 from pacer_plus_core import rotations_jit as rj
 from pacer_plus_core.motion.skeleton import LEG_BODIES, Skeleton, default_skeleton, forward_kinematics
 
-LEGS = (("L_Hip", "L_Knee", "L_Ankle"), ("R_Hip", "R_Knee", "R_Ankle"))
 _REACH = 0.999  # never ask for a fully straight knee: the solution is singular there
 
 
 _LEG_PARENTS = np.array(cv.PARENTS[:LEG_BODIES], dtype=np.int64)
+_LEG_JOINTS = np.array([[cv.BODY_INDEX[f"{side}_{part}"] for part in ("Hip", "Knee", "Ankle", "Toe")]
+                        for side in "LR"])  # fmt: skip
+"""Hip, knee, ankle and toe body of the left (row 0) and the right leg."""
 
 
 @numba.njit(cache=True, nogil=True)
@@ -134,11 +136,10 @@ def leg_ik(
     """
     skel = skeleton or default_skeleton()
     pos, glob = forward_kinematics(local_rot, root_pos, skel, bodies=LEG_BODIES)  # only the legs change
-    joints = np.array([[cv.BODY_INDEX[f"{side}_{part}"] for part in ("Hip", "Knee", "Ankle", "Toe")] for side in "LR"])
-    lengths = np.linalg.norm(skel.offsets[joints[:, 1:3]], axis=-1)  # (2, (thigh, shank))
+    lengths = np.linalg.norm(skel.offsets[_LEG_JOINTS[:, 1:3]], axis=-1)  # (2, (thigh, shank))
     out = np.array(local_rot, dtype=np.float64, copy=True)
     targets = np.ascontiguousarray(ankle_targets, dtype=np.float64)
     use_feet = foot_rotations is not None
     feet = np.ascontiguousarray(foot_rotations, dtype=np.float64) if use_feet else np.zeros((0, 2, 4))
-    _leg_ik_kernel(pos, glob, targets, feet, use_feet, joints, lengths, _LEG_PARENTS, out)
+    _leg_ik_kernel(pos, glob, targets, feet, use_feet, _LEG_JOINTS, lengths, _LEG_PARENTS, out)
     return out

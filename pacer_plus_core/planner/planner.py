@@ -199,9 +199,10 @@ def _decay(halflife: float, since: np.ndarray) -> np.ndarray:
 def _pose_with_offset(offset: np.ndarray, base: np.ndarray, weight: np.ndarray) -> np.ndarray:
     """``base`` rotations ``(..., 4)`` turned by ``weight`` ``(...)`` of ``offset``: slerp(1, offset, weight) * base."""
     out = np.empty(base.shape)
-    rows = [np.ascontiguousarray(a, dtype=np.float64).reshape(-1, *tail) for a, tail in ((offset, (4,)),
-            (np.broadcast_to(weight, base.shape[:-1]), ()), (base, (4,)))]  # fmt: skip
-    _pose_with_offset_kernel(*rows, out.reshape(-1, 4))
+    flat_offset = np.ascontiguousarray(offset, dtype=np.float64).reshape(-1, 4)
+    flat_weight = np.ascontiguousarray(np.broadcast_to(weight, base.shape[:-1]), dtype=np.float64).reshape(-1)
+    flat_base = np.ascontiguousarray(base, dtype=np.float64).reshape(-1, 4)
+    _pose_with_offset_kernel(flat_offset, flat_weight, flat_base, out.reshape(-1, 4))
     return out
 
 

@@ -126,7 +126,7 @@ def _plan_batch_pooled(trajs: list[Trajectory], terrain: Terrain,
     for k, (traj, result) in enumerate(zip(trajs, plan_many(trajs, height_fn=terrain), strict=True)):
         warning = off_terrain_warning(terrain, traj)
         reserved = arena.starts[k + 1] - arena.starts[k] == result.reference.num_frames
-        pool = pool_from_plans([result], out=arena.rows(k)) if reserved else pool_from_plans([result])
+        pool = pool_from_plans([result], out=arena.rows(k) if reserved else None)
         out.append((result, [warning] if warning else [], None if reserved else pool))
     return out
 
